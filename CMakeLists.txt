@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(fsmh VERSION 0.1.0 LANGUAGES CXX)
+
+# fsmh: hybrid braking/evasive Fuzzy Safety Model (FSM-H) reference.
+# Layers (DESIGN.md): sim_host -> port -> can_dbc -> lib; sim_host -> lib.
+
+option(FSMH_SCALAR_FLOAT "Build with float as the scalar type (float32 preset)" OFF)
+option(FSMH_SANITIZE "Build everything with ASan + UBSan (debug preset)" OFF)
+option(FSMH_BUILD_TESTS "Build the Catch2 test suite" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# Everything: no FMA contraction, never fast-math (DESIGN.md "Determinism").
+add_compile_options(-ffp-contract=off -fno-fast-math)
+if(FSMH_SCALAR_FLOAT)
+  add_compile_definitions(FSMH_SCALAR_FLOAT=1)
+endif()
+if(FSMH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings as errors for project code (attached per target, not to third-party code).
+add_library(fsmh_warnings INTERFACE)
+target_compile_options(fsmh_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Werror
+  -Wconversion -Wsign-conversion -Wshadow -Wfloat-equal -Wdouble-promotion -Wold-style-cast
+  -Wcast-qual -Wnon-virtual-dtor -Woverloaded-virtual -Wnull-dereference -Wundef)
+
+add_subdirectory(lib)
+
+if(FSMH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,12 @@
+# lib/: the reference models. Pure C++17: no heap, no exceptions, no RTTI,
+# no OS, no clock. Tests prove it (tests/lib/test_no_alloc.cpp, nm check).
+add_library(fsmh_lib STATIC
+  src/params.cpp
+  src/kinematics.cpp
+  src/metrics.cpp
+  src/controllers.cpp)
+add_library(fsmh::lib ALIAS fsmh_lib)
+target_include_directories(fsmh_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(fsmh_lib PRIVATE -fno-exceptions -fno-rtti -fno-threadsafe-statics)
+target_link_libraries(fsmh_lib PRIVATE fsmh_warnings)
+set_target_properties(fsmh_lib PROPERTIES OUTPUT_NAME fsmh)

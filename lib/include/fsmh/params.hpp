@@ -1,0 +1,126 @@
+// fsmh — model parameters, their valid ranges, and the prepared (validated,
+// tick-converted) form that the controllers step with.
+//
+// Sources (MODEL_SPEC.md marks): [paper] Table I of Donà, Mattas, Ciuffo;
+// [JRC] the public JRC-FSM reference; [decision] fsmh's documented choice.
+//
+// Valid ranges (checked by validate(); every bound is unit-tested in
+// tests/lib/test_params.cpp). "(" / ")" exclusive, "[" / "]" inclusive.
+//
+// | field                    | default  | range         | unit   | mark       |
+// |--------------------------|----------|---------------|--------|------------|
+// | dt_s                     | 0.1      | [1e-4, 1]     | s      | JRC 10 Hz  |
+// | tau_s                    | 0.75     | [0, 10]       | s      | paper      |
+// | tau_check_lane_s         | 0.5      | [0, 10]       | s      | paper      |
+// | tau_counting             | exact    | enum          | -      | decision   |
+// | lane_check_counting      | exact    | enum          | -      | decision   |
+// | d_margin_m               | 2.0      | [0, 50]       | m      | paper      |
+// | pfs_gap_margin_m         | 2.0      | [0, 50]       | m      | JRC        |
+// | b_comf_mps2              | 4.0      | (0, 20), < b_max, < fsm_demand_b_max | m/s^2 | paper |
+// | b_max_mps2               | 6.0      | (0, 20]       | m/s^2  | paper      |
+// | b_lead_max_mps2          | 7.0      | (0, 20]       | m/s^2  | paper      |
+// | fsm_demand_b_max_mps2    | 6.0      | (0, 20]       | m/s^2  | decision   |
+// | decel_rise_limit_mps3    | 12.65    | (0, 1000]     | m/s^3  | JRC        |
+// | decel_cap_mps2           | 7.59294  | (0, 20]       | m/s^2  | JRC 0.774g |
+// | fsm_h_brake_rise_limited | 0 (off)  | 0 or 1        | -      | decision   |
+// | a_y_comf_mps2            | 3.0      | (0, 20), < a_y_evasive | m/s^2 | paper |
+// | a_y_evasive_mps2         | 5.0      | (0, 20]       | m/s^2  | paper      |
+// | lat_jerk_mps3            | 10.0     | (0, 1000]     | m/s^3  | decision   |
+// | lane_width_m             | 3.5      | (0, 10]       | m      | decision   |
+// | lat_clearance_m          | 2.2      | (0, 10]       | m      | decision   |
+// | lat_stop_speed_mps       | 0.001    | (0, 1]        | m/s    | decision   |
+// | ego_length_m             | 4.3      | (0, 30]       | m      | JRC        |
+// | ego_width_m              | 1.9      | (0, 5]        | m      | JRC        |
+// | gate_time_margin_s       | 0.1      | [0, 10]       | s      | JRC        |
+// | failsafe_decel_mps2      | 4.0      | [0, 20]       | m/s^2  | decision   |
+// | escape_side_if_centred   | +1 left  | -1 or +1      | -      | decision   |
+//
+// Cross-field rules: b_comf < b_max; b_comf < fsm_demand_b_max;
+// a_y_comf < a_y_evasive; every delay converts to at most kMaxDelayTicks.
+#pragma once
+
+#include "fsmh/scalar.hpp"
+
+namespace fsmh {
+
+/// How a delay in seconds becomes whole ticks (MODEL_SPEC.md "Delays in ticks").
+enum class DelayCounting : std::uint8_t {
+    exact = 0,      ///< ceil(delay/dt), robust to representation error (0.5 s @10 Hz = 5)
+    jrc_float = 1,  ///< JRC: count while a float counter, decreased by dt, stays > 0 (0.5 s @10 Hz = 6)
+};
+
+struct Params {
+    real_t dt_s = R(0.1);
+    real_t tau_s = R(0.75);
+    real_t tau_check_lane_s = R(0.5);
+    DelayCounting tau_counting = DelayCounting::exact;
+    DelayCounting lane_check_counting = DelayCounting::exact;
+
+    real_t d_margin_m = R(2.0);        ///< PFS safe-side margin [paper]
+    real_t pfs_gap_margin_m = R(2.0);  ///< subtracted from the gap in FSM/FSM-H PFS [JRC margin_dist]
+
+    real_t b_comf_mps2 = R(4.0);
+    real_t b_max_mps2 = R(6.0);             ///< PFS/CFS unsafe-side deceleration
+    real_t b_lead_max_mps2 = R(7.0);
+    real_t fsm_demand_b_max_mps2 = R(6.0);  ///< b_max inside FSM's eq. 3 demand (`paper` set: 0.774 g)
+
+    real_t decel_rise_limit_mps3 = R(12.65);        ///< [JRC] FSM deceleration rise limit
+    real_t decel_cap_mps2 = R(0.774 * 9.81);      ///< [JRC] 0.774 g
+    std::uint8_t fsm_h_brake_rise_limited = 0U;     ///< 1: apply the JRC ramp/cap to FSM-H braking too
+
+    real_t a_y_comf_mps2 = R(3.0);
+    real_t a_y_evasive_mps2 = R(5.0);
+    real_t lat_jerk_mps3 = R(10.0);     ///< J_y in the jerk-limited kinematics
+    real_t lane_width_m = R(3.5);       ///< lateral displacement of a full lane change (PFS-LC)
+    real_t lat_clearance_m = R(2.2);    ///< dy_clear = (w_ego + w_target)/2 + 0.3
+    real_t lat_stop_speed_mps = R(0.001);  ///< |v_y| at or below this ends a lateral manoeuvre
+
+    real_t ego_length_m = R(4.3);
+    real_t ego_width_m = R(1.9);
+    real_t gate_time_margin_s = R(0.1);  ///< [JRC] "+ 0.1" in the lateral pass-time early-out
+
+    real_t failsafe_decel_mps2 = R(4.0);  ///< fault command: a_x = -this, a_y = 0
+    std::int8_t escape_side_if_centred = 1;  ///< +1 left, -1 right, when the target is laterally centred
+};
+
+/// The public reference parameter set (`jrc`): JRC float counting for tau.
+Params params_jrc() noexcept;
+/// `paper`: `jrc` with b_max = 0.774 g in FSM's reaction (JRC_CUTIN.md).
+Params params_paper() noexcept;
+
+enum class Status : std::uint8_t {
+    ok = 0,
+    out_of_range = 1,   ///< a field is non-finite or outside its documented range
+    inconsistent = 2,   ///< a cross-field rule is broken
+    too_many_ticks = 3, ///< a delay converts to more than kMaxDelayTicks
+};
+
+struct ValidationResult {
+    Status status;
+    const char* field;  ///< name of the first bad field, or "" when ok (static string)
+};
+
+constexpr std::int32_t kMaxDelayTicks = 100000;
+
+ValidationResult validate(const Params& params) noexcept;
+
+/// Whole ticks for a delay (MODEL_SPEC.md "Delays in ticks"). Returns -1 if
+/// the count would exceed kMaxDelayTicks or the inputs are not usable.
+std::int32_t delay_to_ticks(real_t delay_s, real_t dt_s, DelayCounting counting) noexcept;
+
+/// Parameters after validation, with every derived constant computed once.
+/// A Setup whose `valid` is 0 makes every controller command its fail-safe.
+struct Setup {
+    Params params{};
+    std::int32_t tau_ticks = 0;
+    std::int32_t lane_check_ticks = 0;
+    real_t decel_rise_per_tick_mps2 = R(0.0);  ///< decel_rise_limit * dt
+    real_t t_lc_comf_s = R(0.0);     ///< T_LC(a_y_comf): full lane change, rest to rest
+    real_t t_lc_evasive_s = R(0.0);  ///< T_LC(a_y_evasive)
+    std::uint8_t valid = 0U;
+};
+
+/// Validate and derive. On failure `out.valid` is 0 and the result names the field.
+ValidationResult prepare(const Params& params, Setup& out) noexcept;
+
+}  // namespace fsmh

@@ -1,0 +1,497 @@
+// fsmh — the FSM, FSM-LC and FSM-H controllers (shape and fail-safe in controllers.hpp).
+#include "fsmh/controllers.hpp"
+
+#include "fsmh/kinematics.hpp"
+
+namespace fsmh {
+
+namespace {
+
+// ---------------------------------------------------------------- inputs --
+
+bool within(real_t v, real_t lo, real_t hi) noexcept { return (v >= lo) && (v <= hi); }
+
+/// Fault bits for a perception (types.hpp table). NaN fails every comparison,
+/// so finiteness is checked first and reported separately.
+std::uint16_t check_perception(const Perception& in) noexcept {
+    std::uint16_t faults = 0U;
+    const bool ego_finite = is_finite(in.ego_speed_mps) && is_finite(in.ego_accel_mps2) &&
+                            is_finite(in.ego_lat_pos_m) && is_finite(in.ego_lat_speed_mps);
+    if (!ego_finite) {
+        faults |= fault::kEgoNonFinite;
+    } else if (!within(in.ego_speed_mps, R(0.0), InputRanges::ego_speed_max_mps) ||
+               !within(in.ego_accel_mps2, -InputRanges::ego_accel_abs_max_mps2, InputRanges::ego_accel_abs_max_mps2) ||
+               !within(in.ego_lat_pos_m, -InputRanges::ego_lat_pos_abs_max_m, InputRanges::ego_lat_pos_abs_max_m) ||
+               !within(in.ego_lat_speed_mps, -InputRanges::lat_speed_abs_max_mps, InputRanges::lat_speed_abs_max_mps)) {
+        faults |= fault::kEgoRange;
+    } else {
+        // ego fine
+    }
+    if ((in.target_present > 1U) || (in.left_lane_free > 1U) || (in.right_lane_free > 1U)) {
+        faults |= fault::kFlags;
+    }
+    if (in.target_present == 1U) {
+        const bool target_finite = is_finite(in.target_rel_x_m) && is_finite(in.target_rel_y_m) &&
+                                   is_finite(in.target_speed_mps) && is_finite(in.target_lat_speed_mps) &&
+                                   is_finite(in.target_length_m) && is_finite(in.target_width_m);
+        if (!target_finite) {
+            faults |= fault::kTargetNonFinite;
+        } else if (!within(in.target_rel_x_m, -InputRanges::rel_x_abs_max_m, InputRanges::rel_x_abs_max_m) ||
+                   !within(in.target_rel_y_m, -InputRanges::rel_y_abs_max_m, InputRanges::rel_y_abs_max_m) ||
+                   !within(in.target_speed_mps, R(0.0), InputRanges::target_speed_max_mps) ||
+                   !within(in.target_lat_speed_mps, -InputRanges::lat_speed_abs_max_mps,
+                           InputRanges::lat_speed_abs_max_mps) ||
+                   !(in.target_length_m > R(0.0)) || (in.target_length_m > InputRanges::length_max_m) ||
+                   !(in.target_width_m > R(0.0)) || (in.target_width_m > InputRanges::width_max_m)) {
+            faults |= fault::kTargetRange;
+        } else {
+            // target fine
+        }
+    }
+    return faults;
+}
+
+Metric unused_metric(Branch branch) noexcept {
+    Metric m{};
+    m.branch = branch;
+    return m;
+}
+
+Command failsafe_command(const Setup& setup, std::uint16_t faults) noexcept {
+    Command c{};
+    const real_t decel = (setup.valid != 0U) ? setup.params.failsafe_decel_mps2 : kFallbackFailsafeDecel;
+    c.ax_mps2 = -decel;
+    c.ay_mps2 = R(0.0);
+    c.phase = Phase::fault;
+    c.faults = faults;
+    return c;
+}
+
+/// Fault bits for this tick, Setup first (an invalid Setup makes inputs moot).
+std::uint16_t tick_faults(const Setup& setup, const Perception& in) noexcept {
+    if (setup.valid == 0U) {
+        return fault::kParams;
+    }
+    return check_perception(in);
+}
+
+std::int32_t saturating_increment(std::int32_t v) noexcept { return (v < kMaxDelayTicks) ? (v + 1) : v; }
+
+bool nonzero(real_t v) noexcept { return (v > R(0.0)) || (v < R(0.0)); }
+
+// --------------------------------------------------- longitudinal metrics --
+
+/// PFS (and optionally CFS) with the JRC gate. Fills why.pfs / why.cfs.
+void longitudinal_metrics(const Params& p, const Perception& in, bool with_cfs, Explanation& why) noexcept {
+    if (in.target_present == 0U) {
+        why.pfs = unused_metric(Branch::no_target);
+        why.cfs = unused_metric(with_cfs ? Branch::no_target : Branch::not_evaluated);
+        return;
+    }
+    const PairGeometry g = pair_geometry(p, in);
+    why.overlap = g.overlap;
+    const Branch gate = threat_gate(p, g, in.ego_speed_mps, in.target_speed_mps);
+    if (gate != Branch::ramp) {
+        why.pfs = unused_metric(gate);
+        why.pfs.dist_m = g.gap_m;
+        why.cfs = unused_metric(with_cfs ? gate : Branch::not_evaluated);
+        why.cfs.dist_m = g.gap_m;
+        return;
+    }
+    why.pfs = pfs_metric(p, in.ego_speed_mps, in.target_speed_mps, g.gap_m);
+    why.cfs = with_cfs ? cfs_metric(p, in.ego_speed_mps, in.target_speed_mps, in.ego_accel_mps2, g.gap_m)
+                       : unused_metric(Branch::not_evaluated);
+}
+
+// -------------------------------------------------------- lateral metrics --
+
+struct LateralView {
+    std::int8_t escape_sign;   ///< +1 left, -1 right
+    real_t speed_escape_mps;   ///< ego lateral speed in the escape direction
+    real_t remaining_m;        ///< D_rem
+    bool blocked;              ///< the escape-side lane is not free
+};
+
+/// Escape away from the target's side (MODEL_SPEC.md [decision]); latched at the trigger.
+std::int8_t candidate_escape_sign(const Params& p, const Perception& in) noexcept {
+    if (in.target_present == 1U) {
+        if (in.target_rel_y_m > R(0.0)) {
+            return -1;
+        }
+        if (in.target_rel_y_m < R(0.0)) {
+            return 1;
+        }
+    }
+    return p.escape_side_if_centred;
+}
+
+LateralView lateral_view(const Params& p, const Perception& in, std::int8_t latched_sign) noexcept {
+    LateralView v{};
+    v.escape_sign = (latched_sign != 0) ? latched_sign : candidate_escape_sign(p, in);
+    const real_t sign = (v.escape_sign > 0) ? R(1.0) : R(-1.0);
+    const real_t y_escape = in.ego_lat_pos_m * sign;
+    v.speed_escape_mps = in.ego_lat_speed_mps * sign;
+    v.remaining_m = max_r(R(0.0), p.lat_clearance_m - y_escape);
+    const std::uint8_t lane_free = (v.escape_sign > 0) ? in.left_lane_free : in.right_lane_free;
+    v.blocked = (lane_free == 0U);
+    return v;
+}
+
+/// PFS-LC (optional), CFS-LC positive, and the completion branch while steering.
+/// The negative (completion) branch takes precedence (MODEL_SPEC.md FSM-LC).
+void lateral_metrics(const Setup& s, const Perception& in, const LateralView& lat, bool steering,
+                     bool with_pfs_lc, Explanation& why) noexcept {
+    const Params& p = s.params;
+    why.lat_remaining_m = lat.remaining_m;
+    why.escape_sign = lat.escape_sign;
+    why.escape_blocked = lat.blocked ? 1U : 0U;
+    why.pfs_lc = unused_metric(Branch::not_evaluated);
+    why.cfs_lc = unused_metric(Branch::no_target);
+    if (in.target_present == 1U) {
+        const PairGeometry g = pair_geometry(p, in);
+        why.overlap = g.overlap;
+        const Branch gate = threat_gate(p, g, in.ego_speed_mps, in.target_speed_mps);
+        if (gate != Branch::ramp) {
+            why.cfs_lc = unused_metric(gate);
+            why.cfs_lc.dist_m = g.gap_m;
+            if (with_pfs_lc) {
+                why.pfs_lc = unused_metric(gate);
+                why.pfs_lc.dist_m = g.gap_m;
+            }
+        } else {
+            why.cfs_lc = cfs_lc_positive_metric(p, in.ego_speed_mps, in.target_speed_mps, g.gap_m, lat.remaining_m,
+                                                lat.speed_escape_mps);
+            if (with_pfs_lc) {
+                why.pfs_lc = pfs_lc_metric(s, in.ego_speed_mps, in.target_speed_mps, g.gap_m);
+            }
+        }
+    } else if (with_pfs_lc) {
+        why.pfs_lc = unused_metric(Branch::no_target);
+    } else {
+        // no target and no PFS-LC: nothing more to fill
+    }
+    if (steering) {
+        why.lat_stop_comf_m = lateral_stop_distance_m(lat.speed_escape_mps, p.a_y_comf_mps2, p.lat_jerk_mps3);
+        why.lat_stop_evasive_m = lateral_stop_distance_m(lat.speed_escape_mps, p.a_y_evasive_mps2, p.lat_jerk_mps3);
+        const Metric completion = cfs_lc_completion_metric(p, lat.remaining_m, lat.speed_escape_mps);
+        if (completion.value < R(0.0)) {
+            why.cfs_lc = completion;
+        }
+    }
+}
+
+/// Eq. 6 / eq. 8: a_y = CFS_LC (a_ev - a_comf) + sign(CFS_LC) a_comf if CFS_LC != 0,
+/// else PFS_LC a_comf (FSM-H passes pfs_lc = 0). In the escape direction.
+/// PFS-LC steering stops once nothing is left to clear [decision], and the
+/// completion never reverses the lateral speed within one tick [decision].
+real_t lateral_demand_escape(const Params& p, const Explanation& why, real_t pfs_lc_value,
+                             const LateralView& lat) noexcept {
+    const real_t cfs_lc = why.cfs_lc.value;
+    real_t a = R(0.0);
+    if (cfs_lc > R(0.0)) {
+        a = cfs_lc * (p.a_y_evasive_mps2 - p.a_y_comf_mps2) + p.a_y_comf_mps2;
+    } else if (cfs_lc < R(0.0)) {
+        a = cfs_lc * (p.a_y_evasive_mps2 - p.a_y_comf_mps2) - p.a_y_comf_mps2;
+        a = max_r(a, -lat.speed_escape_mps / p.dt_s);
+    } else if (lat.remaining_m > R(0.0)) {
+        a = pfs_lc_value * p.a_y_comf_mps2;
+    } else {
+        a = R(0.0);
+    }
+    return a;
+}
+
+// Steering sub-states, shared by FSM-LC and FSM-H.
+constexpr std::uint8_t kSteerNone = 0U;
+constexpr std::uint8_t kSteerMoving = 1U;
+constexpr std::uint8_t kSteerCompleting = 2U;
+
+// Reaction stages, shared by FSM-LC and FSM-H.
+constexpr std::uint8_t kStageIdle = 0U;
+constexpr std::uint8_t kStageTau = 1U;
+constexpr std::uint8_t kStageLaneCheck = 2U;
+constexpr std::uint8_t kStageReacting = 3U;
+
+/// Advance the delay stages at the start of a tick (transitions happen at tick
+/// boundaries: the trigger tick is the first tau tick).
+void advance_stage(const Setup& s, bool active, std::uint8_t& stage, std::int32_t& stage_ticks) noexcept {
+    if ((stage == kStageIdle) && active) {
+        stage = kStageTau;
+        stage_ticks = 0;
+    }
+    if ((stage == kStageTau) && (stage_ticks >= s.tau_ticks)) {
+        stage = kStageLaneCheck;
+        stage_ticks = 0;
+    }
+    if ((stage == kStageLaneCheck) && (stage_ticks >= s.lane_check_ticks)) {
+        stage = kStageReacting;
+        stage_ticks = 0;
+    }
+}
+
+std::int32_t ticks_left_in_stage(const Setup& s, std::uint8_t stage, std::int32_t stage_ticks) noexcept {
+    if (stage == kStageTau) {
+        return s.tau_ticks - stage_ticks;
+    }
+    if (stage == kStageLaneCheck) {
+        return s.lane_check_ticks - stage_ticks;
+    }
+    return 0;
+}
+
+/// Update the steering sub-state from this tick's CFS-LC and return whether steering continues.
+void update_steering(const Params& p, const Explanation& why, const LateralView& lat, std::uint8_t& steering) noexcept {
+    if (why.cfs_lc.branch == Branch::completion) {
+        steering = kSteerCompleting;
+    }
+    if ((steering == kSteerCompleting) && (lat.speed_escape_mps <= p.lat_stop_speed_mps)) {
+        steering = kSteerNone;  // aligned again: v_y back to (almost) 0
+    }
+}
+
+/// JRC ramp: min(prev + rise, cap, demand).
+real_t ramped_decel(const Setup& s, real_t previous, real_t demand) noexcept {
+    return min_r(min_r(previous + s.decel_rise_per_tick_mps2, s.params.decel_cap_mps2), demand);
+}
+
+}  // namespace
+
+// ===================================================================== FSM ==
+
+namespace fsm {
+
+void reset(State& state) noexcept { state = State{}; }
+
+Command step(const Setup& setup, const Perception& in, State& state) noexcept {
+    const std::uint16_t faults = tick_faults(setup, in);
+    if (faults != 0U) {
+        return failsafe_command(setup, faults);
+    }
+    const Params& p = setup.params;
+    Command c{};
+    c.why.pfs_lc = unused_metric(Branch::not_evaluated);
+    c.why.cfs_lc = unused_metric(Branch::not_evaluated);
+    longitudinal_metrics(p, in, true, c.why);
+    const real_t pfs = c.why.pfs.value;
+    const real_t cfs = c.why.cfs.value;
+    // JRC: unsafe if PFS + CFS != 0; the reaction time counts unsafe ticks only.
+    const bool unsafe = (pfs > R(0.0)) || (cfs > R(0.0));
+    c.ax_mps2 = R(0.0);
+    c.phase = Phase::nominal;
+    if (unsafe) {
+        state.reacted = 1U;
+        if (state.unsafe_ticks < setup.tau_ticks) {
+            c.why.ticks_left = setup.tau_ticks - state.unsafe_ticks;
+            state.unsafe_ticks = saturating_increment(state.unsafe_ticks);
+            c.phase = Phase::perceiving;
+        } else {
+            // Eq. 3: b = CFS (b_max - b_comf) + b_comf if CFS != 0, else PFS b_comf.
+            const real_t demand = (cfs > R(0.0)) ? (cfs * (p.fsm_demand_b_max_mps2 - p.b_comf_mps2) + p.b_comf_mps2)
+                                                 : (pfs * p.b_comf_mps2);
+            c.why.brake_demand_mps2 = demand;
+            state.decel_mps2 = ramped_decel(setup, state.decel_mps2, demand);
+            c.ax_mps2 = -state.decel_mps2;
+            c.phase = Phase::braking;
+        }
+    }
+    c.why.reacted = state.reacted;
+    return c;
+}
+
+}  // namespace fsm
+
+// ================================================================== FSM-LC ==
+
+namespace fsm_lc {
+
+void reset(State& state) noexcept { state = State{}; }
+
+Command step(const Setup& setup, const Perception& in, State& state) noexcept {
+    const std::uint16_t faults = tick_faults(setup, in);
+    if (faults != 0U) {
+        return failsafe_command(setup, faults);
+    }
+    const Params& p = setup.params;
+    Command c{};
+    c.why.pfs = unused_metric(Branch::not_evaluated);
+    c.why.cfs = unused_metric(Branch::not_evaluated);
+    const LateralView lat = lateral_view(p, in, state.escape_sign);
+    lateral_metrics(setup, in, lat, state.steering != kSteerNone, true, c.why);
+    const bool active = (c.why.pfs_lc.value > R(0.0)) || nonzero(c.why.cfs_lc.value);
+
+    const std::uint8_t stage_before = state.stage;
+    advance_stage(setup, active, state.stage, state.stage_ticks);
+    if ((stage_before == kStageIdle) && (state.stage != kStageIdle)) {
+        state.escape_sign = lat.escape_sign;  // latch the side at the trigger
+    }
+    c.why.ticks_left = ticks_left_in_stage(setup, state.stage, state.stage_ticks);
+    c.ax_mps2 = R(0.0);  // FSM-LC never brakes
+    c.ay_mps2 = R(0.0);
+    c.phase = Phase::nominal;
+    if (state.stage == kStageTau) {
+        c.phase = Phase::perceiving;
+    } else if (state.stage == kStageLaneCheck) {
+        c.phase = Phase::lane_check;
+    } else if (state.stage == kStageReacting) {
+        update_steering(p, c.why, lat, state.steering);
+        const bool may_start = !lat.blocked;
+        real_t a_escape = R(0.0);
+        if ((state.steering != kSteerNone) || may_start) {
+            a_escape = lateral_demand_escape(p, c.why, c.why.pfs_lc.value, lat);
+        }
+        if ((state.steering == kSteerNone) && (a_escape > R(0.0))) {
+            state.steering = kSteerMoving;
+        }
+        if (state.steering != kSteerNone) {
+            c.phase = Phase::evasive;
+            state.reacted = 1U;
+        }
+        c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
+    } else {
+        // idle: nominal
+    }
+    if (state.stage != kStageIdle) {
+        state.stage_ticks = saturating_increment(state.stage_ticks);
+    }
+    c.why.reacted = state.reacted;
+    return c;
+}
+
+}  // namespace fsm_lc
+
+// =================================================================== FSM-H ==
+
+namespace fsm_h {
+
+void reset(State& state) noexcept { state = State{}; }
+
+Command step(const Setup& setup, const Perception& in, State& state) noexcept {
+    const std::uint16_t faults = tick_faults(setup, in);
+    if (faults != 0U) {
+        return failsafe_command(setup, faults);
+    }
+    const Params& p = setup.params;
+    Command c{};
+    longitudinal_metrics(p, in, false, c.why);
+    const LateralView lat = lateral_view(p, in, state.escape_sign);
+    lateral_metrics(setup, in, lat, state.steering != kSteerNone, false, c.why);
+    const real_t pfs = c.why.pfs.value;
+    const bool active = (pfs > R(0.0)) || nonzero(c.why.cfs_lc.value);
+
+    const std::uint8_t stage_before = state.stage;
+    advance_stage(setup, active, state.stage, state.stage_ticks);
+    if ((stage_before == kStageIdle) && (state.stage != kStageIdle)) {
+        state.escape_sign = lat.escape_sign;
+    }
+    c.why.ticks_left = ticks_left_in_stage(setup, state.stage, state.stage_ticks);
+
+    // Eq. 7: a_x = -PFS b_comf (optionally with the JRC ramp and cap).
+    const real_t demand = pfs * p.b_comf_mps2;
+    c.why.brake_demand_mps2 = demand;
+    bool brake = false;
+    c.ax_mps2 = R(0.0);
+    c.ay_mps2 = R(0.0);
+    c.phase = Phase::nominal;
+    if (state.stage == kStageTau) {
+        c.phase = Phase::perceiving;
+    } else if (state.stage == kStageLaneCheck) {
+        c.phase = Phase::lane_check;  // brake while checking the adjacent lane (Fig. 3)
+        brake = true;
+    } else if (state.stage == kStageReacting) {
+        update_steering(p, c.why, lat, state.steering);
+        if ((state.steering == kSteerNone) && (c.why.cfs_lc.value > R(0.0)) && !lat.blocked) {
+            state.steering = kSteerMoving;  // CFS-LC fired: steer, braking removed at once
+        }
+        if (state.steering != kSteerNone) {
+            c.phase = Phase::evasive;
+            c.ay_mps2 = lateral_demand_escape(p, c.why, R(0.0), lat) * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
+            state.decel_mps2 = R(0.0);
+        } else if (pfs > R(0.0)) {
+            c.phase = Phase::braking;
+            brake = true;
+        } else {
+            // threat gone: nominal, no re-acceleration is commanded
+        }
+    } else {
+        // idle: nominal
+    }
+    if (brake) {
+        state.reacted = 1U;
+        if (p.fsm_h_brake_rise_limited != 0U) {
+            state.decel_mps2 = ramped_decel(setup, state.decel_mps2, demand);
+            c.ax_mps2 = -state.decel_mps2;
+        } else {
+            c.ax_mps2 = -demand;
+        }
+    }
+    if (c.phase == Phase::evasive) {
+        state.reacted = 1U;
+    }
+    if (state.stage != kStageIdle) {
+        state.stage_ticks = saturating_increment(state.stage_ticks);
+    }
+    c.why.reacted = state.reacted;
+    return c;
+}
+
+}  // namespace fsm_h
+
+// ============================================================ dispatching ==
+
+void reset(AnyState& state, Model model) noexcept {
+    state = AnyState{};
+    state.model = model;
+    fsm::reset(state.fsm);
+    fsm_lc::reset(state.fsm_lc);
+    fsm_h::reset(state.fsm_h);
+}
+
+Command step(const Setup& setup, const Perception& in, AnyState& state) noexcept {
+    switch (state.model) {
+        case Model::fsm:
+            return fsm::step(setup, in, state.fsm);
+        case Model::fsm_lc:
+            return fsm_lc::step(setup, in, state.fsm_lc);
+        case Model::fsm_h:
+            return fsm_h::step(setup, in, state.fsm_h);
+        default:
+            break;
+    }
+    return failsafe_command(setup, fault::kParams);
+}
+
+const char* model_name(Model model) noexcept {
+    switch (model) {
+        case Model::fsm:
+            return "fsm";
+        case Model::fsm_lc:
+            return "fsm-lc";
+        case Model::fsm_h:
+            return "fsm-h";
+        default:
+            break;
+    }
+    return "unknown";
+}
+
+const char* phase_name(Phase phase) noexcept {
+    switch (phase) {
+        case Phase::nominal:
+            return "nominal";
+        case Phase::perceiving:
+            return "perceiving";
+        case Phase::braking:
+            return "braking";
+        case Phase::lane_check:
+            return "lane_check";
+        case Phase::evasive:
+            return "evasive";
+        case Phase::fault:
+            return "fault";
+        default:
+            break;
+    }
+    return "unknown";
+}
+
+}  // namespace fsmh

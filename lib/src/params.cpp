@@ -1,0 +1,158 @@
+// fsmh — parameter sets, validation and preparation (see params.hpp for the table).
+#include "fsmh/params.hpp"
+
+#include "fsmh/kinematics.hpp"
+
+namespace fsmh {
+
+Params params_jrc() noexcept {
+    Params p{};
+    // JRC_CUTIN.md "FSM reaction": the reaction counter is a float decreased by dt.
+    p.tau_counting = DelayCounting::jrc_float;
+    return p;
+}
+
+Params params_paper() noexcept {
+    Params p = params_jrc();
+    // JRC_CUTIN.md "the `paper` preset": b_max = 0.774 g in the reaction demand only.
+    p.fsm_demand_b_max_mps2 = R(0.774 * 9.81);
+    return p;
+}
+
+namespace {
+
+struct RangeRule {
+    const char* name;
+    real_t Params::*field;
+    real_t lo;
+    real_t hi;
+    bool lo_inclusive;
+    bool hi_inclusive;
+};
+
+
+bool in_range(real_t v, const RangeRule& r) noexcept {
+    if (!is_finite(v)) {
+        return false;
+    }
+    const bool lo_ok = r.lo_inclusive ? (v >= r.lo) : (v > r.lo);
+    const bool hi_ok = r.hi_inclusive ? (v <= r.hi) : (v < r.hi);
+    return lo_ok && hi_ok;
+}
+
+bool counting_ok(DelayCounting c) noexcept {
+    return (c == DelayCounting::exact) || (c == DelayCounting::jrc_float);
+}
+
+}  // namespace
+
+ValidationResult validate(const Params& p) noexcept {
+    // One row per real-valued field, in declaration order: the first failing row
+    // is the one validate() names. Bounds mirror the table in params.hpp.
+    const RangeRule kRules[] = {
+        {"dt_s", &Params::dt_s, R(1e-4), R(1.0), true, true},
+        {"tau_s", &Params::tau_s, R(0.0), R(10.0), true, true},
+        {"tau_check_lane_s", &Params::tau_check_lane_s, R(0.0), R(10.0), true, true},
+        {"d_margin_m", &Params::d_margin_m, R(0.0), R(50.0), true, true},
+        {"pfs_gap_margin_m", &Params::pfs_gap_margin_m, R(0.0), R(50.0), true, true},
+        {"b_comf_mps2", &Params::b_comf_mps2, R(0.0), R(20.0), false, false},
+        {"b_max_mps2", &Params::b_max_mps2, R(0.0), R(20.0), false, true},
+        {"b_lead_max_mps2", &Params::b_lead_max_mps2, R(0.0), R(20.0), false, true},
+        {"fsm_demand_b_max_mps2", &Params::fsm_demand_b_max_mps2, R(0.0), R(20.0), false, true},
+        {"decel_rise_limit_mps3", &Params::decel_rise_limit_mps3, R(0.0), R(1000.0), false, true},
+        {"decel_cap_mps2", &Params::decel_cap_mps2, R(0.0), R(20.0), false, true},
+        {"a_y_comf_mps2", &Params::a_y_comf_mps2, R(0.0), R(20.0), false, false},
+        {"a_y_evasive_mps2", &Params::a_y_evasive_mps2, R(0.0), R(20.0), false, true},
+        {"lat_jerk_mps3", &Params::lat_jerk_mps3, R(0.0), R(1000.0), false, true},
+        {"lane_width_m", &Params::lane_width_m, R(0.0), R(10.0), false, true},
+        {"lat_clearance_m", &Params::lat_clearance_m, R(0.0), R(10.0), false, true},
+        {"lat_stop_speed_mps", &Params::lat_stop_speed_mps, R(0.0), R(1.0), false, true},
+        {"ego_length_m", &Params::ego_length_m, R(0.0), R(30.0), false, true},
+        {"ego_width_m", &Params::ego_width_m, R(0.0), R(5.0), false, true},
+        {"gate_time_margin_s", &Params::gate_time_margin_s, R(0.0), R(10.0), true, true},
+        {"failsafe_decel_mps2", &Params::failsafe_decel_mps2, R(0.0), R(20.0), true, true},
+    };
+
+    for (const RangeRule& rule : kRules) {
+        if (!in_range(p.*(rule.field), rule)) {
+            return {Status::out_of_range, rule.name};
+        }
+    }
+    if (!counting_ok(p.tau_counting)) {
+        return {Status::out_of_range, "tau_counting"};
+    }
+    if (!counting_ok(p.lane_check_counting)) {
+        return {Status::out_of_range, "lane_check_counting"};
+    }
+    if (p.fsm_h_brake_rise_limited > 1U) {
+        return {Status::out_of_range, "fsm_h_brake_rise_limited"};
+    }
+    if ((p.escape_side_if_centred != 1) && (p.escape_side_if_centred != -1)) {
+        return {Status::out_of_range, "escape_side_if_centred"};
+    }
+    if (!(p.b_comf_mps2 < p.b_max_mps2)) {
+        return {Status::inconsistent, "b_comf_mps2"};
+    }
+    if (!(p.b_comf_mps2 < p.fsm_demand_b_max_mps2)) {
+        return {Status::inconsistent, "fsm_demand_b_max_mps2"};
+    }
+    if (!(p.a_y_comf_mps2 < p.a_y_evasive_mps2)) {
+        return {Status::inconsistent, "a_y_comf_mps2"};
+    }
+    if (delay_to_ticks(p.tau_s, p.dt_s, p.tau_counting) < 0) {
+        return {Status::too_many_ticks, "tau_s"};
+    }
+    if (delay_to_ticks(p.tau_check_lane_s, p.dt_s, p.lane_check_counting) < 0) {
+        return {Status::too_many_ticks, "tau_check_lane_s"};
+    }
+    return {Status::ok, ""};
+}
+
+std::int32_t delay_to_ticks(real_t delay_s, real_t dt_s, DelayCounting counting) noexcept {
+    if (!is_finite(delay_s) || !is_finite(dt_s) || (delay_s < R(0.0)) || !(dt_s > R(0.0))) {
+        return -1;
+    }
+    if (counting == DelayCounting::jrc_float) {
+        // JRC: a counter starting at the delay, decreased by dt on each counted
+        // tick while it is still positive (0.5 - 5*0.1 = 2.8e-17 > 0: 6 ticks).
+        real_t counter = delay_s;
+        std::int32_t ticks = 0;
+        while (counter > R(0.0)) {
+            if (ticks >= kMaxDelayTicks) {
+                return -1;
+            }
+            counter -= dt_s;
+            ++ticks;
+        }
+        return ticks;
+    }
+    // Exact: ceil(delay/dt), but a quotient within a relative 1e-6 of an
+    // integer is that integer (0.75/0.1 = 7.4999.. -> 8; 0.5/0.1 = 5.0000..01 -> 5).
+    // Computed in double whatever real_t is: it runs once, at preparation.
+    const double quotient = static_cast<double>(delay_s) / static_cast<double>(dt_s);
+    if (quotient > static_cast<double>(kMaxDelayTicks)) {
+        return -1;
+    }
+    const double nearest = std::round(quotient);
+    const double tolerance = 1e-6 * ((nearest > 1.0) ? nearest : 1.0);
+    const double ticks = (std::fabs(quotient - nearest) <= tolerance) ? nearest : std::ceil(quotient);
+    return static_cast<std::int32_t>(ticks);
+}
+
+ValidationResult prepare(const Params& params, Setup& out) noexcept {
+    out = Setup{};
+    out.params = params;
+    const ValidationResult v = validate(params);
+    if (v.status != Status::ok) {
+        return v;
+    }
+    out.tau_ticks = delay_to_ticks(params.tau_s, params.dt_s, params.tau_counting);
+    out.lane_check_ticks = delay_to_ticks(params.tau_check_lane_s, params.dt_s, params.lane_check_counting);
+    out.decel_rise_per_tick_mps2 = params.decel_rise_limit_mps3 * params.dt_s;
+    out.t_lc_comf_s = lane_change_time_s(params.lane_width_m, params.a_y_comf_mps2, params.lat_jerk_mps3);
+    out.t_lc_evasive_s = lane_change_time_s(params.lane_width_m, params.a_y_evasive_mps2, params.lat_jerk_mps3);
+    out.valid = 1U;
+    return v;
+}
+
+}  // namespace fsmh
