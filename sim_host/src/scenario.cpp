@@ -1,0 +1,293 @@
+// fsmh-sim — the cut-in scenario (JRC_CUTIN.md, every step cited inline).
+#include "fsmh_sim/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fsmh_sim {
+
+namespace {
+
+// JRC_CUTIN.md "Constants": both vehicles 4.3 m x 1.9 m.
+constexpr double kVehicleLength_m = 4.3;
+constexpr double kVehicleWidth_m = 1.9;
+// Main horizon 35 s (350 samples at 10 Hz); cut-in lane offset 1.6 + 1.9 = 3.5 m;
+// lateral travel 3.5 m (35.0 // w at 10 Hz); pre-roll lateral ramp 1.5 m/s^2 (0.15 per 0.1 s).
+constexpr double kHorizon_s = 35.0;
+constexpr double kLateralTravel_m = 3.5;
+constexpr double kPrerollRamp_mps2 = 1.5;
+constexpr double kTtcCap_s = 4.0;
+
+double clampd(double v, double lo, double hi) { return std::max(lo, std::min(v, hi)); }
+
+/// Exact zero test without -Wfloat-equal noise (the reference compares with 0 exactly).
+bool is_zero(double v) { return std::fpclassify(v) == FP_ZERO; }
+
+struct Profile {
+    std::vector<double> x, y, vx, vy;
+};
+
+/// Positions per JRC_CUTIN.md: pre-roll summed backwards from p0 (sample k is
+/// p0 + sum_{j=k}^{n-1} (-v_j/rate)), then p0 itself, then the main profile as
+/// the running sum of speed, divided by the rate, plus p0 (sample 0 is p0 + v/rate).
+void fill_positions(const std::vector<double>& v, std::size_t n_pre, double p0, double rate,
+                    std::vector<double>& pos) {
+    pos.assign(v.size(), 0.0);
+    double back = 0.0;
+    for (std::size_t k = n_pre; k-- > 0;) {
+        back += -v[k] / rate;
+        pos[k] = p0 + back;
+    }
+    pos[n_pre] = p0;
+    double running = 0.0;
+    for (std::size_t k = n_pre + 1; k < v.size(); ++k) {
+        running += v[k];
+        pos[k] = running / rate + p0;
+    }
+}
+
+}  // namespace
+
+const char* param_set_name(ParamSet set) { return (set == ParamSet::jrc) ? "jrc" : "paper"; }
+
+fsmh::Params params_for(const SimConfig& config) {
+    fsmh::Params p = (config.param_set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
+    p.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(config.rate_hz));
+    return p;
+}
+
+double python_floor_div(double a, double b) {
+    // CPython float_floor_div: fmod-based, then floor with the 0.5 correction.
+    double mod = std::fmod(a, b);
+    double div = (a - mod) / b;
+    if (!is_zero(mod)) {
+        if ((b < 0.0) != (mod < 0.0)) {
+            mod += b;
+            div -= 1.0;
+        }
+    }
+    double floordiv;
+    if (!is_zero(div)) {
+        floordiv = std::floor(div);
+        if (div - floordiv > 0.5) {
+            floordiv += 1.0;
+        }
+    } else {
+        floordiv = std::copysign(0.0, a / b);
+    }
+    return floordiv;
+}
+
+CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& transport,
+                    std::vector<TraceRow>* trace) {
+    const double rate = static_cast<double>(config.rate_hz);
+    const fsmh::Params params = params_for(config);
+    const double u_e = spec.ego_kmh / 3.6;
+    const double u_c = spec.cutin_kmh / 3.6;
+    const double w = spec.lat_vel_mps;
+
+    // --- The cut-in's open-loop trajectory (JRC_CUTIN.md "The cut-in's trajectory").
+    const std::size_t n_main = static_cast<std::size_t>(std::lround(kHorizon_s * rate));
+    const double ramp_step = kPrerollRamp_mps2 / rate;
+    // numpy.arange(0, -w, -0.15) has ceil((stop - start)/step) elements: with
+    // the division rounded first (0.9/0.15 is exactly 6.0 in double: 6 samples).
+    const std::size_t n_pre = (w > 0.0) ? static_cast<std::size_t>(std::ceil((-w - 0.0) / (-ramp_step))) : 0U;
+    const double m_lat = (w > 0.0) ? (python_floor_div(kLateralTravel_m * rate, w) + 1.0) : 0.0;
+    const std::size_t n = n_pre + 1 + n_main;
+
+    Profile cut;
+    cut.vx.assign(n, u_c);
+    cut.vy.assign(n, 0.0);
+    for (std::size_t k = 0; k < n_pre; ++k) {
+        cut.vy[k] = static_cast<double>(k) * (-ramp_step);
+    }
+    cut.vy[n_pre] = -w;
+    for (std::size_t j = 0; j < n_main; ++j) {
+        cut.vy[n_pre + 1 + j] = (static_cast<double>(j) < m_lat) ? -w : 0.0;
+    }
+    fill_positions(cut.vx, n_pre, spec.long_dist_m + kVehicleLength_m, rate, cut.x);
+    fill_positions(cut.vy, n_pre, 1.6 + 1.9, rate, cut.y);
+
+    // --- The ego: same pre-roll at constant u_e, ending at x = 0 at index n_pre.
+    Profile ego;
+    ego.vx.assign(n, u_e);
+    ego.vy.assign(n, 0.0);
+    fill_positions(ego.vx, n_pre, 0.0, rate, ego.x);
+    ego.y.assign(n, 0.0);
+    std::vector<double> ego_ay(n, 0.0);
+
+    CaseResult r;
+    r.n_preroll = static_cast<std::int32_t>(n_pre);
+    r.n_samples = static_cast<std::int32_t>(n);
+    transport.begin_case(config.model);
+    bool ego_reacted = false;
+    const double half_len = kVehicleLength_m / 2.0;
+    const double half_w = kVehicleWidth_m / 2.0;
+    const double jerk_step = static_cast<double>(params.lat_jerk_mps3) / rate;
+    const bool lateral_limited = (config.lat_actuation == LatActuation::limited);
+    if (trace != nullptr) {
+        trace->clear();
+        trace->reserve(n);
+    }
+
+    // --- The closed loop (JRC_CUTIN.md "The closed loop"): i = 0 .. n-2.
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+        const std::size_t prev = (i == 0) ? (n - 1) : (i - 1);  // Python v[-1] at i = 0
+        fsmh::Perception in{};
+        in.ego_speed_mps = static_cast<fsmh::real_t>(ego.vx[i]);
+        in.ego_accel_mps2 = static_cast<fsmh::real_t>((ego.vx[i] - ego.vx[prev]) * rate);
+        in.ego_lat_pos_m = static_cast<fsmh::real_t>(ego.y[i]);
+        in.ego_lat_speed_mps = static_cast<fsmh::real_t>(ego.vy[i]);
+        // Sensor model: a target beyond the sensor's range is not reported. The
+        // default range (500 m) exceeds every distance at which a metric can be
+        // non-zero in these scenarios, so `ideal` still matches the reference.
+        in.target_present = (std::fabs(cut.x[i] - ego.x[i]) <= config.sensor_range_m) ? 1U : 0U;
+        in.target_rel_x_m = static_cast<fsmh::real_t>(cut.x[i] - ego.x[i]);
+        in.target_rel_y_m = static_cast<fsmh::real_t>(cut.y[i] - ego.y[i]);
+        in.target_speed_mps = static_cast<fsmh::real_t>(cut.vx[i]);
+        in.target_lat_speed_mps = static_cast<fsmh::real_t>(cut.vy[i]);
+        in.target_length_m = static_cast<fsmh::real_t>(kVehicleLength_m);
+        in.target_width_m = static_cast<fsmh::real_t>(kVehicleWidth_m);
+        in.left_lane_free = 1U;
+        in.right_lane_free = 1U;
+
+        const fsmh::Command cmd = transport.exchange(in);
+        r.faults_seen = static_cast<std::uint16_t>(r.faults_seen | cmd.faults);
+        const bool intervening = (cmd.phase != fsmh::Phase::nominal);
+        const std::int32_t idx = static_cast<std::int32_t>(i);
+        if (intervening && (r.react_step < 0)) {
+            r.react_step = idx;
+        }
+
+        // Telemetry of the metrics (max_pfs / max_cfs per model, see README).
+        if (config.model == fsmh::Model::fsm_lc) {
+            r.max_pfs = std::max(r.max_pfs, static_cast<double>(cmd.why.pfs_lc.value));
+        } else {
+            r.max_pfs = std::max(r.max_pfs, static_cast<double>(cmd.why.pfs.value));
+        }
+        if (config.model == fsmh::Model::fsm) {
+            r.max_cfs = std::max(r.max_cfs, static_cast<double>(cmd.why.cfs.value));
+        } else {
+            r.max_cfs = std::max(r.max_cfs, static_cast<double>(cmd.why.cfs_lc.value));
+        }
+        r.min_brake_ax = std::min(r.min_brake_ax, static_cast<double>(cmd.ax_mps2));
+        if (cmd.phase == fsmh::Phase::evasive && !r.steered) {
+            r.steered = true;
+            r.switch_step = idx;
+            const double gap = (std::fabs(cut.x[i] - ego.x[i]) - half_len) - half_len;
+            const double du = ego.vx[i] - cut.vx[i];
+            r.switch_ttc = (du > 0.0) ? gap / du : std::numeric_limits<double>::infinity();
+        }
+
+        // Ego speed for i+1 (step 2).
+        const double v = ego.vx[i];
+        double v_next;
+        if (!intervening && !ego_reacted) {
+            // Follow the profile speed (constant u_e), limited to +-1 m/s^2.
+            v_next = v + clampd(ego.vx[i + 1] - v, -1.0 / rate, 1.0 / rate);
+        } else if (!intervening) {
+            v_next = v;  // reacted before: hold, no re-acceleration
+        } else {
+            v_next = std::max(v + static_cast<double>(cmd.ax_mps2) / rate, 0.0);
+        }
+        ego_reacted = ego_reacted || intervening;
+        ego.vx[i + 1] = v_next;
+
+        // Lateral: commanded a_y, optionally rate-limited by the lateral jerk limit.
+        const double ay_cmd = static_cast<double>(cmd.ay_mps2);
+        const double ay = lateral_limited ? ego_ay[i] + clampd(ay_cmd - ego_ay[i], -jerk_step, jerk_step) : ay_cmd;
+        ego_ay[i + 1] = ay;
+        ego.vy[i + 1] = ego.vy[i] + ay / rate;
+
+        // Step 3: positions for i+1.
+        ego.x[i + 1] = ego.x[i] + ego.vx[i + 1] / rate;
+        ego.y[i + 1] = ego.y[i] + ego.vy[i + 1] / rate;
+
+        // Step 4: collision on the positions at index i.
+        const double dx = ego.x[i] - cut.x[i];
+        const double dy = ego.y[i] - cut.y[i];
+        const bool overlap = ((std::fabs(dy) - half_w) - half_w < 0.0) && ((std::fabs(dx) - half_len) - half_len < 0.0);
+        if (overlap && !r.crash) {
+            r.crash = true;
+            r.crash_step = idx;
+            r.crash_type = (ego.x[i] > cut.x[i]) ? 1 : 2;
+            r.impact_speed_ego = ego.vx[i];
+            r.impact_speed_rel = ego.vx[i] - cut.vx[i];
+        }
+        if (trace != nullptr) {
+            TraceRow row{};
+            row.index = idx;
+            row.time_s = static_cast<double>(i) / rate;
+            row.time_from_cutin_s = (static_cast<double>(i) - static_cast<double>(n_pre)) / rate;
+            row.ego_x_m = ego.x[i];
+            row.ego_y_m = ego.y[i];
+            row.ego_vx_mps = ego.vx[i];
+            row.ego_vy_mps = ego.vy[i];
+            row.ego_ax_mps2 = (ego.vx[i + 1] - ego.vx[i]) * rate;
+            row.ego_ay_mps2 = ego_ay[i + 1];
+            row.cut_x_m = cut.x[i];
+            row.cut_y_m = cut.y[i];
+            row.cut_vx_mps = cut.vx[i];
+            row.cut_vy_mps = cut.vy[i];
+            row.perception = in;
+            row.command = cmd;
+            row.overlap = overlap;
+            trace->push_back(row);
+        }
+    }
+    r.pfs_only = (r.react_step >= 0) && !r.steered && !r.crash;
+
+    // --- min_ttc over all samples (JRC_CUTIN.md "Outputs per case").
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    const double len_sum_half = (kVehicleLength_m + kVehicleLength_m) / 2.0;  // 4.3
+    double min_ttc = nan;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double h = (cut.x[k] - ego.x[k]) - len_sum_half;
+        const double du = ego.vx[k] - cut.vx[k];
+        double q;
+        if (!is_zero(du)) {
+            q = h / du;
+        } else {
+            q = (h > 0.0) ? inf : ((h < 0.0) ? -inf : nan);  // numpy division by zero
+        }
+        double ttc_lon = std::isnan(q) ? nan : std::min(q, kTtcCap_s);
+        if (du < 0.0) {
+            ttc_lon = kTtcCap_s;
+        }
+        if (h < -2.0 * kVehicleLength_m) {
+            ttc_lon = 10.0;
+        }
+        if ((h > -2.0 * kVehicleLength_m) && (h <= 0.0)) {
+            ttc_lon = 0.0;
+        }
+        const double g_y = (std::fabs(cut.y[k] - ego.y[k]) - half_w) - half_w;
+        double s = -cut.vy[k];
+        if (is_zero(s)) {
+            s = 0.001;
+        }
+        double ttc_lat = std::min(g_y / s, kTtcCap_s);
+        if (g_y < 0.0) {
+            ttc_lat = 0.0;
+        }
+        if (std::isnan(ttc_lon) || std::isnan(ttc_lat)) {
+            continue;  // np.maximum propagates NaN; np.nanmin ignores it
+        }
+        const double t = std::max(ttc_lon, ttc_lat);
+        if (std::isnan(min_ttc) || t < min_ttc) {
+            min_ttc = t;
+        }
+    }
+    r.min_ttc = min_ttc;
+    return r;
+}
+
+CaseResult run_case_ideal(const CaseSpec& spec, const SimConfig& config, std::vector<TraceRow>* trace) {
+    fsmh::Setup setup{};
+    (void)fsmh::prepare(params_for(config), setup);
+    IdealTransport transport(setup);
+    return run_case(spec, config, transport, trace);
+}
+
+}  // namespace fsmh_sim

@@ -1,0 +1,7 @@
+file(GLOB FSMH_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(test_sim ${FSMH_SIM_TEST_SOURCES})
+target_link_libraries(test_sim PRIVATE fsmh_sim Catch2::Catch2WithMain fsmh_warnings)
+# The reference data lives in ../shared beside the project root (DESIGN.md).
+get_filename_component(FSMH_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
+target_compile_definitions(test_sim PRIVATE FSMH_SHARED_DIR="${FSMH_SHARED_DIR}")
+catch_discover_tests(test_sim TEST_PREFIX "sim: " PROPERTIES LABELS "sim")
