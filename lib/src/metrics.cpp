@@ -129,9 +129,15 @@ PairGeometry pair_geometry(const Params& p, const Perception& in) noexcept {
     g.gap_m = (abs_dx - half_len_e) - half_len_t;
     g.gross_length_m = (abs_dx + half_len_e) + half_len_t;
     g.lat_gap_m = (abs_dy - half_w_e) - half_w_t;
-    // d|dy|/dt = sign(dy) (v_target - v_ego); closing is its negative.
-    const real_t rel_lat_speed = in.target_lat_speed_mps - in.ego_lat_speed_mps;
-    g.lat_closing_mps = (in.target_rel_y_m < R(0.0)) ? rel_lat_speed : -rel_lat_speed;
+    // Lateral approach speed for the gate (MODEL_SPEC.md "Threat gating" [decision]):
+    // by default the target's speed towards the ego plus the ego's speed away
+    // from it, so that an escape under way keeps the threat evaluated instead of
+    // releasing the gate mid-manoeuvre; optionally the physical closing rate
+    // -d|dy|/dt = -sign(dy) (v_target - v_ego). With a laterally still ego (FSM,
+    // JRC) both are the JRC s = -(target lateral speed).
+    const real_t ego_term = (p.lat_gate_relative != 0U) ? -in.ego_lat_speed_mps : in.ego_lat_speed_mps;
+    const real_t lat_speed_sum = in.target_lat_speed_mps + ego_term;
+    g.lat_closing_mps = (in.target_rel_y_m < R(0.0)) ? lat_speed_sum : -lat_speed_sum;
     g.target_behind = (in.target_rel_x_m < R(0.0)) ? 1U : 0U;
     g.overlap = ((g.gap_m < R(0.0)) && (g.lat_gap_m < R(0.0))) ? 1U : 0U;
     return g;

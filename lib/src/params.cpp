@@ -84,6 +84,9 @@ ValidationResult validate(const Params& p) noexcept {
     if (!counting_ok(p.lane_check_counting)) {
         return {Status::out_of_range, "lane_check_counting"};
     }
+    if (p.lat_gate_relative > 1U) {
+        return {Status::out_of_range, "lat_gate_relative"};
+    }
     if (p.fsm_h_brake_rise_limited > 1U) {
         return {Status::out_of_range, "fsm_h_brake_rise_limited"};
     }

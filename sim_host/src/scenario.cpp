@@ -1,6 +1,8 @@
 // fsmh-sim — the cut-in scenario (JRC_CUTIN.md, every step cited inline).
 #include "fsmh_sim/scenario.hpp"
 
+#include "fsmh_sim/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -17,7 +19,6 @@ constexpr double kVehicleWidth_m = 1.9;
 constexpr double kHorizon_s = 35.0;
 constexpr double kLateralTravel_m = 3.5;
 constexpr double kPrerollRamp_mps2 = 1.5;
-constexpr double kTtcCap_s = 4.0;
 
 double clampd(double v, double lo, double hi) { return std::max(lo, std::min(v, hi)); }
 
@@ -123,7 +124,6 @@ CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& tr
     transport.begin_case(config.model);
     bool ego_reacted = false;
     const double half_len = kVehicleLength_m / 2.0;
-    const double half_w = kVehicleWidth_m / 2.0;
     const double jerk_step = static_cast<double>(params.lat_jerk_mps3) / rate;
     const bool lateral_limited = (config.lat_actuation == LatActuation::limited);
     if (trace != nullptr) {
@@ -172,6 +172,9 @@ CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& tr
             r.max_cfs = std::max(r.max_cfs, static_cast<double>(cmd.why.cfs_lc.value));
         }
         r.min_brake_ax = std::min(r.min_brake_ax, static_cast<double>(cmd.ax_mps2));
+        if (cmd.phase == fsmh::Phase::evasive && cmd.why.cfs_lc.value > fsmh::R(0.0)) {
+            r.cfs_lc_steered = true;
+        }
         if (cmd.phase == fsmh::Phase::evasive && !r.steered) {
             r.steered = true;
             r.switch_step = idx;
@@ -205,9 +208,8 @@ CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& tr
         ego.y[i + 1] = ego.y[i] + ego.vy[i + 1] / rate;
 
         // Step 4: collision on the positions at index i.
-        const double dx = ego.x[i] - cut.x[i];
-        const double dy = ego.y[i] - cut.y[i];
-        const bool overlap = ((std::fabs(dy) - half_w) - half_w < 0.0) && ((std::fabs(dx) - half_len) - half_len < 0.0);
+        const bool overlap = footprints_overlap(ego.x[i] - cut.x[i], ego.y[i] - cut.y[i], kVehicleLength_m,
+                                                kVehicleWidth_m, kVehicleLength_m, kVehicleWidth_m);
         if (overlap && !r.crash) {
             r.crash = true;
             r.crash_step = idx;
@@ -238,44 +240,12 @@ CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& tr
     }
     r.pfs_only = (r.react_step >= 0) && !r.steered && !r.crash;
 
-    // --- min_ttc over all samples (JRC_CUTIN.md "Outputs per case").
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    const double inf = std::numeric_limits<double>::infinity();
-    const double len_sum_half = (kVehicleLength_m + kVehicleLength_m) / 2.0;  // 4.3
-    double min_ttc = nan;
+    // --- min_ttc over all samples (JRC_CUTIN.md "Outputs per case"): np.nanmin.
+    double min_ttc = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t k = 0; k < n; ++k) {
-        const double h = (cut.x[k] - ego.x[k]) - len_sum_half;
-        const double du = ego.vx[k] - cut.vx[k];
-        double q;
-        if (!is_zero(du)) {
-            q = h / du;
-        } else {
-            q = (h > 0.0) ? inf : ((h < 0.0) ? -inf : nan);  // numpy division by zero
-        }
-        double ttc_lon = std::isnan(q) ? nan : std::min(q, kTtcCap_s);
-        if (du < 0.0) {
-            ttc_lon = kTtcCap_s;
-        }
-        if (h < -2.0 * kVehicleLength_m) {
-            ttc_lon = 10.0;
-        }
-        if ((h > -2.0 * kVehicleLength_m) && (h <= 0.0)) {
-            ttc_lon = 0.0;
-        }
-        const double g_y = (std::fabs(cut.y[k] - ego.y[k]) - half_w) - half_w;
-        double s = -cut.vy[k];
-        if (is_zero(s)) {
-            s = 0.001;
-        }
-        double ttc_lat = std::min(g_y / s, kTtcCap_s);
-        if (g_y < 0.0) {
-            ttc_lat = 0.0;
-        }
-        if (std::isnan(ttc_lon) || std::isnan(ttc_lat)) {
-            continue;  // np.maximum propagates NaN; np.nanmin ignores it
-        }
-        const double t = std::max(ttc_lon, ttc_lat);
-        if (std::isnan(min_ttc) || t < min_ttc) {
+        const double t = ttc_sample(cut.x[k], ego.x[k], cut.y[k], ego.y[k], ego.vx[k], cut.vx[k], cut.vy[k],
+                                    kVehicleLength_m, kVehicleWidth_m);
+        if (!std::isnan(t) && (std::isnan(min_ttc) || t < min_ttc)) {
             min_ttc = t;
         }
     }

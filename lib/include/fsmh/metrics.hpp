@@ -48,7 +48,7 @@ struct PairGeometry {
     real_t gap_m;            ///< longitudinal bumper gap (|dx| - L_e/2) - L_t/2
     real_t gross_length_m;   ///< (|dx| + L_e/2) + L_t/2, the length to pass the target
     real_t lat_gap_m;        ///< (|dy| - W_e/2) - W_t/2, negative when laterally overlapping
-    real_t lat_closing_mps;  ///< rate at which |dy| shrinks (target and ego lateral motion)
+    real_t lat_closing_mps;  ///< lateral approach speed for the gate (Params::lat_gate_relative)
     std::uint8_t target_behind;  ///< 1: the ego's centre is ahead of the target's (dx < 0)
     std::uint8_t overlap;        ///< 1: gap < 0 and lat_gap < 0
 };
@@ -56,7 +56,7 @@ struct PairGeometry {
 PairGeometry pair_geometry(const Params& p, const Perception& in) noexcept;
 
 /// JRC threat gate (JRC_CUTIN.md "FSM check", steps 1-2), generalised to a
-/// laterally moving ego by using the relative closing speed [decision]:
+/// laterally moving ego through the approach speed of pair_geometry() [decision]:
 /// gate_ahead if the target is behind; gate_lateral if lat_gap > 0 and either
 /// nothing closes or the gap closes later than the ego passes
 /// (lat_gap/closing > gross_length/du + gate_time_margin); else `ramp`

@@ -32,6 +32,7 @@
 // | ego_length_m             | 4.3      | (0, 30]       | m      | JRC        |
 // | ego_width_m              | 1.9      | (0, 5]        | m      | JRC        |
 // | gate_time_margin_s       | 0.1      | [0, 10]       | s      | JRC        |
+// | lat_gate_relative        | 0        | 0 or 1        | -      | decision   |
 // | failsafe_decel_mps2      | 4.0      | [0, 20]       | m/s^2  | decision   |
 // | escape_side_if_centred   | +1 left  | -1 or +1      | -      | decision   |
 //
@@ -78,6 +79,9 @@ struct Params {
     real_t ego_length_m = R(4.3);
     real_t ego_width_m = R(1.9);
     real_t gate_time_margin_s = R(0.1);  ///< [JRC] "+ 0.1" in the lateral pass-time early-out
+    /// Lateral gate speed [decision]: 0 = target towards the ego plus ego away
+    /// from it (MODEL_SPEC.md wording, default); 1 = physical closing rate.
+    std::uint8_t lat_gate_relative = 0U;
 
     real_t failsafe_decel_mps2 = R(4.0);  ///< fault command: a_x = -this, a_y = 0
     std::int8_t escape_side_if_centred = 1;  ///< +1 left, -1 right, when the target is laterally centred

@@ -87,6 +87,7 @@ struct CaseResult {
     double max_cfs = 0.0;           ///< FSM: CFS; lateral models: max |CFS-LC|
     double min_ttc = 0.0;
     bool steered = false;           ///< any evasive tick
+    bool cfs_lc_steered = false;    ///< an evasive tick commanding a_y with CFS-LC > 0 (evasive, not PFS-LC comfort)
     bool pfs_only = false;          ///< reacted, never steered, no crash (braking alone resolved it)
     std::int32_t switch_step = -1;  ///< first evasive tick
     double switch_ttc = 0.0;        ///< gap/du at switch_step (valid when switch_step >= 0)

@@ -1,0 +1,60 @@
+// fsmh-sim — collision and TTC (formulas in geometry.hpp).
+#include "fsmh_sim/geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fsmh_sim {
+
+namespace {
+bool is_zero(double v) { return std::fpclassify(v) == FP_ZERO; }
+constexpr double kTtcCap_s = 4.0;
+}  // namespace
+
+bool footprints_overlap(double dx_m, double dy_m, double length_a_m, double width_a_m, double length_b_m,
+                        double width_b_m) {
+    const bool lateral = (std::fabs(dy_m) - width_a_m / 2.0) - width_b_m / 2.0 < 0.0;
+    const bool longitudinal = (std::fabs(dx_m) - length_a_m / 2.0) - length_b_m / 2.0 < 0.0;
+    return lateral && longitudinal;
+}
+
+double ttc_sample(double cut_x_m, double ego_x_m, double cut_y_m, double ego_y_m, double ego_speed_mps,
+                  double cut_speed_mps, double cut_lat_speed_mps, double length_m, double width_m) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    const double h = (cut_x_m - ego_x_m) - (length_m + length_m) / 2.0;
+    const double du = ego_speed_mps - cut_speed_mps;
+    double q;
+    if (!is_zero(du)) {
+        q = h / du;
+    } else {
+        q = (h > 0.0) ? inf : ((h < 0.0) ? -inf : nan);  // numpy's division by zero
+    }
+    double ttc_lon = std::isnan(q) ? nan : std::min(q, kTtcCap_s);
+    if (du < 0.0) {
+        ttc_lon = kTtcCap_s;
+    }
+    if (h < -2.0 * length_m) {
+        ttc_lon = 10.0;
+    }
+    if ((h > -2.0 * length_m) && (h <= 0.0)) {
+        ttc_lon = 0.0;
+    }
+    const double half_w = width_m / 2.0;
+    const double g_y = (std::fabs(cut_y_m - ego_y_m) - half_w) - half_w;
+    double s = -cut_lat_speed_mps;
+    if (is_zero(s)) {
+        s = 0.001;
+    }
+    double ttc_lat = std::min(g_y / s, kTtcCap_s);
+    if (g_y < 0.0) {
+        ttc_lat = 0.0;
+    }
+    if (std::isnan(ttc_lon) || std::isnan(ttc_lat)) {
+        return nan;  // np.maximum propagates NaN
+    }
+    return std::max(ttc_lon, ttc_lat);
+}
+
+}  // namespace fsmh_sim
