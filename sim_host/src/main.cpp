@@ -396,6 +396,12 @@ int cmd_case(int argc, char** argv) {
     }
     std::vector<fsmh_sim::TraceRow> rows;
     const fsmh_sim::CaseResult r = fsmh_sim::run_case_ideal(spec, config, &rows);
+    if (!trace_path.empty()) {
+        std::string err;
+        if (!fsmh_sim::write_file_atomic(trace_path, fsmh_sim::trace_csv(rows), err)) {
+            return failure(err);
+        }
+    }
     const double rate = static_cast<double>(config.rate_hz);
     std::printf("case: ego %s km/h, cut-in %s km/h, gap %s m, lateral %s m/s; model %s, param set %s, dt %s s, "
                 "lateral actuation %s\n",
@@ -425,10 +431,6 @@ int cmd_case(int argc, char** argv) {
     }
     std::printf("\nphase timeline:\n%s", fsmh_sim::phase_timeline(rows).c_str());
     if (!trace_path.empty()) {
-        std::string err;
-        if (!fsmh_sim::write_file_atomic(trace_path, fsmh_sim::trace_csv(rows), err)) {
-            return failure(err);
-        }
         std::printf("trace: %s (%zu ticks)\n", trace_path.c_str(), rows.size());
     }
     return 0;
@@ -438,8 +440,7 @@ int cmd_case(int argc, char** argv) {
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::cerr << kTopHelp;
-        return kExitUsage;
+        return usage_error("no command given: sweep or case");
     }
     const std::string cmd = argv[1];
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {

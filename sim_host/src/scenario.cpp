@@ -55,6 +55,11 @@ const char* param_set_name(ParamSet set) { return (set == ParamSet::jrc) ? "jrc"
 fsmh::Params params_for(const SimConfig& config) {
     fsmh::Params p = (config.param_set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
     p.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(config.rate_hz));
+    // MODEL_SPEC.md "Delays in ticks": the JRC float counting is used for the
+    // braking FSM's reaction delay only; the lateral models count exactly.
+    if (config.model != fsmh::Model::fsm) {
+        p.tau_counting = fsmh::DelayCounting::exact;
+    }
     return p;
 }
 

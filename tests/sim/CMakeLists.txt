@@ -5,3 +5,15 @@ target_link_libraries(test_sim PRIVATE fsmh_sim Catch2::Catch2WithMain fsmh_warn
 get_filename_component(FSMH_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
 target_compile_definitions(test_sim PRIVATE FSMH_SHARED_DIR="${FSMH_SHARED_DIR}")
 catch_discover_tests(test_sim TEST_PREFIX "sim: " PROPERTIES LABELS "sim")
+
+# End-to-end command-line checks (need /usr/bin/python3 for the CSV/JSON checks).
+foreach(mode reduced-sweep threads case-file trace errors)
+  add_test(NAME "sim: cli ${mode}"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${mode} $<TARGET_FILE:fsmh-sim> ${FSMH_SHARED_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli_${mode})
+  set_tests_properties("sim: cli ${mode}" PROPERTIES LABELS "sim;cli")
+endforeach()
+add_test(NAME "sim: cli full paper sweep"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh full-sweep $<TARGET_FILE:fsmh-sim> ${FSMH_SHARED_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_full)
+set_tests_properties("sim: cli full paper sweep" PROPERTIES LABELS "sim;slow")

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Install the Debian packages that fsmh's build, tests and main job need.
+# Safe to run twice: it installs only what is missing.
+set -euo pipefail
+
+packages=(
+  g++ make cmake binutils   # build (nm from binutils is used by a test)
+  catch2                    # unit tests (Catch2 v2.13)
+  python3                   # CSV/JSON checks in the end-to-end tests (/usr/bin/python3)
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} Debian packages present"
+  exit 0
+fi
+echo "setup: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

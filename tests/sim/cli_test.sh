@@ -1,0 +1,156 @@
+#!/usr/bin/env bash
+# End-to-end checks of the fsmh-sim command line. Usage: cli_test.sh MODE FSMH_SIM SHARED_DIR WORK_DIR
+set -u
+mode=$1; sim=$2; shared=$3; work=$4
+py=/usr/bin/python3
+rm -rf "$work"; mkdir -p "$work"
+fail() { echo "FAIL: $*"; exit 1; }
+
+# Expect a command to fail with a given exit code, print exactly one line on
+# stderr starting with "fsmh-sim: ", and print nothing on stdout.
+expect_error() {
+  local code=$1; shift
+  "$@" >"$work/out.txt" 2>"$work/err.txt"; local rc=$?
+  [ "$rc" -eq "$code" ] || fail "'$*' exited $rc, expected $code"
+  [ "$(wc -l <"$work/err.txt")" -eq 1 ] || fail "'$*' printed $(wc -l <"$work/err.txt") stderr lines: $(cat "$work/err.txt")"
+  grep -q '^fsmh-sim: ' "$work/err.txt" || fail "'$*' error line lacks the prefix: $(cat "$work/err.txt")"
+  [ ! -s "$work/out.txt" ] || fail "'$*' printed on stdout"
+}
+
+case "$mode" in
+reduced-sweep)
+  # Every 50th paper case, all three models: internal consistency of the outputs.
+  "$sim" sweep --grid paper --every 50 --out "$work/s" --threads 2 --quiet >"$work/report.txt" || fail "sweep failed"
+  grep -q 'Crashes by ego speed' "$work/report.txt" || fail "no crash table printed"
+  grep -q 'TTC at the brake-to-steer switch' "$work/report.txt" || fail "no switch TTC printed"
+  "$py" - "$work/s" <<'PY' || exit 1
+import csv, json, sys, collections
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/cases.csv")))
+s = json.load(open(d + "/summary.json"))
+n = s["cases"]
+assert n == 1512, n                      # ceil(75600 / 50)
+assert s["grid"] == "paper" and s["seed"] == 157 and s["every"] == 50
+models = ["fsm", "fsm-lc", "fsm-h"]
+assert list(s["models"]) == models
+ids = collections.defaultdict(set)
+for r in rows:
+    ids[r["model"]].add(int(r["case_id"]))
+for m in models:
+    assert ids[m] == set(range(n)), m     # every case exactly once per model
+    mr = [r for r in rows if r["model"] == m]
+    assert len(mr) == n
+    st = s["models"][m]
+    crashes = sum(r["crash"] == "True" for r in mr)
+    assert st["crashes"] == crashes, (m, st["crashes"], crashes)
+    assert sum(e["cases"] for e in st["by_ego_kmh"]) == n
+    assert sum(e["crashes"] for e in st["by_ego_kmh"]) == crashes
+    for e in st["by_ego_kmh"]:
+        assert e["crashes"] == sum(r["crash"] == "True" and float(r["ego_kmh"]) == e["ego_kmh"] for r in mr)
+    for r in mr:
+        crash = r["crash"] == "True"
+        assert (r["impact_speed_rel"] != "") == crash and (int(r["crash_step"]) >= 0) == crash
+        assert (r["crash_type"] != "0") == crash
+    if m == "fsm":
+        assert all(r["steered"] == "" and r["switch_step"] == "" for r in mr)
+    else:
+        steered = sum(r["steered"] == "True" for r in mr)
+        assert st["steered"] == steered
+        assert st["pfs_only"] == sum(r["pfs_only"] == "True" for r in mr)
+        # pfs_only: reacted, never steered, no crash
+        for r in mr:
+            if r["pfs_only"] == "True":
+                assert r["steered"] == "False" and r["crash"] == "False" and int(r["react_step"]) >= 0
+            assert (r["switch_step"] != "") == (r["steered"] == "True")
+        assert st["switch_ttc"]["count"] <= steered
+# FSM-LC never steers less than FSM-H needs to? No model claim; only: the lateral models crash less than FSM here.
+assert s["models"]["fsm-h"]["crashes"] < s["models"]["fsm"]["crashes"]
+print("reduced sweep consistent:", {m: s["models"][m]["crashes"] for m in models})
+PY
+  ;;
+threads)
+  # Same sweep with 1 and 2 threads, and run twice: byte-identical files.
+  "$sim" sweep --grid paper --every 25 --out "$work/t1" --threads 1 --quiet >/dev/null || fail "sweep (1 thread) failed"
+  "$sim" sweep --grid paper --every 25 --out "$work/t2" --threads 2 --quiet >/dev/null || fail "sweep (2 threads) failed"
+  "$sim" sweep --grid paper --every 25 --out "$work/t3" --threads 2 --quiet >/dev/null || fail "sweep (again) failed"
+  for f in cases.csv summary.json report.txt; do
+    cmp "$work/t1/$f" "$work/t2/$f" || fail "$f differs between 1 and 2 threads"
+    cmp "$work/t2/$f" "$work/t3/$f" || fail "$f differs run to run"
+  done
+  echo "1 and 2 threads, and two runs: byte-identical ($(wc -l <"$work/t1/cases.csv") lines)"
+  ;;
+case-file)
+  # A published case list runs as is: the JRC reference sample (extra columns ignored).
+  "$sim" sweep --cases "$shared/data/jrc_reference_sample.csv" --models fsm --param-set jrc --out "$work/c" --quiet \
+    >/dev/null || fail "sweep --cases failed"
+  "$py" - "$work/c" "$shared/data/jrc_reference_sample.csv" <<'PY' || exit 1
+import csv, sys
+ours = list(csv.DictReader(open(sys.argv[1] + "/cases.csv")))
+ref = list(csv.DictReader(open(sys.argv[2])))
+assert len(ours) == len(ref) == 1100
+for o, r in zip(ours, ref):
+    for k in ("ego_kmh", "cutin_kmh", "long_dist", "lat_vel"):
+        assert float(o[k]) == float(r[k]), (k, o[k], r[k])   # read exactly as written
+    if r["model"] == "FSM":
+        for k in ("crash", "crash_type", "crash_step", "react_step"):
+            assert o[k] == r[k], (k, o[k], r[k], r)
+print("case file: 1100 rows read as written; FSM rows agree with the reference")
+PY
+  ;;
+trace)
+  "$sim" case --ego 130 --cutin 50 --dist 50 --lat 1 --model fsm-h --trace "$work/trace.csv" >"$work/case.txt" \
+    || fail "case failed"
+  grep -q 'outcome: no collision' "$work/case.txt" || fail "FSM-H should avoid the illustrative case"
+  grep -q 'evasive' "$work/case.txt" || fail "no evasive phase in the timeline"
+  grep -q 't_from_cutin_s' "$work/case.txt" || fail "timeline lacks cut-in relative time"
+  "$py" - "$work/trace.csv" <<'PY' || exit 1
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 350 + 7, len(rows)        # loop indices 0 .. 349 + n with n = 7
+need = ["ego_x_m", "ego_y_m", "ego_vx_mps", "ego_vy_mps", "ego_ax_mps2", "ego_ay_mps2", "cut_x_m", "cut_y_m",
+        "pfs", "pfs_safe_m", "pfs_unsafe_m", "cfs_lc", "cfs_lc_safe_m", "cfs_lc_unsafe_m", "phase", "faults"]
+for k in need:
+    assert k in rows[0], k
+assert {r["phase"] for r in rows} >= {"nominal", "perceiving", "lane_check", "evasive"}
+print("trace ok:", len(rows), "ticks")
+PY
+  "$sim" case --ego 130 --cutin 50 --dist 50 --lat 1 --model fsm >"$work/fsm.txt" || fail "case fsm failed"
+  grep -q 'outcome: COLLISION at tick 42' "$work/fsm.txt" || fail "FSM should collide at tick 42"
+  ;;
+errors)
+  expect_error 2 "$sim"
+  expect_error 2 "$sim" bogus
+  expect_error 2 "$sim" sweep --grid paper
+  expect_error 2 "$sim" sweep --out "$work/e"
+  expect_error 2 "$sim" sweep --grid nowhere --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --cases x.csv --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --models fsm,lqr --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --threads 0 --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --dt 0.03 --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --param-set best --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --out
+  expect_error 2 "$sim" case --ego 130 --cutin 50 --dist 50 --model fsm
+  expect_error 2 "$sim" case --ego fast --cutin 50 --dist 50 --lat 1 --model fsm
+  expect_error 2 "$sim" case --ego 130 --cutin 50 --dist -5 --lat 1 --model fsm
+  expect_error 2 "$sim" case --ego 130 --cutin 50 --dist 50 --lat 1 --model fsm-x
+  expect_error 1 "$sim" sweep --cases "$work/missing.csv" --out "$work/e"
+  printf 'ego_kmh,cutin_kmh,long_dist\n100,50,20\n' >"$work/bad1.csv"
+  expect_error 1 "$sim" sweep --cases "$work/bad1.csv" --out "$work/e"
+  printf 'ego_kmh,cutin_kmh,long_dist,lat_vel\n100,50,20,abc\n' >"$work/bad2.csv"
+  expect_error 1 "$sim" sweep --cases "$work/bad2.csv" --out "$work/e"
+  expect_error 1 "$sim" case --ego 130 --cutin 50 --dist 50 --lat 1 --model fsm --trace /nonexistent/dir/t.csv
+  # No output file may be left behind by a failed run.
+  [ ! -e "$work/e/cases.csv" ] && [ ! -e "$work/e/summary.json" ] || fail "a failed run left output files"
+  [ -z "$(ls -A "$work/e" 2>/dev/null)" ] || fail "a failed run left files: $(ls -A "$work/e")"
+  "$sim" --help | grep -q 'sweep' || fail "--help"
+  "$sim" sweep --help | grep -q -- '--cases FILE' || fail "sweep --help"
+  "$sim" case --help | grep -q -- '--trace FILE' || fail "case --help"
+  echo "errors: every bad invocation gave one line and the right exit code"
+  ;;
+full-sweep)
+  # The full 75,600-case paper sweep, all three models (label slow; seconds here).
+  "$sim" sweep --grid paper --out "$work/full" --threads 2 --quiet | tee "$work/report.txt" || fail "full sweep failed"
+  [ "$(($(wc -l <"$work/full/cases.csv") - 1))" -eq $((75600 * 3)) ] || fail "cases.csv row count"
+  ;;
+*) fail "unknown mode $mode" ;;
+esac
