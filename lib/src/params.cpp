@@ -49,7 +49,8 @@ bool counting_ok(DelayCounting c) noexcept {
 ValidationResult validate(const Params& p) noexcept {
     // One row per real-valued field, in declaration order: the first failing row
     // is the one validate() names. Bounds mirror the table in params.hpp.
-    const RangeRule kRules[] = {
+    // static constexpr: a read-only table, not state (no mutable statics anywhere in lib/).
+    static constexpr RangeRule kRules[] = {
         {"dt_s", &Params::dt_s, R(1e-4), R(1.0), true, true},
         {"tau_s", &Params::tau_s, R(0.0), R(10.0), true, true},
         {"tau_check_lane_s", &Params::tau_check_lane_s, R(0.0), R(10.0), true, true},

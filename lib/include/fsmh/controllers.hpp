@@ -72,6 +72,7 @@ struct AnyState {
     fsm_h::State fsm_h;
 };
 void reset(AnyState& state, Model model) noexcept;
+/// Dispatches on state.model; a model tag outside the enum gives the fail-safe with fault::kParams.
 Command step(const Setup& setup, const Perception& in, AnyState& state) noexcept;
 
 /// "fsm", "fsm-lc", "fsm-h" (static strings).
