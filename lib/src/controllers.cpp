@@ -460,6 +460,14 @@ Command step(const Setup& setup, const Perception& in, AnyState& state) noexcept
     return failsafe_command(setup, fault::kParams);
 }
 
+Params params_for_model(const Params& set, Model model) noexcept {
+    Params p = set;
+    if (model != Model::fsm) {
+        p.tau_counting = DelayCounting::exact;
+    }
+    return p;
+}
+
 const char* model_name(Model model) noexcept {
     switch (model) {
         case Model::fsm:

@@ -310,6 +310,9 @@ int cmd_sweep(int argc, char** argv) {
         std::cerr << "fsmh-sim: paper grid seed " << meta.seed << "\n";
     }
     const fsmh_sim::SweepResult result = fsmh_sim::run_sweep(req);
+    if (!result.error.empty()) {
+        return failure(result.error);
+    }
     const std::string report = fsmh_sim::report_text(req, result, meta);
     std::string err;
     if (!fsmh_sim::write_file_atomic(out_dir + "/cases.csv", fsmh_sim::cases_csv(req, result), err) ||

@@ -25,10 +25,6 @@ double clampd(double v, double lo, double hi) { return std::max(lo, std::min(v, 
 /// Exact zero test without -Wfloat-equal noise (the reference compares with 0 exactly).
 bool is_zero(double v) { return std::fpclassify(v) == FP_ZERO; }
 
-struct Profile {
-    std::vector<double> x, y, vx, vy;
-};
-
 /// Positions per JRC_CUTIN.md: pre-roll summed backwards from p0 (sample k is
 /// p0 + sum_{j=k}^{n-1} (-v_j/rate)), then p0 itself, then the main profile as
 /// the running sum of speed, divided by the rate, plus p0 (sample 0 is p0 + v/rate).
@@ -52,15 +48,35 @@ void fill_positions(const std::vector<double>& v, std::size_t n_pre, double p0, 
 
 const char* param_set_name(ParamSet set) { return (set == ParamSet::jrc) ? "jrc" : "paper"; }
 
+fsmh::Params params_for(ParamSet set, std::int32_t rate_hz, fsmh::Model model) {
+    fsmh::Params p = (set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
+    p.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(rate_hz));
+    return fsmh::params_for_model(p, model);
+}
+
 fsmh::Params params_for(const SimConfig& config) {
-    fsmh::Params p = (config.param_set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
-    p.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(config.rate_hz));
-    // MODEL_SPEC.md "Delays in ticks": the JRC float counting is used for the
-    // braking FSM's reaction delay only; the lateral models count exactly.
-    if (config.model != fsmh::Model::fsm) {
-        p.tau_counting = fsmh::DelayCounting::exact;
+    return params_for(config.param_set, config.rate_hz, config.model);
+}
+
+IdealTransport::IdealTransport(const SimConfig& config, std::size_t slots) : states_(slots) {
+    for (int m = 0; m < 3; ++m) {
+        (void)fsmh::prepare(params_for(config.param_set, config.rate_hz, static_cast<fsmh::Model>(m)), setups_[m]);
     }
-    return p;
+    for (auto& st : states_) {
+        fsmh::reset(st, fsmh::Model::fsm);
+    }
+}
+
+void IdealTransport::begin_case(std::size_t slot, fsmh::Model model) { fsmh::reset(states_[slot], model); }
+
+bool IdealTransport::exchange(std::size_t count, const std::uint8_t* active, const std::int32_t* /*tick*/,
+                              const fsmh::Perception* in, fsmh::Command* out) {
+    for (std::size_t k = 0; k < count; ++k) {
+        if (active[k] != 0U) {
+            out[k] = fsmh::step(setups_[static_cast<int>(states_[k].model)], in[k], states_[k]);
+        }
+    }
+    return true;
 }
 
 double python_floor_div(double a, double b) {
@@ -85,170 +101,179 @@ double python_floor_div(double a, double b) {
     return floordiv;
 }
 
-CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& transport,
-                    std::vector<TraceRow>* trace) {
-    const double rate = static_cast<double>(config.rate_hz);
+CaseRunner::CaseRunner(const CaseSpec& spec, const SimConfig& config, std::vector<TraceRow>* trace)
+    : config_(config), trace_(trace) {
+    rate_ = static_cast<double>(config.rate_hz);
     const fsmh::Params params = params_for(config);
-    const double u_e = spec.ego_kmh / 3.6;
+    u_e_ = spec.ego_kmh / 3.6;
     const double u_c = spec.cutin_kmh / 3.6;
     const double w = spec.lat_vel_mps;
 
     // --- The cut-in's open-loop trajectory (JRC_CUTIN.md "The cut-in's trajectory").
-    const std::size_t n_main = static_cast<std::size_t>(std::lround(kHorizon_s * rate));
-    const double ramp_step = kPrerollRamp_mps2 / rate;
+    const std::size_t n_main = static_cast<std::size_t>(std::lround(kHorizon_s * rate_));
+    const double ramp_step = kPrerollRamp_mps2 / rate_;
     // numpy.arange(0, -w, -0.15) has ceil((stop - start)/step) elements: with
     // the division rounded first (0.9/0.15 is exactly 6.0 in double: 6 samples).
-    const std::size_t n_pre = (w > 0.0) ? static_cast<std::size_t>(std::ceil((-w - 0.0) / (-ramp_step))) : 0U;
-    const double m_lat = (w > 0.0) ? (python_floor_div(kLateralTravel_m * rate, w) + 1.0) : 0.0;
-    const std::size_t n = n_pre + 1 + n_main;
+    n_pre_ = (w > 0.0) ? static_cast<std::size_t>(std::ceil((-w - 0.0) / (-ramp_step))) : 0U;
+    const double m_lat = (w > 0.0) ? (python_floor_div(kLateralTravel_m * rate_, w) + 1.0) : 0.0;
+    n_ = n_pre_ + 1 + n_main;
 
-    Profile cut;
-    cut.vx.assign(n, u_c);
-    cut.vy.assign(n, 0.0);
-    for (std::size_t k = 0; k < n_pre; ++k) {
-        cut.vy[k] = static_cast<double>(k) * (-ramp_step);
+    cut_vx_.assign(n_, u_c);
+    cut_vy_.assign(n_, 0.0);
+    for (std::size_t k = 0; k < n_pre_; ++k) {
+        cut_vy_[k] = static_cast<double>(k) * (-ramp_step);
     }
-    cut.vy[n_pre] = -w;
+    cut_vy_[n_pre_] = -w;
     for (std::size_t j = 0; j < n_main; ++j) {
-        cut.vy[n_pre + 1 + j] = (static_cast<double>(j) < m_lat) ? -w : 0.0;
+        cut_vy_[n_pre_ + 1 + j] = (static_cast<double>(j) < m_lat) ? -w : 0.0;
     }
-    fill_positions(cut.vx, n_pre, spec.long_dist_m + kVehicleLength_m, rate, cut.x);
-    fill_positions(cut.vy, n_pre, 1.6 + 1.9, rate, cut.y);
+    fill_positions(cut_vx_, n_pre_, spec.long_dist_m + kVehicleLength_m, rate_, cut_x_);
+    fill_positions(cut_vy_, n_pre_, 1.6 + 1.9, rate_, cut_y_);
 
     // --- The ego: same pre-roll at constant u_e, ending at x = 0 at index n_pre.
-    Profile ego;
-    ego.vx.assign(n, u_e);
-    ego.vy.assign(n, 0.0);
-    fill_positions(ego.vx, n_pre, 0.0, rate, ego.x);
-    ego.y.assign(n, 0.0);
-    std::vector<double> ego_ay(n, 0.0);
+    ego_vx_.assign(n_, u_e_);
+    ego_vy_.assign(n_, 0.0);
+    fill_positions(ego_vx_, n_pre_, 0.0, rate_, ego_x_);
+    ego_y_.assign(n_, 0.0);
+    ego_ay_.assign(n_, 0.0);
 
-    CaseResult r;
-    r.n_preroll = static_cast<std::int32_t>(n_pre);
-    r.n_samples = static_cast<std::int32_t>(n);
-    transport.begin_case(config.model);
-    bool ego_reacted = false;
+    r_.n_preroll = static_cast<std::int32_t>(n_pre_);
+    r_.n_samples = static_cast<std::int32_t>(n_);
+    jerk_step_ = static_cast<double>(params.lat_jerk_mps3) / rate_;
+    if (trace_ != nullptr) {
+        trace_->clear();
+        trace_->reserve(n_);
+    }
+    make_perception();
+}
+
+void CaseRunner::make_perception() {
+    const std::size_t i = i_;
+    const std::size_t prev = (i == 0) ? (n_ - 1) : (i - 1);  // Python v[-1] at i = 0
+    fsmh::Perception in{};
+    in.ego_speed_mps = static_cast<fsmh::real_t>(ego_vx_[i]);
+    in.ego_accel_mps2 = static_cast<fsmh::real_t>((ego_vx_[i] - ego_vx_[prev]) * rate_);
+    in.ego_lat_pos_m = static_cast<fsmh::real_t>(ego_y_[i]);
+    in.ego_lat_speed_mps = static_cast<fsmh::real_t>(ego_vy_[i]);
+    // Sensor model: a target beyond the sensor's range is not reported. The
+    // default range (500 m) exceeds every distance at which a metric can be
+    // non-zero in these scenarios, so `ideal` still matches the reference.
+    in.target_present = (std::fabs(cut_x_[i] - ego_x_[i]) <= config_.sensor_range_m) ? 1U : 0U;
+    in.target_rel_x_m = static_cast<fsmh::real_t>(cut_x_[i] - ego_x_[i]);
+    in.target_rel_y_m = static_cast<fsmh::real_t>(cut_y_[i] - ego_y_[i]);
+    in.target_speed_mps = static_cast<fsmh::real_t>(cut_vx_[i]);
+    in.target_lat_speed_mps = static_cast<fsmh::real_t>(cut_vy_[i]);
+    in.target_length_m = static_cast<fsmh::real_t>(kVehicleLength_m);
+    in.target_width_m = static_cast<fsmh::real_t>(kVehicleWidth_m);
+    in.left_lane_free = 1U;
+    in.right_lane_free = 1U;
+    in_ = in;
+}
+
+void CaseRunner::apply(const fsmh::Command& cmd) {
+    const std::size_t i = i_;
+    const double rate = rate_;
     const double half_len = kVehicleLength_m / 2.0;
-    const double jerk_step = static_cast<double>(params.lat_jerk_mps3) / rate;
-    const bool lateral_limited = (config.lat_actuation == LatActuation::limited);
-    if (trace != nullptr) {
-        trace->clear();
-        trace->reserve(n);
+    CaseResult& r = r_;
+    r.faults_seen = static_cast<std::uint16_t>(r.faults_seen | cmd.faults);
+    const bool intervening = (cmd.phase != fsmh::Phase::nominal);
+    const std::int32_t idx = static_cast<std::int32_t>(i);
+    if (intervening && (r.react_step < 0)) {
+        r.react_step = idx;
     }
 
-    // --- The closed loop (JRC_CUTIN.md "The closed loop"): i = 0 .. n-2.
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-        const std::size_t prev = (i == 0) ? (n - 1) : (i - 1);  // Python v[-1] at i = 0
-        fsmh::Perception in{};
-        in.ego_speed_mps = static_cast<fsmh::real_t>(ego.vx[i]);
-        in.ego_accel_mps2 = static_cast<fsmh::real_t>((ego.vx[i] - ego.vx[prev]) * rate);
-        in.ego_lat_pos_m = static_cast<fsmh::real_t>(ego.y[i]);
-        in.ego_lat_speed_mps = static_cast<fsmh::real_t>(ego.vy[i]);
-        // Sensor model: a target beyond the sensor's range is not reported. The
-        // default range (500 m) exceeds every distance at which a metric can be
-        // non-zero in these scenarios, so `ideal` still matches the reference.
-        in.target_present = (std::fabs(cut.x[i] - ego.x[i]) <= config.sensor_range_m) ? 1U : 0U;
-        in.target_rel_x_m = static_cast<fsmh::real_t>(cut.x[i] - ego.x[i]);
-        in.target_rel_y_m = static_cast<fsmh::real_t>(cut.y[i] - ego.y[i]);
-        in.target_speed_mps = static_cast<fsmh::real_t>(cut.vx[i]);
-        in.target_lat_speed_mps = static_cast<fsmh::real_t>(cut.vy[i]);
-        in.target_length_m = static_cast<fsmh::real_t>(kVehicleLength_m);
-        in.target_width_m = static_cast<fsmh::real_t>(kVehicleWidth_m);
-        in.left_lane_free = 1U;
-        in.right_lane_free = 1U;
-
-        const fsmh::Command cmd = transport.exchange(in);
-        r.faults_seen = static_cast<std::uint16_t>(r.faults_seen | cmd.faults);
-        const bool intervening = (cmd.phase != fsmh::Phase::nominal);
-        const std::int32_t idx = static_cast<std::int32_t>(i);
-        if (intervening && (r.react_step < 0)) {
-            r.react_step = idx;
-        }
-
-        // Telemetry of the metrics (max_pfs / max_cfs per model, see README).
-        if (config.model == fsmh::Model::fsm_lc) {
-            r.max_pfs = std::max(r.max_pfs, static_cast<double>(cmd.why.pfs_lc.value));
-        } else {
-            r.max_pfs = std::max(r.max_pfs, static_cast<double>(cmd.why.pfs.value));
-        }
-        if (config.model == fsmh::Model::fsm) {
-            r.max_cfs = std::max(r.max_cfs, static_cast<double>(cmd.why.cfs.value));
-        } else {
-            r.max_cfs = std::max(r.max_cfs, static_cast<double>(cmd.why.cfs_lc.value));
-        }
-        r.min_brake_ax = std::min(r.min_brake_ax, static_cast<double>(cmd.ax_mps2));
-        if (cmd.phase == fsmh::Phase::evasive && cmd.why.cfs_lc.value > fsmh::R(0.0)) {
-            r.cfs_lc_steered = true;
-        }
-        if (cmd.phase == fsmh::Phase::evasive && !r.steered) {
-            r.steered = true;
-            r.switch_step = idx;
-            const double gap = (std::fabs(cut.x[i] - ego.x[i]) - half_len) - half_len;
-            const double du = ego.vx[i] - cut.vx[i];
-            r.switch_ttc = (du > 0.0) ? gap / du : std::numeric_limits<double>::infinity();
-        }
-
-        // Ego speed for i+1 (step 2).
-        const double v = ego.vx[i];
-        double v_next;
-        if (!intervening && !ego_reacted) {
-            // Follow the profile speed (constant u_e), limited to +-1 m/s^2.
-            v_next = v + clampd(ego.vx[i + 1] - v, -1.0 / rate, 1.0 / rate);
-        } else if (!intervening) {
-            v_next = v;  // reacted before: hold, no re-acceleration
-        } else {
-            v_next = std::max(v + static_cast<double>(cmd.ax_mps2) / rate, 0.0);
-        }
-        ego_reacted = ego_reacted || intervening;
-        ego.vx[i + 1] = v_next;
-
-        // Lateral: commanded a_y, optionally rate-limited by the lateral jerk limit.
-        const double ay_cmd = static_cast<double>(cmd.ay_mps2);
-        const double ay = lateral_limited ? ego_ay[i] + clampd(ay_cmd - ego_ay[i], -jerk_step, jerk_step) : ay_cmd;
-        ego_ay[i + 1] = ay;
-        ego.vy[i + 1] = ego.vy[i] + ay / rate;
-
-        // Step 3: positions for i+1.
-        ego.x[i + 1] = ego.x[i] + ego.vx[i + 1] / rate;
-        ego.y[i + 1] = ego.y[i] + ego.vy[i + 1] / rate;
-
-        // Step 4: collision on the positions at index i.
-        const bool overlap = footprints_overlap(ego.x[i] - cut.x[i], ego.y[i] - cut.y[i], kVehicleLength_m,
-                                                kVehicleWidth_m, kVehicleLength_m, kVehicleWidth_m);
-        if (overlap && !r.crash) {
-            r.crash = true;
-            r.crash_step = idx;
-            r.crash_type = (ego.x[i] > cut.x[i]) ? 1 : 2;
-            r.impact_speed_ego = ego.vx[i];
-            r.impact_speed_rel = ego.vx[i] - cut.vx[i];
-        }
-        if (trace != nullptr) {
-            TraceRow row{};
-            row.index = idx;
-            row.time_s = static_cast<double>(i) / rate;
-            row.time_from_cutin_s = (static_cast<double>(i) - static_cast<double>(n_pre)) / rate;
-            row.ego_x_m = ego.x[i];
-            row.ego_y_m = ego.y[i];
-            row.ego_vx_mps = ego.vx[i];
-            row.ego_vy_mps = ego.vy[i];
-            row.ego_ax_mps2 = (ego.vx[i + 1] - ego.vx[i]) * rate;
-            row.ego_ay_mps2 = ego_ay[i + 1];
-            row.cut_x_m = cut.x[i];
-            row.cut_y_m = cut.y[i];
-            row.cut_vx_mps = cut.vx[i];
-            row.cut_vy_mps = cut.vy[i];
-            row.perception = in;
-            row.command = cmd;
-            row.overlap = overlap;
-            trace->push_back(row);
-        }
+    // Telemetry of the metrics (max_pfs / max_cfs per model, see README).
+    if (config_.model == fsmh::Model::fsm_lc) {
+        r.max_pfs = std::max(r.max_pfs, static_cast<double>(cmd.why.pfs_lc.value));
+    } else {
+        r.max_pfs = std::max(r.max_pfs, static_cast<double>(cmd.why.pfs.value));
     }
+    if (config_.model == fsmh::Model::fsm) {
+        r.max_cfs = std::max(r.max_cfs, static_cast<double>(cmd.why.cfs.value));
+    } else {
+        r.max_cfs = std::max(r.max_cfs, static_cast<double>(cmd.why.cfs_lc.value));
+    }
+    r.min_brake_ax = std::min(r.min_brake_ax, static_cast<double>(cmd.ax_mps2));
+    if (cmd.phase == fsmh::Phase::evasive && cmd.why.cfs_lc.value > fsmh::R(0.0)) {
+        r.cfs_lc_steered = true;
+    }
+    if (cmd.phase == fsmh::Phase::evasive && !r.steered) {
+        r.steered = true;
+        r.switch_step = idx;
+        const double gap = (std::fabs(cut_x_[i] - ego_x_[i]) - half_len) - half_len;
+        const double du = ego_vx_[i] - cut_vx_[i];
+        r.switch_ttc = (du > 0.0) ? gap / du : std::numeric_limits<double>::infinity();
+    }
+
+    // Ego speed for i+1 (step 2).
+    const double v = ego_vx_[i];
+    double v_next;
+    if (!intervening && !ego_reacted_) {
+        // Follow the profile speed (constant u_e), limited to +-1 m/s^2.
+        v_next = v + clampd(ego_vx_[i + 1] - v, -1.0 / rate, 1.0 / rate);
+    } else if (!intervening) {
+        v_next = v;  // reacted before: hold, no re-acceleration
+    } else {
+        v_next = std::max(v + static_cast<double>(cmd.ax_mps2) / rate, 0.0);
+    }
+    ego_reacted_ = ego_reacted_ || intervening;
+    ego_vx_[i + 1] = v_next;
+
+    // Lateral: commanded a_y, optionally rate-limited by the lateral jerk limit.
+    const double ay_cmd = static_cast<double>(cmd.ay_mps2);
+    const double ay = (config_.lat_actuation == LatActuation::limited)
+                          ? ego_ay_[i] + clampd(ay_cmd - ego_ay_[i], -jerk_step_, jerk_step_)
+                          : ay_cmd;
+    ego_ay_[i + 1] = ay;
+    ego_vy_[i + 1] = ego_vy_[i] + ay / rate;
+
+    // Step 3: positions for i+1.
+    ego_x_[i + 1] = ego_x_[i] + ego_vx_[i + 1] / rate;
+    ego_y_[i + 1] = ego_y_[i] + ego_vy_[i + 1] / rate;
+
+    // Step 4: collision on the positions at index i.
+    const bool overlap = footprints_overlap(ego_x_[i] - cut_x_[i], ego_y_[i] - cut_y_[i], kVehicleLength_m,
+                                            kVehicleWidth_m, kVehicleLength_m, kVehicleWidth_m);
+    if (overlap && !r.crash) {
+        r.crash = true;
+        r.crash_step = idx;
+        r.crash_type = (ego_x_[i] > cut_x_[i]) ? 1 : 2;
+        r.impact_speed_ego = ego_vx_[i];
+        r.impact_speed_rel = ego_vx_[i] - cut_vx_[i];
+    }
+    if (trace_ != nullptr) {
+        TraceRow row{};
+        row.index = idx;
+        row.time_s = static_cast<double>(i) / rate;
+        row.time_from_cutin_s = (static_cast<double>(i) - static_cast<double>(n_pre_)) / rate;
+        row.ego_x_m = ego_x_[i];
+        row.ego_y_m = ego_y_[i];
+        row.ego_vx_mps = ego_vx_[i];
+        row.ego_vy_mps = ego_vy_[i];
+        row.ego_ax_mps2 = (ego_vx_[i + 1] - ego_vx_[i]) * rate;
+        row.ego_ay_mps2 = ego_ay_[i + 1];
+        row.cut_x_m = cut_x_[i];
+        row.cut_y_m = cut_y_[i];
+        row.cut_vx_mps = cut_vx_[i];
+        row.cut_vy_mps = cut_vy_[i];
+        row.perception = in_;
+        row.command = cmd;
+        row.overlap = overlap;
+        trace_->push_back(row);
+    }
+    ++i_;
+    if (!done()) {
+        make_perception();
+    }
+}
+
+CaseResult CaseRunner::finish() {
+    CaseResult& r = r_;
     r.pfs_only = (r.react_step >= 0) && !r.steered && !r.crash;
-
     // --- min_ttc over all samples (JRC_CUTIN.md "Outputs per case"): np.nanmin.
     double min_ttc = std::numeric_limits<double>::quiet_NaN();
-    for (std::size_t k = 0; k < n; ++k) {
-        const double t = ttc_sample(cut.x[k], ego.x[k], cut.y[k], ego.y[k], ego.vx[k], cut.vx[k], cut.vy[k],
+    for (std::size_t k = 0; k < n_; ++k) {
+        const double t = ttc_sample(cut_x_[k], ego_x_[k], cut_y_[k], ego_y_[k], ego_vx_[k], cut_vx_[k], cut_vy_[k],
                                     kVehicleLength_m, kVehicleWidth_m);
         if (!std::isnan(t) && (std::isnan(min_ttc) || t < min_ttc)) {
             min_ttc = t;
@@ -258,10 +283,26 @@ CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& tr
     return r;
 }
 
+CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& transport,
+                    std::vector<TraceRow>* trace) {
+    CaseRunner runner(spec, config, trace);
+    transport.begin_case(0, config.model);
+    const std::uint8_t active = 1U;
+    while (!runner.done()) {
+        fsmh::Command cmd{};
+        const std::int32_t tick = runner.tick();
+        if (!transport.exchange(1, &active, &tick, &runner.perception(), &cmd)) {
+            CaseResult failed;
+            failed.ok = false;
+            return failed;
+        }
+        runner.apply(cmd);
+    }
+    return runner.finish();
+}
+
 CaseResult run_case_ideal(const CaseSpec& spec, const SimConfig& config, std::vector<TraceRow>* trace) {
-    fsmh::Setup setup{};
-    (void)fsmh::prepare(params_for(config), setup);
-    IdealTransport transport(setup);
+    IdealTransport transport(config, 1);
     return run_case(spec, config, transport, trace);
 }
 

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -156,14 +157,7 @@ std::string format_double(double v) {
 
 TransportFactory ideal_transport_factory() {
     return [](const SimConfig& config) -> std::unique_ptr<Transport> {
-        struct OwningIdeal final : Transport {
-            explicit OwningIdeal(const SimConfig& c) : ideal(setup) { (void)fsmh::prepare(params_for(c), setup); }
-            void begin_case(fsmh::Model m) override { ideal.begin_case(m); }
-            fsmh::Command exchange(const fsmh::Perception& in) override { return ideal.exchange(in); }
-            fsmh::Setup setup{};
-            IdealTransport ideal;
-        };
-        return std::make_unique<OwningIdeal>(config);
+        return std::make_unique<IdealTransport>(config, 1U);
     };
 }
 
@@ -175,32 +169,81 @@ SweepResult run_sweep(const SweepRequest& request) {
     const std::size_t n_models = request.models.size();
     out.results.assign(n_models, std::vector<CaseResult>(n_cases));
     const std::size_t total = n_cases * n_models;
-    const std::size_t chunk = 64;
     std::atomic<std::size_t> next{0};
     std::atomic<std::size_t> done{0};
+    std::atomic<bool> failed{false};
+    std::mutex error_mutex;
     const auto t0 = std::chrono::steady_clock::now();
 
+    // Each worker owns one transport and keeps its slots busy: a slot that
+    // finishes its case takes the next (model, case) job. Results land at the
+    // job's index, so the output does not depend on the number of threads or slots.
     auto worker = [&]() {
-        std::vector<std::unique_ptr<Transport>> transports(n_models);
-        for (std::size_t m = 0; m < n_models; ++m) {
-            SimConfig c = request.base;
-            c.model = request.models[m];
-            transports[m] = request.transport(c);
+        std::unique_ptr<Transport> transport = request.transport(request.base);
+        if (!transport) {
+            std::lock_guard<std::mutex> lock(error_mutex);
+            if (out.error.empty()) {
+                out.error = "cannot create the transport";
+            }
+            failed.store(true);
+            return;
+        }
+        const std::size_t n_slots = std::max<std::size_t>(1U, transport->slots());
+        std::vector<std::unique_ptr<CaseRunner>> runners(n_slots);
+        std::vector<std::size_t> job_of(n_slots, 0);
+        std::vector<std::uint8_t> active(n_slots, 0U);
+        std::vector<std::int32_t> ticks(n_slots, 0);
+        std::vector<fsmh::Perception> in(n_slots);
+        std::vector<fsmh::Command> cmds(n_slots);
+        auto load = [&](std::size_t k) {
+            const std::size_t job = next.fetch_add(1);
+            if (job >= total || failed.load()) {
+                runners[k].reset();
+                active[k] = 0U;
+                return;
+            }
+            SimConfig config = request.base;
+            config.model = request.models[job / n_cases];
+            job_of[k] = job;
+            runners[k] = std::make_unique<CaseRunner>(request.cases[job % n_cases], config, nullptr);
+            transport->begin_case(k, config.model);
+            active[k] = 1U;
+        };
+        for (std::size_t k = 0; k < n_slots; ++k) {
+            load(k);
         }
         for (;;) {
-            const std::size_t begin = next.fetch_add(chunk);
-            if (begin >= total) {
+            bool any = false;
+            for (std::size_t k = 0; k < n_slots; ++k) {
+                if (active[k] != 0U) {
+                    in[k] = runners[k]->perception();
+                    ticks[k] = runners[k]->tick();
+                    any = true;
+                }
+            }
+            if (!any) {
                 break;
             }
-            const std::size_t end = std::min(total, begin + chunk);
-            for (std::size_t job = begin; job < end; ++job) {
-                const std::size_t m = job / n_cases;
-                const std::size_t c = job % n_cases;
-                SimConfig config = request.base;
-                config.model = request.models[m];
-                out.results[m][c] = run_case(request.cases[c], config, *transports[m], nullptr);
+            if (!transport->exchange(n_slots, active.data(), ticks.data(), in.data(), cmds.data())) {
+                std::lock_guard<std::mutex> lock(error_mutex);
+                if (out.error.empty()) {
+                    out.error = transport->error();
+                }
+                failed.store(true);
+                break;
             }
-            done.fetch_add(end - begin);
+            for (std::size_t k = 0; k < n_slots; ++k) {
+                if (active[k] == 0U) {
+                    continue;
+                }
+                runners[k]->apply(cmds[k]);
+                if (runners[k]->done()) {
+                    const std::size_t job = job_of[k];
+                    out.results[job / n_cases][job % n_cases] = runners[k]->finish();
+                    done.fetch_add(1);
+                    load(k);
+                }
+            }
         }
     };
 

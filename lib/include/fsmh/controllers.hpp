@@ -75,6 +75,11 @@ void reset(AnyState& state, Model model) noexcept;
 /// Dispatches on state.model; a model tag outside the enum gives the fail-safe with fault::kParams.
 Command step(const Setup& setup, const Perception& in, AnyState& state) noexcept;
 
+/// The parameters a model runs with from a parameter set: the JRC float
+/// counting of tau applies to the braking FSM only (MODEL_SPEC.md "Delays in
+/// ticks"); FSM-LC and FSM-H count their delays exactly.
+Params params_for_model(const Params& set, Model model) noexcept;
+
 /// "fsm", "fsm-lc", "fsm-h" (static strings).
 const char* model_name(Model model) noexcept;
 const char* phase_name(Phase phase) noexcept;

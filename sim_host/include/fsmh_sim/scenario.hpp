@@ -39,29 +39,41 @@ struct SimConfig {
     double sensor_range_m = 500.0;               ///< targets farther than this (|dx|) are not perceived
 };
 
-/// The parameters a configuration runs with (param set, dt = 1/rate).
+/// The parameters a configuration runs with: param set, dt = 1/rate, and the
+/// per-model delay counting of fsmh::params_for_model.
 fsmh::Params params_for(const SimConfig& config);
+fsmh::Params params_for(ParamSet set, std::int32_t rate_hz, fsmh::Model model);
 
-/// Interface between the world loop and the reference: `ideal` hands the
-/// Perception to step() directly; later transports encode it onto a bus.
+/// Interface between the world loop and the reference. A transport serves
+/// `slots()` cases side by side in lockstep (bus transports multiplex them on
+/// the wire; in-process transports just keep one controller per slot). One
+/// call to exchange() is one tick for every active slot.
 class Transport {
 public:
     virtual ~Transport() = default;
-    /// Start a new case (the controller state is reset).
-    virtual void begin_case(fsmh::Model model) = 0;
-    virtual fsmh::Command exchange(const fsmh::Perception& in) = 0;
+    virtual std::size_t slots() const { return 1U; }
+    /// Start a new case in `slot` (its controller is reset before its next step).
+    virtual void begin_case(std::size_t slot, fsmh::Model model) = 0;
+    /// One lockstep tick: for each slot k < count with active[k] != 0, hand
+    /// in[k] (at case-local tick tick[k]) to the reference and fill out[k].
+    virtual bool exchange(std::size_t count, const std::uint8_t* active, const std::int32_t* tick,
+                          const fsmh::Perception* in, fsmh::Command* out) = 0;
+    /// One line describing a failure of exchange() (bus transports).
+    virtual std::string error() const { return {}; }
 };
 
 /// In-process, no quantisation (paper reproduction).
 class IdealTransport final : public Transport {
 public:
-    explicit IdealTransport(const fsmh::Setup& setup) : setup_(setup) {}
-    void begin_case(fsmh::Model model) override { fsmh::reset(state_, model); }
-    fsmh::Command exchange(const fsmh::Perception& in) override { return fsmh::step(setup_, in, state_); }
+    IdealTransport(const SimConfig& config, std::size_t slots);
+    std::size_t slots() const override { return states_.size(); }
+    void begin_case(std::size_t slot, fsmh::Model model) override;
+    bool exchange(std::size_t count, const std::uint8_t* active, const std::int32_t* tick,
+                  const fsmh::Perception* in, fsmh::Command* out) override;
 
 private:
-    const fsmh::Setup& setup_;
-    fsmh::AnyState state_{};
+    fsmh::Setup setups_[3]{};
+    std::vector<fsmh::AnyState> states_;
 };
 
 /// One tick of a trace: world truth, what the controller saw and answered.
@@ -77,6 +89,7 @@ struct TraceRow {
 };
 
 struct CaseResult {
+    bool ok = true;                ///< false: the transport failed (bus error); the rest is meaningless
     bool crash = false;
     std::int32_t crash_type = 0;   ///< 0 none, 1 ego ahead of the cut-in's centre, 2 behind
     std::int32_t crash_step = -1;
@@ -97,7 +110,39 @@ struct CaseResult {
     std::uint16_t faults_seen = 0;
 };
 
-/// Run one case. `trace`, if given, receives one row per loop index.
+/// One case as a steppable closed loop (JRC_CUTIN.md "The closed loop"), so
+/// that a transport can run several side by side. Usage:
+///   CaseRunner r(spec, config, trace); while (!r.done()) r.apply(step(r.perception())); r.finish();
+class CaseRunner {
+public:
+    CaseRunner(const CaseSpec& spec, const SimConfig& config, std::vector<TraceRow>* trace);
+    bool done() const { return i_ + 1U >= n_; }
+    std::int32_t tick() const { return static_cast<std::int32_t>(i_); }
+    /// What the ego's sensors report at the current index i.
+    const fsmh::Perception& perception() const { return in_; }
+    /// Apply the reference's command for index i and advance to i + 1.
+    void apply(const fsmh::Command& cmd);
+    /// Outcome (computes min_ttc over all samples); call once done().
+    CaseResult finish();
+
+private:
+    void make_perception();
+    SimConfig config_;
+    double rate_ = 10.0;
+    double u_e_ = 0.0;
+    double jerk_step_ = 0.0;
+    std::size_t n_ = 0;
+    std::size_t n_pre_ = 0;
+    std::size_t i_ = 0;
+    std::vector<double> cut_x_, cut_y_, cut_vx_, cut_vy_;
+    std::vector<double> ego_x_, ego_y_, ego_vx_, ego_vy_, ego_ay_;
+    bool ego_reacted_ = false;
+    fsmh::Perception in_{};
+    CaseResult r_;
+    std::vector<TraceRow>* trace_ = nullptr;
+};
+
+/// Run one case in slot 0 of a transport. `trace`, if given, receives one row per loop index.
 CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& transport,
                     std::vector<TraceRow>* trace);
 

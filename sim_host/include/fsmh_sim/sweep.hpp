@@ -30,7 +30,8 @@ bool read_case_file(const std::string& path, std::vector<CaseSpec>& cases, std::
 /// Shortest decimal that reads back to the same double (like Python's repr).
 std::string format_double(double v);
 
-/// Makes a fresh transport for one worker thread (each worker owns its own).
+/// Makes a fresh transport for one worker thread (each worker owns its own;
+/// the configuration's model field is irrelevant: models vary per slot).
 using TransportFactory = std::function<std::unique_ptr<Transport>(const SimConfig&)>;
 TransportFactory ideal_transport_factory();
 
@@ -47,6 +48,7 @@ struct SweepResult {
     /// results[m][c]: model index m (in request order), case c.
     std::vector<std::vector<CaseResult>> results;
     double wall_s = 0.0;
+    std::string error;  ///< non-empty: a transport failed and the results are incomplete
 };
 
 SweepResult run_sweep(const SweepRequest& request);
