@@ -5,9 +5,14 @@ add_library(fsmh_sim STATIC
   src/scenario.cpp
   src/sweep.cpp
   src/trace.cpp
-  src/geometry.cpp)
+  src/geometry.cpp
+  src/bus_transport.cpp)
 target_include_directories(fsmh_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fsmh_sim PUBLIC fsmh::lib Threads::Threads PRIVATE fsmh_warnings)
+target_link_libraries(fsmh_sim PUBLIC fsmh::lib fsmh::can fsmh::ecu_core fsmh_port_os Threads::Threads PRIVATE fsmh_warnings)
 
 add_executable(fsmh-sim src/main.cpp)
 target_link_libraries(fsmh-sim PRIVATE fsmh_sim fsmh_warnings)
+
+# fsmh-report (host tool, /usr/bin/python3 + Debian's matplotlib/numpy/scipy): copied next to fsmh-sim,
+# which it runs for the illustrative case by default. Usage: fsmh-report SWEEP_DIR [--sim FSMH_SIM].
+configure_file(report/fsmh_report.py ${CMAKE_CURRENT_BINARY_DIR}/fsmh-report COPYONLY)

@@ -10,9 +10,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "fsmh_sim/bus_transport.hpp"
 #include "fsmh_sim/scenario.hpp"
 #include "fsmh_sim/sweep.hpp"
 #include "fsmh_sim/trace.hpp"
@@ -59,6 +61,11 @@ const char* kSweepHelp =
     "  --every K            run every K-th case only (reduced sweeps; default 1)\n"
     "  --param-set NAME     paper (default) or jrc\n"
     "  --lat-actuation M    unlimited (default with paper) or limited (J_y rate limit; default with jrc)\n"
+    "  --transport T        ideal (default), codec, loopback or socketcan (see README: data path)\n"
+    "  --bus IFACE          SocketCAN interface for --transport socketcan (fsmh-ecu --lockstep runs there)\n"
+    "  --slots N            cases run side by side on the bus, 1..16 (default 16 for bus transports)\n"
+    "  --log FILE           write every frame of the run as a can-utils candump log (bus transports)\n"
+    "  --fast-forward       stop exchanging with the reference once a case is inert (same results, faster)\n"
     "  --quiet              no progress line on stderr\n";
 
 const char* kCaseHelp =
@@ -70,7 +77,7 @@ const char* kCaseHelp =
     "  --lat MPS            cut-in lateral speed, m/s (0: no cut-in)\n"
     "  --model NAME         fsm, fsm-lc or fsm-h\n"
     "  --trace FILE         write a per-tick CSV with every signal\n"
-    "  --dt S, --param-set NAME, --lat-actuation M   as for sweep\n";
+    "  --dt S, --param-set NAME, --lat-actuation M, --transport T, --bus IFACE, --log FILE   as for sweep\n";
 
 bool parse_double(const std::string& text, double& out) {
     if (text.empty()) {
@@ -110,6 +117,10 @@ struct CommonOptions {
     double dt_s = 0.1;
     std::string param_set = "paper";
     std::string lat_actuation;  // empty: the param set's default
+    std::string transport = "ideal";
+    std::string bus;            // socketcan interface
+    long long slots = 0;        // 0: default per transport
+    std::string log_path;       // candump log of the run's frames (loopback, socketcan)
 };
 
 std::string apply_common(const CommonOptions& o, SimConfig& config) {
@@ -139,10 +150,34 @@ std::string apply_common(const CommonOptions& o, SimConfig& config) {
     return "";
 }
 
+/// The transport factory of the common options, or an error message.
+std::string transport_from(const CommonOptions& o, fsmh_sim::TransportFactory& factory, std::string& name,
+                           std::size_t& slots) {
+    fsmh_sim::TransportKind kind{};
+    if (!fsmh_sim::parse_transport(o.transport, kind)) {
+        return "--transport must be ideal, codec, loopback or socketcan, not '" + o.transport + "'";
+    }
+    if (kind == fsmh_sim::TransportKind::socketcan && o.bus.empty()) {
+        return "--transport socketcan needs --bus IFACE (an fsmh-ecu --lockstep must run on it)";
+    }
+    if (kind != fsmh_sim::TransportKind::socketcan && !o.bus.empty()) {
+        return "--bus is only for --transport socketcan";
+    }
+    const bool wire = (kind == fsmh_sim::TransportKind::loopback || kind == fsmh_sim::TransportKind::socketcan);
+    if (!o.log_path.empty() && !wire) {
+        return "--log needs a bus transport (loopback or socketcan)";
+    }
+    slots = (o.slots > 0) ? static_cast<std::size_t>(o.slots) : (wire ? 16U : 1U);
+    name = fsmh_sim::transport_name(kind);
+    factory = fsmh_sim::make_transport_factory(kind, slots, o.bus, o.log_path);
+    return "";
+}
+
 /// Consume a common option at argv[i]; returns 1 if consumed (i advanced), 0 if not, -1 on error.
 int take_common(int argc, char** argv, int& i, CommonOptions& o, std::string& err) {
     const std::string a = argv[i];
-    if (a != "--dt" && a != "--param-set" && a != "--lat-actuation") {
+    if (a != "--dt" && a != "--param-set" && a != "--lat-actuation" && a != "--transport" && a != "--bus" &&
+        a != "--slots" && a != "--log") {
         return 0;
     }
     if (i + 1 >= argc) {
@@ -157,6 +192,17 @@ int take_common(int argc, char** argv, int& i, CommonOptions& o, std::string& er
         }
     } else if (a == "--param-set") {
         o.param_set = v;
+    } else if (a == "--transport") {
+        o.transport = v;
+    } else if (a == "--bus") {
+        o.bus = v;
+    } else if (a == "--slots") {
+        if (!parse_int(v, o.slots) || o.slots < 1 || o.slots > 16) {
+            err = "--slots needs a whole number in 1..16, not '" + v + "'";
+            return -1;
+        }
+    } else if (a == "--log") {
+        o.log_path = v;
     } else {
         o.lat_actuation = v;
     }
@@ -193,6 +239,7 @@ int cmd_sweep(int argc, char** argv) {
     long long seed = static_cast<long long>(fsmh_sim::kDefaultPaperSeed);
     long long every = 1;
     bool quiet = false;
+    bool fast_forward = false;
     CommonOptions common;
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
@@ -210,6 +257,10 @@ int cmd_sweep(int argc, char** argv) {
         }
         if (a == "--quiet") {
             quiet = true;
+            continue;
+        }
+        if (a == "--fast-forward") {
+            fast_forward = true;
             continue;
         }
         if (i + 1 >= argc) {
@@ -298,8 +349,19 @@ int cmd_sweep(int argc, char** argv) {
     for (std::size_t k = 0; k < cases.size(); k += static_cast<std::size_t>(every)) {
         req.cases.push_back(cases[k]);
     }
+    {
+        std::size_t slots = 1;
+        const std::string err = transport_from(common, req.transport, meta.transport, slots);
+        if (!err.empty()) {
+            return usage_error(err);
+        }
+        if (meta.transport != "ideal" && meta.transport != "codec" && threads != 1) {
+            return usage_error("--transport " + meta.transport + " runs one ECU: use --threads 1");
+        }
+    }
     req.threads = static_cast<std::int32_t>(threads);
     req.progress = !quiet;
+    req.base.fast_forward = fast_forward;
     {
         std::string err;
         if (!make_dir(out_dir, err)) {
@@ -397,8 +459,29 @@ int cmd_case(int argc, char** argv) {
             return usage_error(err);
         }
     }
+    fsmh_sim::TransportFactory factory;
+    std::string transport_name;
+    std::size_t slots = 1;
+    {
+        CommonOptions one = common;
+        one.slots = 1;
+        const std::string err = transport_from(one, factory, transport_name, slots);
+        if (!err.empty()) {
+            return usage_error(err);
+        }
+    }
     std::vector<fsmh_sim::TraceRow> rows;
-    const fsmh_sim::CaseResult r = fsmh_sim::run_case_ideal(spec, config, &rows);
+    fsmh_sim::CaseResult r;
+    {
+        std::unique_ptr<fsmh_sim::Transport> transport = factory(config);
+        if (!transport->error().empty()) {
+            return failure(transport->error());
+        }
+        r = fsmh_sim::run_case(spec, config, *transport, &rows);
+        if (!r.ok) {
+            return failure(transport->error());
+        }
+    }
     if (!trace_path.empty()) {
         std::string err;
         if (!fsmh_sim::write_file_atomic(trace_path, fsmh_sim::trace_csv(rows), err)) {
@@ -407,12 +490,13 @@ int cmd_case(int argc, char** argv) {
     }
     const double rate = static_cast<double>(config.rate_hz);
     std::printf("case: ego %s km/h, cut-in %s km/h, gap %s m, lateral %s m/s; model %s, param set %s, dt %s s, "
-                "lateral actuation %s\n",
+                "lateral actuation %s, transport %s\n",
                 fsmh_sim::format_double(spec.ego_kmh).c_str(), fsmh_sim::format_double(spec.cutin_kmh).c_str(),
                 fsmh_sim::format_double(spec.long_dist_m).c_str(), fsmh_sim::format_double(spec.lat_vel_mps).c_str(),
                 fsmh::model_name(config.model), fsmh_sim::param_set_name(config.param_set),
                 fsmh_sim::format_double(1.0 / rate).c_str(),
-                config.lat_actuation == fsmh_sim::LatActuation::limited ? "limited" : "unlimited");
+                config.lat_actuation == fsmh_sim::LatActuation::limited ? "limited" : "unlimited",
+                transport_name.c_str());
     std::printf("cut-in starts at tick %d (t = %.2f s)\n", r.n_preroll, r.n_preroll / rate);
     if (r.crash) {
         std::printf("outcome: COLLISION at tick %d (t = %.2f s, %.2f s after the cut-in start), type %d, "

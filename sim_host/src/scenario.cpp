@@ -261,9 +261,62 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
         row.overlap = overlap;
         trace_->push_back(row);
     }
+    last_cmd_ = cmd;
+    has_last_ = true;
     ++i_;
     if (!done()) {
         make_perception();
+    }
+}
+
+bool CaseRunner::inert() const {
+    if (!has_last_ || done()) {
+        return false;
+    }
+    const fsmh::Command& c = last_cmd_;
+    const bool zero = (c.phase == fsmh::Phase::nominal) && (c.faults == 0U) &&
+                      !(c.ax_mps2 < fsmh::R(0.0)) && !(c.ax_mps2 > fsmh::R(0.0)) &&
+                      !(c.ay_mps2 < fsmh::R(0.0)) && !(c.ay_mps2 > fsmh::R(0.0));
+    const std::size_t i = i_;
+    const bool still = (std::fpclassify(ego_vy_[i]) == FP_ZERO) && (std::fpclassify(ego_ay_[i]) == FP_ZERO);
+    if (!zero || !still) {
+        return false;
+    }
+    const double ahead_gap = (ego_x_[i] - cut_x_[i]) - kVehicleLength_m;  // > 0: ego fully ahead
+    const double behind_gap = (cut_x_[i] - ego_x_[i]) - kVehicleLength_m;  // > 0: ego fully behind
+    const double v = ego_vx_[i];
+    const double u = cut_vx_[i];
+    // (a) Ahead and not slower: the gate's "ego ahead" early-out holds for ever,
+    // so every metric is 0 and every model nominal.
+    if (ahead_gap > 0.0 && v >= u) {
+        return true;
+    }
+    // (b) Behind, not faster: the gap never shrinks, CFS/CFS-LC are 0 (du <= 0),
+    // and PFS/PFS-LC stay 0 if they are 0 now with a margin (S is constant: both
+    // speeds are constant while nominal).
+    if (behind_gap > 0.0 && v <= u) {
+        // Distances from the world (the wire does not carry Metric::dist_m); a
+        // 2 cm margin covers the wire's 0.01 m resolution of S.
+        constexpr double kMargin_m = 0.02;
+        const double pfs_gap_margin = static_cast<double>(fsmh::Params{}.pfs_gap_margin_m);
+        auto safe = [&](const fsmh::Metric& m, double dist) {
+            return m.branch == fsmh::Branch::not_evaluated ||
+                   (m.branch == fsmh::Branch::safe && dist - static_cast<double>(m.safe_dist_m) > kMargin_m);
+        };
+        auto zero_metric = [](const fsmh::Metric& m) {
+            return !(m.value > fsmh::R(0.0)) && !(m.value < fsmh::R(0.0));
+        };
+        return safe(c.why.pfs, behind_gap - pfs_gap_margin) && safe(c.why.pfs_lc, behind_gap) &&
+               zero_metric(c.why.cfs) && zero_metric(c.why.cfs_lc);
+    }
+    return false;
+}
+
+void CaseRunner::fast_forward() {
+    fsmh::Command nominal{};
+    nominal.phase = fsmh::Phase::nominal;
+    while (!done()) {
+        apply(nominal);
     }
 }
 
@@ -297,6 +350,9 @@ CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& tr
             return failed;
         }
         runner.apply(cmd);
+        if (config.fast_forward && trace == nullptr && runner.inert()) {
+            runner.fast_forward();
+        }
     }
     return runner.finish();
 }

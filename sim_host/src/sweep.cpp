@@ -237,6 +237,9 @@ SweepResult run_sweep(const SweepRequest& request) {
                     continue;
                 }
                 runners[k]->apply(cmds[k]);
+                if (request.base.fast_forward && runners[k]->inert()) {
+                    runners[k]->fast_forward();
+                }
                 if (runners[k]->done()) {
                     const std::size_t job = job_of[k];
                     out.results[job / n_cases][job % n_cases] = runners[k]->finish();

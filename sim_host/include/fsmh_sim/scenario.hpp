@@ -37,6 +37,11 @@ struct SimConfig {
     std::int32_t rate_hz = 10;                   ///< 10 (JRC) or 100; dt = 1/rate_hz
     LatActuation lat_actuation = LatActuation::unlimited;
     double sensor_range_m = 500.0;               ///< targets farther than this (|dx|) are not perceived
+    /// End the exchange with the reference once the rest of the case is inert
+    /// (CaseRunner::inert()): the remaining ticks are run with the nominal
+    /// command the reference would give. Outcomes are unchanged (tested on the
+    /// full paper grid); traces are not available for skipped ticks.
+    bool fast_forward = false;
 };
 
 /// The parameters a configuration runs with: param set, dt = 1/rate, and the
@@ -124,6 +129,13 @@ public:
     void apply(const fsmh::Command& cmd);
     /// Outcome (computes min_ttc over all samples); call once done().
     CaseResult finish();
+    /// True when no future command can differ from nominal zero and no future
+    /// tick can change the outcome: the ego is fully ahead of the target and not
+    /// slower, or fully behind, not faster, and every metric safely 0; the last
+    /// command nominal; no lateral motion. Only after apply().
+    bool inert() const;
+    /// Run the remaining ticks with the nominal zero command (see inert()).
+    void fast_forward();
 
 private:
     void make_perception();
@@ -137,6 +149,8 @@ private:
     std::vector<double> cut_x_, cut_y_, cut_vx_, cut_vy_;
     std::vector<double> ego_x_, ego_y_, ego_vx_, ego_vy_, ego_ay_;
     bool ego_reacted_ = false;
+    fsmh::Command last_cmd_{};
+    bool has_last_ = false;
     fsmh::Perception in_{};
     CaseResult r_;
     std::vector<TraceRow>* trace_ = nullptr;

@@ -1,0 +1,137 @@
+// fsmh — the ECU core: frames in, reference step, frames out. Shared by the
+// fsmh-ecu program (SocketCAN) and the simulator's loopback transport, so the
+// two run the very same code. Heap-free: every table is a fixed array sized at
+// compile time (kMaxSlots); nothing here allocates, throws or reads a clock
+// (times are handed in by the caller).
+//
+// Reactions (documented in port/README.md):
+// - A frame with a wrong DLC, a bad CRC or a repeated alive counter is rejected
+//   and counted; a skipped counter (frames lost) is accepted and counted. Any of
+//   these makes the next step of that slot command the fail-safe, with the wire
+//   fault bit set (fsmh_can::wire_fault), and the status frame says so.
+// - A perception message not received for more than timeout_cycles of its
+//   cycle time is stale: the slot commands the fail-safe (kTimeout) until it
+//   arrives again. Lockstep counts cycles as syncs of the slot (10 Hz: one sync
+//   = 100 ms); real time counts CLOCK_MONOTONIC nanoseconds.
+// - Unknown ids are counted and ignored.
+// - Fail-safe = the library's fail-safe command (a_x = -failsafe_decel, a_y = 0,
+//   phase fault); the controller is not stepped on such a tick.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "fsmh/controllers.hpp"
+#include "fsmh_can/e2e.hpp"
+#include "fsmh_can/frame.hpp"
+#include "fsmh_can/fsmh_codec.hpp"
+
+namespace fsmh_port {
+
+constexpr std::size_t kMaxSlots = fsmh_can::kMaxSlots;
+/// Frames one step of one slot can produce: command, 4 metric explanations, lateral explanation.
+constexpr std::size_t kMaxTxPerStep = 6U;
+/// Upper bound of frames one on_frame()/on_cycle() call can append (all slots + status).
+constexpr std::size_t kMaxTxPerCall = kMaxSlots * kMaxTxPerStep + 1U;
+
+enum class EcuMode : std::uint8_t { lockstep = 0, realtime = 1 };
+
+struct EcuConfig {
+    fsmh::Params params{};            ///< parameter set incl. dt; per model via params_for_model
+    std::uint8_t slots = 1U;          ///< 1..kMaxSlots
+    EcuMode mode = EcuMode::lockstep;
+    std::int32_t timeout_cycles = 3;  ///< stale after this many cycle times (1..100)
+    /// Real time only: default model of every slot until a sync frame says otherwise.
+    fsmh::Model default_model = fsmh::Model::fsm_h;
+};
+
+struct EcuCounters {
+    std::uint32_t rx_frames;
+    std::uint32_t rx_crc_errors;
+    std::uint32_t rx_dlc_errors;
+    std::uint32_t rx_counter_repeated;
+    std::uint32_t rx_counter_skipped;
+    std::uint32_t rx_unknown_id;
+    std::uint32_t rx_wrong_direction;  ///< ECU->SIM ids seen on the ECU's input
+    std::uint32_t rx_early;            ///< real time: arrived < 0.5 cycle after the previous one
+    std::uint32_t rx_late;             ///< real time: arrived > 1.5 cycles after the previous one
+    std::uint32_t timeouts;            ///< steps commanded fail-safe for a stale message
+    std::uint32_t failsafe_steps;      ///< steps commanded fail-safe for any reason
+    std::uint32_t steps;
+    std::uint32_t sync_out_of_sequence;
+    std::uint32_t overruns;            ///< real time: set by the caller (the loop owns time)
+};
+
+class EcuCore {
+public:
+    /// Validate and prepare (one Setup per model). False on invalid parameters;
+    /// `bad_field` then names the field.
+    bool init(const EcuConfig& config, const char*& bad_field) noexcept;
+
+    /// Lockstep and real time: take one received frame. In lockstep a sync
+    /// frame steps its slot and appends that step's frames (and, for slot 0,
+    /// the status frame) to `out`. Returns the number of frames appended.
+    std::size_t on_frame(const fsmh_can::Frame& frame, std::int64_t now_ns, fsmh_can::Frame* out,
+                         std::size_t capacity) noexcept;
+
+    /// Real time: one period. Steps every slot that has received data and
+    /// appends its frames plus the status frame.
+    std::size_t on_cycle(std::int64_t now_ns, fsmh_can::Frame* out, std::size_t capacity) noexcept;
+
+    const EcuCounters& counters() const noexcept { return counters_; }
+    /// Count an overrun of the real-time loop (reported in the status frame).
+    void note_overrun() noexcept { ++counters_.overruns; }
+    /// Whether any slot commanded the fail-safe at its last step.
+    bool failsafe_active() const noexcept { return failsafe_active_ != 0U; }
+
+private:
+    enum DataMsg : std::uint8_t { kEgoLong = 0, kEgoLat = 1, kTargetPos = 2, kTargetMotion = 3, kDataMsgs = 4 };
+
+    struct RxMessage {
+        fsmh_can::CounterState counter;
+        std::int64_t last_rx;     ///< lockstep: slot tick count at reception; real time: ns
+        std::uint8_t received;    ///< received since the slot started
+        std::uint8_t reserved[7];
+    };
+
+    struct TxMessage {
+        fsmh_can::Frame last;     ///< last frame sent (on-change comparison)
+        std::uint8_t counter;
+        std::uint8_t sent;        ///< 1 once a frame was sent
+        std::uint8_t reserved[2];
+        std::int32_t since_sent;  ///< steps since the last transmission
+    };
+
+    struct Slot {
+        fsmh::AnyState state;
+        fsmh_can::msg::EgoLong ego_long;
+        fsmh_can::msg::EgoLat ego_lat;
+        fsmh_can::msg::TargetPos target_pos;
+        fsmh_can::msg::TargetMotion target_motion;
+        RxMessage rx[kDataMsgs];
+        fsmh_can::CounterState sync_counter;
+        TxMessage tx[kMaxTxPerStep];
+        std::int64_t sync_ticks;      ///< syncs received since the slot's case start
+        std::uint32_t last_tick;
+        std::uint16_t pending_wire_faults;  ///< rejected frames since the last step
+        std::uint16_t last_wire_faults;     ///< wire faults of the last step (status frame)
+        std::uint8_t started;
+        std::uint8_t has_tick;
+    };
+
+    std::size_t step_slot(std::size_t slot, std::uint32_t tick, std::int64_t now, fsmh_can::Frame* out,
+                          std::size_t capacity) noexcept;
+    std::size_t emit_status(fsmh_can::Frame* out, std::size_t capacity) noexcept;
+    void reject(std::size_t slot, std::uint16_t wire_fault) noexcept;
+    std::int64_t stale_after(DataMsg msg) const noexcept;
+
+    EcuConfig config_{};
+    fsmh::Setup setups_[3]{};
+    Slot slots_[kMaxSlots]{};
+    EcuCounters counters_{};
+    std::uint8_t status_counter_ = 0U;
+    std::uint8_t failsafe_active_ = 0U;
+    std::uint8_t initialised_ = 0U;
+};
+
+}  // namespace fsmh_port

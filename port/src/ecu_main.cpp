@@ -1,0 +1,264 @@
+// fsmh-ecu — the reference as an ECU on a SocketCAN bus.
+//
+//   fsmh-ecu --bus IFACE [--lockstep | --period-ms N] [options]
+//
+// Lockstep (default): steps a slot whenever its sync frame arrives
+// (deterministic; used for equivalence and replay). Real time: steps every N ms
+// on an absolute-deadline CLOCK_MONOTONIC clock, counts overruns, and tries
+// SCHED_FIFO + mlockall (one warning line when not permitted). Errors: one line
+// on stderr, exit 2 (arguments) or 1 (bus). Counters are printed on exit.
+#include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fsmh_port/clock.hpp"
+#include "fsmh_port/ecu_core.hpp"
+#include "fsmh_port/ecu_loop.hpp"
+#include "fsmh_port/socketcan_bus.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+int usage_error(const std::string& msg) {
+    std::fprintf(stderr, "fsmh-ecu: %s (see fsmh-ecu --help)\n", msg.c_str());
+    return 2;
+}
+
+const char* kHelp =
+    "usage: fsmh-ecu --bus IFACE [--lockstep | --period-ms N] [options]\n"
+    "\n"
+    "  --bus IFACE          SocketCAN interface (e.g. vcan0, can0)\n"
+    "  --lockstep           step each slot when its FSMH_Sync frame arrives (default)\n"
+    "  --period-ms N        real time: step every N ms on an absolute-deadline clock\n"
+    "  --param-set NAME     paper (default) or jrc\n"
+    "  --rate HZ            controller rate; dt = 1/HZ (default 10; real time: 1000/N)\n"
+    "  --slots N            bench slots served, 1..16 (default 16)\n"
+    "  --model NAME         real time: model of slots without a sync (fsm, fsm-lc, fsm-h; default fsm-h)\n"
+    "  --timeout-cycles N   a message is stale after N of its cycle times (default 3)\n"
+    "  --idle-exit-s S      exit after S seconds without any frame (default: run until SIGINT/SIGTERM)\n"
+    "  --duration-s S       exit after S seconds\n"
+    "  --quiet              no counter summary on exit\n";
+
+bool parse_long(const char* text, long& out) {
+    char* end = nullptr;
+    errno = 0;
+    out = std::strtol(text, &end, 10);
+    return errno == 0 && end != text && *end == '\0';
+}
+
+bool parse_double(const char* text, double& out) {
+    char* end = nullptr;
+    errno = 0;
+    out = std::strtod(text, &end);
+    return errno == 0 && end != text && *end == '\0';
+}
+
+void print_counters(const fsmh_port::EcuCounters& c, std::uint64_t sent) {
+    std::fprintf(stderr,
+                 "fsmh-ecu: rx %u frames, tx %llu frames, steps %u; rejected: crc %u, dlc %u, counter repeated %u; "
+                 "counter skipped %u, unknown id %u, wrong direction %u, sync out of sequence %u; early %u, late %u; "
+                 "timeouts %u, fail-safe steps %u, overruns %u\n",
+                 c.rx_frames, static_cast<unsigned long long>(sent), c.steps, c.rx_crc_errors, c.rx_dlc_errors,
+                 c.rx_counter_repeated, c.rx_counter_skipped, c.rx_unknown_id, c.rx_wrong_direction,
+                 c.sync_out_of_sequence, c.rx_early, c.rx_late, c.timeouts, c.failsafe_steps, c.overruns);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string iface;
+    bool lockstep = true;
+    long period_ms = 0;
+    std::string param_set = "paper";
+    long rate_hz = 0;
+    long slots = 16;
+    long timeout_cycles = 3;
+    double idle_exit_s = 0.0;
+    double duration_s = 0.0;
+    bool quiet = false;
+    fsmh::Model model = fsmh::Model::fsm_h;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--help" || a == "-h") {
+            std::fputs(kHelp, stdout);
+            return 0;
+        }
+        if (a == "--lockstep") {
+            lockstep = true;
+            continue;
+        }
+        if (a == "--quiet") {
+            quiet = true;
+            continue;
+        }
+        if (i + 1 >= argc) {
+            return usage_error(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument '" + a + "'");
+        }
+        const char* v = argv[++i];
+        if (a == "--bus") {
+            iface = v;
+        } else if (a == "--period-ms") {
+            if (!parse_long(v, period_ms) || period_ms < 1 || period_ms > 1000) {
+                return usage_error("--period-ms needs a whole number of milliseconds in 1..1000");
+            }
+            lockstep = false;
+        } else if (a == "--param-set") {
+            param_set = v;
+            if (param_set != "paper" && param_set != "jrc") {
+                return usage_error("--param-set must be paper or jrc");
+            }
+        } else if (a == "--rate") {
+            if (!parse_long(v, rate_hz) || rate_hz < 1 || rate_hz > 1000) {
+                return usage_error("--rate needs a whole number of Hz in 1..1000");
+            }
+        } else if (a == "--slots") {
+            if (!parse_long(v, slots) || slots < 1 || slots > 16) {
+                return usage_error("--slots needs a number in 1..16");
+            }
+        } else if (a == "--timeout-cycles") {
+            if (!parse_long(v, timeout_cycles) || timeout_cycles < 1 || timeout_cycles > 100) {
+                return usage_error("--timeout-cycles needs a number in 1..100");
+            }
+        } else if (a == "--idle-exit-s") {
+            if (!parse_double(v, idle_exit_s) || !(idle_exit_s > 0.0)) {
+                return usage_error("--idle-exit-s needs a positive number of seconds");
+            }
+        } else if (a == "--duration-s") {
+            if (!parse_double(v, duration_s) || !(duration_s > 0.0)) {
+                return usage_error("--duration-s needs a positive number of seconds");
+            }
+        } else if (a == "--model") {
+            const std::string m = v;
+            if (m == "fsm") {
+                model = fsmh::Model::fsm;
+            } else if (m == "fsm-lc") {
+                model = fsmh::Model::fsm_lc;
+            } else if (m == "fsm-h") {
+                model = fsmh::Model::fsm_h;
+            } else {
+                return usage_error("--model must be fsm, fsm-lc or fsm-h");
+            }
+        } else {
+            return usage_error("unknown option '" + a + "'");
+        }
+    }
+    if (iface.empty()) {
+        return usage_error("--bus IFACE is required");
+    }
+    if (rate_hz == 0) {
+        rate_hz = lockstep ? 10 : (1000 / period_ms);
+    }
+
+    fsmh_port::EcuConfig config;
+    config.params = (param_set == "jrc") ? fsmh::params_jrc() : fsmh::params_paper();
+    config.params.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(rate_hz));
+    config.slots = static_cast<std::uint8_t>(slots);
+    config.mode = lockstep ? fsmh_port::EcuMode::lockstep : fsmh_port::EcuMode::realtime;
+    config.timeout_cycles = static_cast<std::int32_t>(timeout_cycles);
+    config.default_model = model;
+    auto core = std::make_unique<fsmh_port::EcuCore>();
+    const char* bad_field = "";
+    if (!core->init(config, bad_field)) {
+        return usage_error(std::string("invalid configuration: ") + bad_field);
+    }
+
+    // Receive the SIM -> ECU range 0x100..0x1FF (the five message bases with
+    // their 16 slots, plus unknown ids there, which are counted).
+    const fsmh_port::SocketCanBus::Filter filters[1] = {{0x100U, 0x700U}};
+    fsmh_port::SocketCanBus bus;
+    std::string error;
+    if (!bus.open(iface.c_str(), filters, 1U, error)) {
+        std::fprintf(stderr, "fsmh-ecu: %s\n", error.c_str());
+        return 1;
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+
+    auto loop = std::make_unique<fsmh_port::EcuLoop>(bus, *core);
+    auto latency = std::make_unique<fsmh_port::LatencyLog>();
+    latency->count = 0U;
+    const std::int64_t start = fsmh_port::monotonic_ns();
+    const std::int64_t end = (duration_s > 0.0) ? start + static_cast<std::int64_t>(duration_s * 1e9) : 0;
+    std::int64_t last_rx = start;
+    bool bus_failed = false;
+    int status = 0;
+
+    if (lockstep) {
+        // Everything above allocated; the loop below does not (tests/port counts it).
+        while (g_stop == 0) {
+            const std::int64_t now = fsmh_port::monotonic_ns();
+            if ((end != 0) && (now >= end)) {
+                break;
+            }
+            if ((idle_exit_s > 0.0) && (now - last_rx) > static_cast<std::int64_t>(idle_exit_s * 1e9)) {
+                break;
+            }
+            const fsmh_port::BusStatus w = bus.wait_until(now + 100000000);  // wake at least every 100 ms
+            if (w == fsmh_port::BusStatus::error) {
+                std::fprintf(stderr, "fsmh-ecu: bus %s failed: %s\n", iface.c_str(), std::strerror(bus.last_error()));
+                status = 1;
+                break;
+            }
+            if (loop->poll(now, bus_failed) > 0U) {
+                last_rx = now;
+            }
+            if (bus_failed) {
+                std::fprintf(stderr, "fsmh-ecu: bus %s failed: %s\n", iface.c_str(), std::strerror(bus.last_error()));
+                status = 1;
+                break;
+            }
+        }
+    } else {
+        std::string warning;
+        if (!fsmh_port::try_realtime_setup(50, warning)) {
+            std::fprintf(stderr, "fsmh-ecu: warning: %s\n", warning.c_str());
+        }
+        const std::int64_t period_ns = period_ms * 1000000;
+        std::int64_t deadline = fsmh_port::monotonic_ns() + period_ns;
+        while (g_stop == 0) {
+            (void)fsmh_port::sleep_until_ns(deadline);
+            const std::int64_t now = fsmh_port::monotonic_ns();
+            if ((end != 0) && (now >= end)) {
+                break;
+            }
+            loop->cycle(now, latency.get(), bus_failed);
+            if (bus_failed) {
+                std::fprintf(stderr, "fsmh-ecu: bus %s failed: %s\n", iface.c_str(), std::strerror(bus.last_error()));
+                status = 1;
+                break;
+            }
+            deadline += period_ns;
+            const std::int64_t after = fsmh_port::monotonic_ns();
+            if (after > deadline) {
+                // Missed one or more deadlines: count each and resynchronise to the next one.
+                while (after > deadline) {
+                    core->note_overrun();
+                    deadline += period_ns;
+                }
+            }
+        }
+        if (!quiet && latency->count > 0U) {
+            std::vector<std::int64_t> v(latency->samples_ns, latency->samples_ns + latency->count);
+            std::sort(v.begin(), v.end());
+            const auto at = [&](double q) {
+                return static_cast<double>(v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1U))]) / 1e3;
+            };
+            std::fprintf(stderr,
+                         "fsmh-ecu: real time %ld ms: %zu cycles with fresh input; frame-in to frame-out latency "
+                         "median %.1f us, p99 %.1f us, max %.1f us; overruns %u\n",
+                         period_ms, v.size(), at(0.5), at(0.99), at(1.0), core->counters().overruns);
+        }
+    }
+    if (!quiet) {
+        print_counters(core->counters(), loop->frames_sent());
+    }
+    return status;
+}

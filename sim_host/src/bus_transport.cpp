@@ -1,0 +1,443 @@
+// fsmh-sim — codec, loopback and SocketCAN transports (see bus_transport.hpp).
+#include "fsmh_sim/bus_transport.hpp"
+
+#include <cstdio>
+#include <cstring>
+
+#include "fsmh_can/mapping.hpp"
+#include "fsmh_port/clock.hpp"
+#include "fsmh_port/ecu_core.hpp"
+#include "fsmh_port/ecu_loop.hpp"
+#include "fsmh_port/loopback_bus.hpp"
+#include "fsmh_port/socketcan_bus.hpp"
+
+namespace fsmh_sim {
+
+const char* transport_name(TransportKind kind) {
+    switch (kind) {
+        case TransportKind::ideal:
+            return "ideal";
+        case TransportKind::codec:
+            return "codec";
+        case TransportKind::loopback:
+            return "loopback";
+        case TransportKind::socketcan:
+            return "socketcan";
+    }
+    return "?";
+}
+
+bool parse_transport(const std::string& text, TransportKind& kind) {
+    for (TransportKind k : {TransportKind::ideal, TransportKind::codec, TransportKind::loopback,
+                            TransportKind::socketcan}) {
+        if (text == transport_name(k)) {
+            kind = k;
+            return true;
+        }
+    }
+    return false;
+}
+
+// ------------------------------------------------------------------ codec --
+
+CodecTransport::CodecTransport(const SimConfig& config, std::size_t slots) : states_(slots) {
+    for (int m = 0; m < 3; ++m) {
+        (void)fsmh::prepare(params_for(config.param_set, config.rate_hz, static_cast<fsmh::Model>(m)), setups_[m]);
+    }
+    for (auto& st : states_) {
+        fsmh::reset(st, fsmh::Model::fsm);
+    }
+}
+
+void CodecTransport::begin_case(std::size_t slot, fsmh::Model model) { fsmh::reset(states_[slot], model); }
+
+bool CodecTransport::exchange(std::size_t count, const std::uint8_t* active, const std::int32_t* tick,
+                              const fsmh::Perception* in, fsmh::Command* out) {
+    for (std::size_t k = 0; k < count; ++k) {
+        if (active[k] == 0U) {
+            continue;
+        }
+        const fsmh::Perception seen = fsmh_can::quantize(in[k]);
+        const fsmh::Command cmd = fsmh::step(setups_[static_cast<int>(states_[k].model)], seen, states_[k]);
+        out[k] = fsmh_can::quantize(cmd, static_cast<std::uint32_t>(tick[k]));
+    }
+    return true;
+}
+
+// ---------------------------------------------------------------- SimWire --
+
+SimWire::SimWire(std::size_t slots, std::int32_t rate_hz) : slots_(slots) {
+    // On-change messages are refreshed at least every GenMsgCycleTime (1000 ms).
+    refresh_ticks_ = static_cast<std::int32_t>(fsmh_can::msg::EgoLong::kCycleMs) * rate_hz / 1000;
+    if (refresh_ticks_ < 1) {
+        refresh_ticks_ = 1;
+    }
+}
+
+void SimWire::begin_case(std::size_t slot, fsmh::Model model) {
+    slots_[slot].case_start = true;
+    slots_[slot].model = model;
+}
+
+void SimWire::build(std::size_t count, const std::uint8_t* active, const std::int32_t* tick,
+                    const fsmh::Perception* in, std::vector<fsmh_can::Frame>& out) {
+    for (std::size_t k = 0; k < count; ++k) {
+        if (active[k] == 0U) {
+            continue;
+        }
+        SlotState& s = slots_[k];
+        const auto slot = static_cast<std::uint8_t>(k);
+        fsmh_can::msg::EgoLong ego_long{};
+        fsmh_can::msg::EgoLat ego_lat{};
+        fsmh_can::msg::TargetPos target_pos{};
+        fsmh_can::msg::TargetMotion target_motion{};
+        fsmh_can::perception_to_messages(in[k], ego_long, ego_lat, target_pos, target_motion);
+        fsmh_can::Frame frames[4]{};
+        (void)fsmh_can::encode(ego_long, s.tx[0].counter, slot, frames[0]);
+        (void)fsmh_can::encode(ego_lat, s.tx[1].counter, slot, frames[1]);
+        (void)fsmh_can::encode(target_pos, s.tx[2].counter, slot, frames[2]);
+        (void)fsmh_can::encode(target_motion, s.tx[3].counter, slot, frames[3]);
+        const bool always[4] = {false, false, true, false};  // TargetPos is cyclic every tick
+        for (int m = 0; m < 4; ++m) {
+            TxState& tx = s.tx[m];
+            const bool changed = !tx.sent || !fsmh_can::payload_equal(tx.last, frames[m]);
+            const bool due = (tx.since_sent + 1) >= refresh_ticks_;
+            if (always[m] || changed || due || s.case_start) {
+                out.push_back(frames[m]);
+                tx.last = frames[m];
+                tx.sent = true;
+                tx.counter = static_cast<std::uint8_t>((tx.counter + 1U) & 0x0FU);
+                tx.since_sent = 0;
+            } else {
+                ++tx.since_sent;
+            }
+        }
+        fsmh_can::msg::Sync sync{};
+        sync.Tick = static_cast<std::uint32_t>(tick[k]);
+        sync.Model = static_cast<std::uint8_t>(s.model);
+        sync.CaseStart = s.case_start ? 1U : 0U;
+        fsmh_can::Frame f{};
+        (void)fsmh_can::encode(sync, s.tx[4].counter, slot, f);
+        s.tx[4].counter = static_cast<std::uint8_t>((s.tx[4].counter + 1U) & 0x0FU);
+        out.push_back(f);
+        s.case_start = false;
+        s.expected_tick = static_cast<std::uint32_t>(tick[k]);
+        s.answered = false;
+    }
+}
+
+bool SimWire::on_frame(const fsmh_can::Frame& frame, std::string& error) {
+    std::uint8_t slot = 0U;
+    const fsmh_can::MessageKind kind = fsmh_can::identify(frame.id, slot);
+    if (kind == fsmh_can::MessageKind::EcuStatus || kind == fsmh_can::MessageKind::unknown) {
+        return true;  // heartbeat (and foreign traffic) is not part of the lockstep answer
+    }
+    if (slot >= slots_.size()) {
+        return true;
+    }
+    SlotState& s = slots_[slot];
+    std::uint8_t counter = 0U;
+    std::uint8_t decoded_slot = 0U;
+    fsmh_can::DecodeStatus st = fsmh_can::DecodeStatus::ok;
+    int rx_index = -1;
+    switch (kind) {
+        case fsmh_can::MessageKind::ExplainPfs:
+            st = fsmh_can::decode(frame, s.pfs, counter, decoded_slot);
+            rx_index = 0;
+            break;
+        case fsmh_can::MessageKind::ExplainCfs:
+            st = fsmh_can::decode(frame, s.cfs, counter, decoded_slot);
+            rx_index = 1;
+            break;
+        case fsmh_can::MessageKind::ExplainPfsLc:
+            st = fsmh_can::decode(frame, s.pfs_lc, counter, decoded_slot);
+            rx_index = 2;
+            break;
+        case fsmh_can::MessageKind::ExplainCfsLc:
+            st = fsmh_can::decode(frame, s.cfs_lc, counter, decoded_slot);
+            rx_index = 3;
+            break;
+        case fsmh_can::MessageKind::ExplainLat:
+            st = fsmh_can::decode(frame, s.lat, counter, decoded_slot);
+            rx_index = 4;
+            break;
+        case fsmh_can::MessageKind::Command:
+            st = fsmh_can::decode(frame, s.command, counter, decoded_slot);
+            rx_index = 5;
+            break;
+        default:
+            return true;  // our own direction echoed by another node: ignore
+    }
+    if (st != fsmh_can::DecodeStatus::ok) {
+        error = std::string("ECU frame 0x") + std::to_string(frame.id) + " rejected: " +
+                fsmh_can::decode_status_name(st);
+        return false;
+    }
+    const fsmh_can::CounterResult cr = fsmh_can::check_counter(s.rx_counter[rx_index], counter);
+    if (cr == fsmh_can::CounterResult::repeated || cr == fsmh_can::CounterResult::skipped) {
+        error = "ECU frames lost or repeated (alive counter of id " + std::to_string(frame.id) + ")";
+        return false;
+    }
+    if (kind == fsmh_can::MessageKind::Command) {
+        if (s.command.TickEcho != (s.expected_tick & 31U)) {
+            error = "ECU answered tick " + std::to_string(s.command.TickEcho) + " (mod 32) for slot " +
+                    std::to_string(slot) + ", expected " + std::to_string(s.expected_tick & 31U);
+            return false;
+        }
+        s.answered = true;
+    }
+    return true;
+}
+
+bool SimWire::complete(std::size_t count, const std::uint8_t* active) const {
+    for (std::size_t k = 0; k < count; ++k) {
+        if (active[k] != 0U && !slots_[k].answered) {
+            return false;
+        }
+    }
+    return true;
+}
+
+fsmh::Command SimWire::command(std::size_t slot) const {
+    const SlotState& s = slots_[slot];
+    return fsmh_can::command_from_messages(s.command, s.pfs, s.cfs, s.pfs_lc, s.cfs_lc, s.lat);
+}
+
+// --------------------------------------------------------------- loopback --
+
+namespace {
+constexpr std::size_t kLoopbackCapacity = 4096U;
+
+fsmh_port::EcuConfig ecu_config_for(const SimConfig& config, std::size_t slots) {
+    fsmh_port::EcuConfig ec;
+    ec.params = (config.param_set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
+    ec.params.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(config.rate_hz));
+    ec.slots = static_cast<std::uint8_t>(slots);
+    ec.mode = fsmh_port::EcuMode::lockstep;
+    return ec;
+}
+}  // namespace
+
+struct LoopbackTransport::Impl {
+    explicit Impl(const SimConfig& config, std::size_t n_slots)
+        : wire(n_slots, config.rate_hz), loop(link.b(), core), slots(n_slots) {
+        const char* bad = "";
+        core_ok = core.init(ecu_config_for(config, n_slots), bad);
+        dt_us = 1000000 / config.rate_hz;
+    }
+    fsmh_port::LoopbackLink<kLoopbackCapacity> link;
+    fsmh_port::EcuCore core;
+    SimWire wire;
+    fsmh_port::EcuLoop loop;
+    fsmh_port::CandumpWriter log;
+    std::vector<fsmh_can::Frame> frames;
+    std::size_t slots;
+    bool core_ok = false;
+    std::int64_t batch = 0;
+    std::int64_t dt_us = 100000;
+};
+
+LoopbackTransport::LoopbackTransport(const SimConfig& config, std::size_t slots, const std::string& log_path)
+    : impl_(std::make_unique<Impl>(config, slots)) {
+    if (!impl_->core_ok) {
+        error_ = "loopback ECU: invalid configuration";
+    }
+    if (!log_path.empty() && !impl_->log.open(log_path, error_)) {
+        return;
+    }
+}
+
+LoopbackTransport::~LoopbackTransport() { (void)finish(); }
+
+bool LoopbackTransport::finish() {
+    if (impl_ && impl_->log.is_open()) {
+        std::string err;
+        if (!impl_->log.close(err)) {
+            error_ = err;
+            std::fprintf(stderr, "fsmh-sim: %s\n", err.c_str());
+            return false;
+        }
+    }
+    return true;
+}
+
+std::size_t LoopbackTransport::slots() const { return impl_->slots; }
+
+void LoopbackTransport::begin_case(std::size_t slot, fsmh::Model model) { impl_->wire.begin_case(slot, model); }
+
+bool LoopbackTransport::exchange(std::size_t count, const std::uint8_t* active, const std::int32_t* tick,
+                                 const fsmh::Perception* in, fsmh::Command* out) {
+    Impl& im = *impl_;
+    if (!error_.empty()) {
+        return false;
+    }
+    im.frames.clear();
+    im.wire.build(count, active, tick, in, im.frames);
+    const std::int64_t t_us = im.batch * im.dt_us;  // deterministic log time: lockstep batches
+    ++im.batch;
+    std::size_t sent = 0U;
+    if (im.link.a().send_batch(im.frames.data(), im.frames.size(), sent) != fsmh_port::BusStatus::ok ||
+        sent != im.frames.size()) {
+        error_ = "loopback bus full";
+        return false;
+    }
+    if (im.log.is_open()) {
+        for (const auto& f : im.frames) {
+            (void)im.log.write(t_us, "vcan0", f);
+        }
+    }
+    bool failed = false;
+    (void)im.loop.poll(0, failed);
+    if (failed) {
+        error_ = "loopback ECU loop failed";
+        return false;
+    }
+    fsmh_port::TimedFrame tf{};
+    while (im.link.a().try_receive(tf) == fsmh_port::BusStatus::ok) {
+        if (im.log.is_open()) {
+            (void)im.log.write(t_us, "vcan0", tf.frame);
+        }
+        if (!im.wire.on_frame(tf.frame, error_)) {
+            return false;
+        }
+    }
+    if (!im.wire.complete(count, active)) {
+        error_ = "loopback ECU did not answer every slot";
+        return false;
+    }
+    for (std::size_t k = 0; k < count; ++k) {
+        if (active[k] != 0U) {
+            out[k] = im.wire.command(k);
+        }
+    }
+    return true;
+}
+
+// -------------------------------------------------------------- socketcan --
+
+struct SocketCanTransport::Impl {
+    Impl(const SimConfig& config, std::size_t n_slots) : wire(n_slots, config.rate_hz), slots(n_slots) {}
+    fsmh_port::SocketCanBus bus;
+    SimWire wire;
+    fsmh_port::CandumpWriter log;
+    std::vector<fsmh_can::Frame> frames;
+    std::string iface;
+    std::size_t slots;
+};
+
+SocketCanTransport::SocketCanTransport(const SimConfig& config, std::size_t slots, const std::string& iface,
+                                       const std::string& log_path)
+    : impl_(std::make_unique<Impl>(config, slots)) {
+    impl_->iface = iface;
+    // The ECU's answers: 0x200..0x2FF (command and explanations, 16 slots each) and the status 0x300.
+    const fsmh_port::SocketCanBus::Filter filters[2] = {{0x200U, 0x700U}, {0x300U, 0x7FFU}};
+    if (!impl_->bus.open(iface.c_str(), filters, 2U, error_)) {
+        return;
+    }
+    if (!log_path.empty()) {
+        (void)impl_->log.open(log_path, error_);
+    }
+}
+
+SocketCanTransport::~SocketCanTransport() { (void)finish(); }
+
+bool SocketCanTransport::finish() {
+    if (impl_ && impl_->log.is_open()) {
+        std::string err;
+        if (!impl_->log.close(err)) {
+            error_ = err;
+            std::fprintf(stderr, "fsmh-sim: %s\n", err.c_str());
+            return false;
+        }
+    }
+    return true;
+}
+
+std::size_t SocketCanTransport::slots() const { return impl_->slots; }
+
+void SocketCanTransport::begin_case(std::size_t slot, fsmh::Model model) { impl_->wire.begin_case(slot, model); }
+
+bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active, const std::int32_t* tick,
+                                  const fsmh::Perception* in, fsmh::Command* out) {
+    Impl& im = *impl_;
+    if (!error_.empty()) {
+        return false;
+    }
+    im.frames.clear();
+    im.wire.build(count, active, tick, in, im.frames);
+    std::size_t done = 0U;
+    const std::int64_t send_deadline = fsmh_port::monotonic_ns() + 2000000000;
+    while (done < im.frames.size()) {
+        std::size_t sent = 0U;
+        const fsmh_port::BusStatus s = im.bus.send_batch(im.frames.data() + done, im.frames.size() - done, sent);
+        done += sent;
+        if (s == fsmh_port::BusStatus::error || fsmh_port::monotonic_ns() > send_deadline) {
+            error_ = "cannot send on " + im.iface + ": " + std::strerror(im.bus.last_error());
+            return false;
+        }
+    }
+    if (im.log.is_open()) {
+        const std::int64_t t_us = fsmh_port::realtime_ns() / 1000;
+        for (const auto& f : im.frames) {
+            (void)im.log.write(t_us, im.iface.c_str(), f);
+        }
+    }
+    const std::int64_t deadline = fsmh_port::monotonic_ns() + 2000000000;  // 2 s for one lockstep answer
+    bool waited = false;
+    while (!im.wire.complete(count, active)) {
+        if (!waited) {
+            // Block first: the ECU cannot have answered before it ran (each system
+            // call is expensive inside User-Mode Linux).
+            waited = true;
+            if (im.bus.wait_until(deadline) == fsmh_port::BusStatus::error) {
+                error_ = "cannot receive on " + im.iface + ": " + std::strerror(im.bus.last_error());
+                return false;
+            }
+        }
+        fsmh_port::TimedFrame tf{};
+        const fsmh_port::BusStatus s = im.bus.try_receive(tf);
+        if (s == fsmh_port::BusStatus::ok) {
+            if (im.log.is_open()) {
+                (void)im.log.write(tf, im.iface.c_str());
+            }
+            if (!im.wire.on_frame(tf.frame, error_)) {
+                return false;
+            }
+            continue;
+        }
+        if (s == fsmh_port::BusStatus::error) {
+            error_ = "cannot receive on " + im.iface + ": " + std::strerror(im.bus.last_error());
+            return false;
+        }
+        if (fsmh_port::monotonic_ns() > deadline ||
+            im.bus.wait_until(deadline) == fsmh_port::BusStatus::error) {
+            error_ = "no answer from fsmh-ecu on " + im.iface + " within 2 s (is it running with --lockstep?)";
+            return false;
+        }
+    }
+    for (std::size_t k = 0; k < count; ++k) {
+        if (active[k] != 0U) {
+            out[k] = im.wire.command(k);
+        }
+    }
+    return true;
+}
+
+TransportFactory make_transport_factory(TransportKind kind, std::size_t slots, const std::string& iface,
+                                        const std::string& log_path) {
+    return [=](const SimConfig& config) -> std::unique_ptr<Transport> {
+        switch (kind) {
+            case TransportKind::ideal:
+                return std::make_unique<IdealTransport>(config, slots);
+            case TransportKind::codec:
+                return std::make_unique<CodecTransport>(config, slots);
+            case TransportKind::loopback:
+                return std::make_unique<LoopbackTransport>(config, slots, log_path);
+            case TransportKind::socketcan:
+                return std::make_unique<SocketCanTransport>(config, slots, iface, log_path);
+        }
+        return nullptr;
+    };
+}
+
+}  // namespace fsmh_sim

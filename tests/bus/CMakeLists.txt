@@ -1,0 +1,24 @@
+# The CAN data path end to end: the ECU core's reactions, the ECU loop's
+# allocation count, and (label vcan) equivalence, replay, bad frames and the
+# real-time loop on a real SocketCAN vcan0 (scripts/with-vcan: native or
+# User-Mode Linux; exit 77 = skipped when neither is available).
+add_executable(test_bus test_ecu_core.cpp)
+target_link_libraries(test_bus PRIVATE fsmh::ecu_core fsmh::can Catch2::Catch2WithMain fsmh_warnings)
+catch_discover_tests(test_bus TEST_PREFIX "bus: " PROPERTIES LABELS "bus")
+
+set(FSMH_ALLOC_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../alloc)
+add_executable(test_ecu_alloc test_ecu_alloc.cpp ${FSMH_ALLOC_DIR}/counting_alloc.cpp)
+target_include_directories(test_ecu_alloc PRIVATE ${FSMH_ALLOC_DIR})
+target_link_libraries(test_ecu_alloc PRIVATE fsmh_sim Catch2::Catch2WithMain fsmh_warnings)
+foreach(fn malloc calloc realloc free aligned_alloc posix_memalign)
+  target_link_options(test_ecu_alloc PRIVATE "LINKER:--wrap=${fn}")
+endforeach()
+catch_discover_tests(test_ecu_alloc TEST_PREFIX "bus: alloc: " PROPERTIES LABELS "bus")
+
+set(FSMH_WITH_VCAN ${PROJECT_SOURCE_DIR}/scripts/with-vcan)
+foreach(t equivalence replay bad_frames realtime)
+  add_test(NAME "vcan: ${t}"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
+                   ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/${t} $<TARGET_FILE:fsmh-replay>)
+  set_tests_properties("vcan: ${t}" PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500)
+endforeach()

@@ -1,0 +1,133 @@
+#!/usr/bin/env bash
+# Over-bus equivalence (issue: CAN): >= 2,000 paper-grid cases, all three models,
+# through the codec, loopback and socketcan transports (fsmh-ecu as its own
+# process on vcan0); per-case rows of cases.csv and the full traces of 20 cases
+# must be byte-identical across the three.
+# Usage: equivalence.sh FSMH_SIM FSMH_ECU WITH_VCAN WORK_DIR [FSMH_REPLAY] [EVERY]
+set -u
+sim=$1; ecu=$2; with_vcan=$3; work=$4; every=${6:-37}
+py=/usr/bin/python3
+rm -rf "$work"; mkdir -p "$work"
+fail() { echo "FAIL: $*"; exit 1; }
+t0=$(date +%s)
+
+# 1. The case list: every 37th case of the seeded paper grid (2,044 cases), in two halves.
+"$sim" sweep --grid paper --every "$every" --models fsm --out "$work/sel" --quiet >/dev/null || fail "selection sweep"
+"$py" - "$work" <<'PY' || exit 1
+import csv, sys
+w = sys.argv[1]
+rows = list(csv.DictReader(open(w + "/sel/cases.csv")))
+cols = ["ego_kmh", "cutin_kmh", "long_dist", "lat_vel"]
+half = (len(rows) + 1) // 2
+for name, part in (("A", rows[:half]), ("B", rows[half:])):
+    with open(f"{w}/cases_{name}.csv", "w") as f:
+        f.write(",".join(cols) + "\n")
+        for r in part:
+            f.write(",".join(r[c] for c in cols) + "\n")
+print("selected", len(rows), "cases")
+PY
+n_cases=$(($(wc -l <"$work/sel/cases.csv") - 1))
+[ "$n_cases" -ge 2000 ] || fail "only $n_cases cases selected"
+
+# 2. codec and loopback in this process.
+for t in codec loopback; do
+  for h in A B; do
+    "$sim" sweep --cases "$work/cases_$h.csv" --transport "$t" --fast-forward --out "$work/${t}_$h" --quiet \
+      >/dev/null || fail "$t sweep $h"
+  done
+done
+
+# 3. socketcan: one User-Mode Linux per half, side by side (one ECU each, on its own vcan0).
+for h in A B; do
+  cat >"$work/run_$h.sh" <<RUN
+#!/bin/sh
+"$ecu" --bus vcan0 --lockstep --idle-exit-s 20 2>"$work/ecu_$h.log" &
+e=\$!
+"$sim" sweep --cases "$work/cases_$h.csv" --transport socketcan --bus vcan0 --fast-forward --out "$work/socketcan_$h" --quiet >/dev/null 2>"$work/sim_$h.log"
+rc=\$?
+kill \$e 2>/dev/null; wait \$e
+exit \$rc
+RUN
+  chmod +x "$work/run_$h.sh"
+done
+"$with_vcan" "$work/run_A.sh" >"$work/uml_A.out" 2>&1 &
+pa=$!
+"$with_vcan" "$work/run_B.sh" >"$work/uml_B.out" 2>&1 &
+pb=$!
+wait $pa; ra=$?
+wait $pb; rb=$?
+for r in $ra $rb; do
+  if [ "$r" -eq 77 ]; then cat "$work/uml_A.out"; echo "SKIP: no vcan available"; exit 77; fi
+done
+[ "$ra" -eq 0 ] || { cat "$work/uml_A.out" "$work/sim_A.log" "$work/ecu_A.log" 2>/dev/null; fail "socketcan half A (rc $ra)"; }
+[ "$rb" -eq 0 ] || { cat "$work/uml_B.out" "$work/sim_B.log" "$work/ecu_B.log" 2>/dev/null; fail "socketcan half B (rc $rb)"; }
+t_sc=$(date +%s)
+
+# 4. Byte-identical per-case rows.
+for h in A B; do
+  cmp "$work/codec_$h/cases.csv" "$work/loopback_$h/cases.csv" || fail "codec and loopback differ ($h)"
+  cmp "$work/codec_$h/cases.csv" "$work/socketcan_$h/cases.csv" || fail "codec and socketcan differ ($h)"
+done
+"$py" - "$work" <<'PY' || exit 1
+import csv, sys, collections
+w = sys.argv[1]
+rows = []
+for h in "AB":
+    rows += list(csv.DictReader(open(f"{w}/socketcan_{h}/cases.csv")))
+c = collections.Counter()
+for r in rows:
+    c[(r["model"], "cases")] += 1
+    c[(r["model"], "crash")] += r["crash"] == "True"
+    c[(r["model"], "steered")] += r["steered"] == "True"
+for m in ("fsm", "fsm-lc", "fsm-h"):
+    assert c[(m, "cases")] >= 2000, m
+    assert c[(m, "crash")] > 0, m
+    if m != "fsm":
+        assert c[(m, "steered")] > 0, m
+print("equivalence: %d rows identical across codec, loopback, socketcan;" % len(rows),
+      ", ".join("%s %d crashes%s" % (m, c[(m, "crash")], "" if m == "fsm" else ", %d steered" % c[(m, "steered")])
+                for m in ("fsm", "fsm-lc", "fsm-h")))
+# 20 cases for the trace comparison: crashes and evasive cases of each model, then others.
+picked = []
+for m in ("fsm", "fsm-lc", "fsm-h"):
+    mr = [r for r in rows if r["model"] == m]
+    picked += [r for r in mr if r["crash"] == "True"][:3]
+    picked += [r for r in mr if r["steered"] == "True" and r["crash"] == "False"][:2]
+    picked += [r for r in mr if r["crash"] == "False" and r["steered"] != "True"][:2]
+with open(w + "/trace_cases.txt", "w") as f:
+    for r in picked[:21]:
+        f.write(" ".join([r["ego_kmh"], r["cutin_kmh"], r["long_dist"], r["lat_vel"], r["model"]]) + "\n")
+print("trace cases:", len(picked[:21]))
+PY
+
+# 5. Full traces of those cases, byte-identical across the three transports
+#    (socketcan: a fresh fsmh-ecu per case, all inside one User-Mode Linux).
+mkdir -p "$work/traces"
+while read -r ego cut dist lat model; do
+  for t in codec loopback; do
+    "$sim" case --ego "$ego" --cutin "$cut" --dist "$dist" --lat "$lat" --model "$model" --transport "$t" \
+      --trace "$work/traces/${t}_${model}_${ego}_${cut}_${dist}.csv" >/dev/null || fail "trace $t"
+  done
+done <"$work/trace_cases.txt"
+cat >"$work/run_traces.sh" <<RUN
+#!/bin/sh
+while read -r ego cut dist lat model; do
+  "$ecu" --bus vcan0 --lockstep --idle-exit-s 5 --quiet &
+  e=\$!
+  "$sim" case --ego "\$ego" --cutin "\$cut" --dist "\$dist" --lat "\$lat" --model "\$model" --transport socketcan \
+    --bus vcan0 --trace "$work/traces/socketcan_\${model}_\${ego}_\${cut}_\${dist}.csv" >/dev/null || exit 1
+  kill \$e; wait \$e
+done <"$work/trace_cases.txt"
+RUN
+chmod +x "$work/run_traces.sh"
+"$with_vcan" "$work/run_traces.sh" >"$work/uml_traces.out" 2>&1 || { cat "$work/uml_traces.out"; fail "socketcan traces"; }
+n=0
+for f in "$work"/traces/codec_*.csv; do
+  base=${f##*/codec_}
+  cmp "$f" "$work/traces/loopback_$base" || fail "trace $base: codec vs loopback"
+  cmp "$f" "$work/traces/socketcan_$base" || fail "trace $base: codec vs socketcan"
+  n=$((n + 1))
+done
+[ "$n" -ge 20 ] || fail "only $n traces compared"
+echo "traces: $n full traces byte-identical across codec, loopback, socketcan"
+echo "timing: socketcan sweeps $((t_sc - t0)) s (two User-Mode Linux instances side by side), total $(($(date +%s) - t0)) s"

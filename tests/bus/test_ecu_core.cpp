@@ -1,0 +1,270 @@
+// The ECU core's documented reactions to bad frames (port/include/fsmh_port/ecu_core.hpp):
+// wrong DLC, bad CRC, repeated and skipped counters, silence beyond the
+// timeout, unknown ids, frames arriving early and late; and the equality of its
+// answer with the library's step on the decoded perception.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <vector>
+
+#include "fsmh_can/fsmh_codec.hpp"
+#include "fsmh_can/mapping.hpp"
+#include "fsmh_port/ecu_core.hpp"
+
+namespace {
+
+using fsmh_can::Frame;
+
+/// The simulator side, minimal: encodes one slot's frames with running counters.
+struct Sender {
+    std::uint8_t counters[5] = {0, 0, 0, 0, 0};
+    std::vector<Frame> tick(const fsmh::Perception& p, std::uint32_t tick, bool case_start, fsmh::Model model,
+                            bool with_data = true) {
+        std::vector<Frame> out;
+        fsmh_can::msg::EgoLong a{};
+        fsmh_can::msg::EgoLat b{};
+        fsmh_can::msg::TargetPos c{};
+        fsmh_can::msg::TargetMotion d{};
+        fsmh_can::perception_to_messages(p, a, b, c, d);
+        Frame f{};
+        if (with_data) {
+            (void)fsmh_can::encode(a, counters[0]++ & 15U, 0U, f);
+            out.push_back(f);
+            (void)fsmh_can::encode(b, counters[1]++ & 15U, 0U, f);
+            out.push_back(f);
+            (void)fsmh_can::encode(c, counters[2]++ & 15U, 0U, f);
+            out.push_back(f);
+            (void)fsmh_can::encode(d, counters[3]++ & 15U, 0U, f);
+            out.push_back(f);
+        }
+        fsmh_can::msg::Sync s{};
+        s.Tick = tick;
+        s.Model = static_cast<std::uint8_t>(model);
+        s.CaseStart = case_start ? 1U : 0U;
+        (void)fsmh_can::encode(s, counters[4]++ & 15U, 0U, f);
+        out.push_back(f);
+        for (auto& c8 : counters) {
+            c8 = static_cast<std::uint8_t>(c8 & 15U);
+        }
+        return out;
+    }
+};
+
+fsmh::Perception cruising() {
+    fsmh::Perception p{};
+    p.ego_speed_mps = fsmh::R(30.0);
+    p.target_present = 1U;
+    p.target_rel_x_m = fsmh::R(80.0);
+    p.target_rel_y_m = fsmh::R(3.5);
+    p.target_speed_mps = fsmh::R(25.0);
+    p.target_length_m = fsmh::R(4.3);
+    p.target_width_m = fsmh::R(1.9);
+    p.left_lane_free = 1U;
+    p.right_lane_free = 1U;
+    return p;
+}
+
+struct Ecu {
+    fsmh_port::EcuCore core;
+    Frame out[fsmh_port::kMaxTxPerCall];
+    explicit Ecu(fsmh_port::EcuMode mode = fsmh_port::EcuMode::lockstep) {
+        fsmh_port::EcuConfig cfg;
+        cfg.params = fsmh::params_paper();
+        cfg.slots = 1U;
+        cfg.mode = mode;
+        const char* bad = "";
+        REQUIRE(core.init(cfg, bad));
+    }
+    /// Feed frames; return the decoded command of the last command frame produced (if any).
+    bool feed(const std::vector<Frame>& frames, fsmh_can::msg::Command& cmd, std::int64_t now = 0) {
+        bool got = false;
+        for (const Frame& f : frames) {
+            const std::size_t n = core.on_frame(f, now, out, fsmh_port::kMaxTxPerCall);
+            for (std::size_t k = 0; k < n; ++k) {
+                std::uint8_t counter = 0U;
+                std::uint8_t slot = 0U;
+                if (fsmh_can::decode(out[k], cmd, counter, slot) == fsmh_can::DecodeStatus::ok) {
+                    got = true;
+                }
+            }
+        }
+        return got;
+    }
+};
+
+constexpr std::uint8_t kFault = fsmh_can::msg::Command::kPhase_fault;
+
+}  // namespace
+
+TEST_CASE("ECU core: a valid tick answers with the library's command for the decoded perception", "[ecu]") {
+    Ecu ecu;
+    Sender tx;
+    fsmh_can::msg::Command cmd{};
+    const fsmh::Perception p = cruising();
+    REQUIRE(ecu.feed(tx.tick(p, 0, true, fsmh::Model::fsm_h), cmd));
+    // Expected: the library stepped on what the wire delivers.
+    fsmh::Setup setup{};
+    fsmh::Params params = fsmh::params_for_model(fsmh::params_paper(), fsmh::Model::fsm_h);
+    REQUIRE(fsmh::prepare(params, setup).status == fsmh::Status::ok);
+    fsmh::AnyState st{};
+    fsmh::reset(st, fsmh::Model::fsm_h);
+    const fsmh::Command want = fsmh_can::quantize(fsmh::step(setup, fsmh_can::quantize(p), st), 0U);
+    CHECK(cmd.Phase == static_cast<std::uint8_t>(want.phase));
+    CHECK(cmd.Faults == 0U);
+    CHECK(cmd.TickEcho == 0U);
+    CHECK(ecu.core.counters().steps == 1U);
+    CHECK(ecu.core.counters().failsafe_steps == 0U);
+}
+
+TEST_CASE("ECU core: wrong DLC, bad CRC and repeated counters are rejected, counted, and fail-safe follows", "[ecu]") {
+    Ecu ecu;
+    Sender tx;
+    fsmh_can::msg::Command cmd{};
+    const fsmh::Perception p = cruising();
+    REQUIRE(ecu.feed(tx.tick(p, 0, true, fsmh::Model::fsm_h), cmd));
+    REQUIRE(cmd.Phase != kFault);
+
+    SECTION("wrong DLC") {
+        auto frames = tx.tick(p, 1, false, fsmh::Model::fsm_h);
+        frames[2].dlc = 7U;  // TargetPos
+        REQUIRE(ecu.feed(frames, cmd));
+        CHECK(ecu.core.counters().rx_dlc_errors == 1U);
+        CHECK(cmd.Phase == kFault);
+        CHECK((cmd.Faults & fsmh_can::wire_fault::kDlc) != 0U);
+    }
+    SECTION("bad CRC") {
+        auto frames = tx.tick(p, 1, false, fsmh::Model::fsm_h);
+        frames[0].data[0] = static_cast<std::uint8_t>(frames[0].data[0] ^ 0x01U);
+        REQUIRE(ecu.feed(frames, cmd));
+        CHECK(ecu.core.counters().rx_crc_errors == 1U);
+        CHECK(cmd.Phase == kFault);
+        CHECK((cmd.Faults & fsmh_can::wire_fault::kCrc) != 0U);
+        CHECK(cmd.Ax == Approx(-4.0).margin(1e-3));  // the documented fail-safe deceleration
+        CHECK(cmd.Ay == Approx(0.0).margin(1e-3));
+    }
+    SECTION("repeated counter: the frame is rejected") {
+        auto frames = tx.tick(p, 1, false, fsmh::Model::fsm_h);
+        std::vector<Frame> again = {frames[2], frames[2], frames[4]};  // TargetPos twice, then the sync
+        REQUIRE(ecu.feed(again, cmd));
+        CHECK(ecu.core.counters().rx_counter_repeated == 1U);
+        CHECK(cmd.Phase == kFault);
+        CHECK((cmd.Faults & fsmh_can::wire_fault::kCounter) != 0U);
+    }
+    SECTION("skipped counter: accepted and counted, this step fail-safe") {
+        (void)tx.tick(p, 1, false, fsmh::Model::fsm_h);  // lost on the way
+        REQUIRE(ecu.feed(tx.tick(p, 2, false, fsmh::Model::fsm_h), cmd));
+        CHECK(ecu.core.counters().rx_counter_skipped >= 1U);
+        CHECK(cmd.Phase == kFault);
+        CHECK(ecu.core.counters().sync_out_of_sequence == 1U);  // tick 2 after tick 0
+    }
+    // A rejected frame leaves a gap in its counter, so the next tick reports the
+    // skipped counter once (fail-safe); the tick after that is clean again.
+    REQUIRE(ecu.feed(tx.tick(p, 3, false, fsmh::Model::fsm_h), cmd));
+    REQUIRE(ecu.feed(tx.tick(p, 4, false, fsmh::Model::fsm_h), cmd));
+    CHECK(cmd.Phase != kFault);
+    CHECK(cmd.Faults == 0U);
+}
+
+TEST_CASE("ECU core: silence beyond the timeout commands the fail-safe until data arrives again", "[ecu]") {
+    Ecu ecu;
+    Sender tx;
+    fsmh_can::msg::Command cmd{};
+    const fsmh::Perception p = cruising();
+    REQUIRE(ecu.feed(tx.tick(p, 0, true, fsmh::Model::fsm_h), cmd));
+    // TargetPos is cyclic at 100 ms; timeout 3 cycles = 3 syncs at 10 Hz. Syncs without data:
+    std::uint32_t tick = 1;
+    int faulted_at = -1;
+    for (int k = 1; k <= 5; ++k, ++tick) {
+        REQUIRE(ecu.feed(tx.tick(p, tick, false, fsmh::Model::fsm_h, false), cmd));
+        if (cmd.Phase == kFault && faulted_at < 0) {
+            faulted_at = k;
+            CHECK((cmd.Faults & fsmh_can::wire_fault::kTimeout) != 0U);
+        }
+    }
+    CHECK(faulted_at == 4);  // ages 1, 2, 3 are within 3 cycles; age 4 is stale
+    CHECK(ecu.core.counters().timeouts >= 1U);
+    REQUIRE(ecu.feed(tx.tick(p, tick, false, fsmh::Model::fsm_h), cmd));
+    CHECK(cmd.Phase != kFault);
+}
+
+TEST_CASE("ECU core: a sync before any data is a timeout; unknown and foreign ids are counted and ignored",
+          "[ecu]") {
+    Ecu ecu;
+    Sender tx;
+    fsmh_can::msg::Command cmd{};
+    REQUIRE(ecu.feed(tx.tick(cruising(), 0, true, fsmh::Model::fsm, false), cmd));
+    CHECK(cmd.Phase == kFault);
+    CHECK((cmd.Faults & fsmh_can::wire_fault::kTimeout) != 0U);
+    Frame junk{};
+    junk.id = 0x1F5U;
+    junk.dlc = 8U;
+    Frame echo{};
+    (void)fsmh_can::encode(fsmh_can::msg::Command{}, 0U, 0U, echo);  // an ECU->SIM id on the input
+    const std::size_t n1 = ecu.core.on_frame(junk, 0, ecu.out, fsmh_port::kMaxTxPerCall);
+    const std::size_t n2 = ecu.core.on_frame(echo, 0, ecu.out, fsmh_port::kMaxTxPerCall);
+    CHECK(n1 == 0U);
+    CHECK(n2 == 0U);
+    CHECK(ecu.core.counters().rx_unknown_id == 1U);
+    CHECK(ecu.core.counters().rx_wrong_direction == 1U);
+    REQUIRE(ecu.feed(tx.tick(cruising(), 1, false, fsmh::Model::fsm), cmd));
+    CHECK(cmd.Phase != kFault);
+}
+
+TEST_CASE("ECU core, real time: early and late frames are counted; a period without data is stale", "[ecu]") {
+    Ecu ecu(fsmh_port::EcuMode::realtime);
+    Sender tx;
+    const std::int64_t ms = 1000000;
+    auto data_only = [&](std::uint32_t t) {
+        auto f = tx.tick(cruising(), t, false, fsmh::Model::fsm_h);
+        f.pop_back();  // no sync in real time
+        return f;
+    };
+    fsmh_can::msg::Command cmd{};
+    (void)ecu.feed(data_only(0), cmd, 0);
+    (void)ecu.feed(data_only(1), cmd, 20 * ms);   // TargetPos 20 ms after the previous: early (< 50 ms)
+    (void)ecu.feed(data_only(2), cmd, 200 * ms);  // 180 ms later: late (> 150 ms)
+    CHECK(ecu.core.counters().rx_early >= 1U);
+    CHECK(ecu.core.counters().rx_late >= 1U);
+    // A cycle right after fresh data steps normally; a cycle 400 ms after the last TargetPos is stale.
+    std::size_t n = ecu.core.on_cycle(210 * ms, ecu.out, fsmh_port::kMaxTxPerCall);
+    REQUIRE(n >= 2U);
+    std::uint8_t counter = 0U;
+    std::uint8_t slot = 0U;
+    bool found = false;
+    for (std::size_t k = 0; k < n; ++k) {
+        found = found || fsmh_can::decode(ecu.out[k], cmd, counter, slot) == fsmh_can::DecodeStatus::ok;
+    }
+    REQUIRE(found);
+    CHECK(cmd.Phase != kFault);
+    n = ecu.core.on_cycle(600 * ms, ecu.out, fsmh_port::kMaxTxPerCall);
+    found = false;
+    for (std::size_t k = 0; k < n; ++k) {
+        found = found || fsmh_can::decode(ecu.out[k], cmd, counter, slot) == fsmh_can::DecodeStatus::ok;
+    }
+    REQUIRE(found);
+    CHECK(cmd.Phase == kFault);
+    CHECK((cmd.Faults & fsmh_can::wire_fault::kTimeout) != 0U);
+}
+
+TEST_CASE("ECU core: garbage never crashes it, and it keeps answering", "[ecu]") {
+    Ecu ecu;
+    Sender tx;
+    std::uint64_t x = 0x9E3779B97F4A7C15ULL;
+    for (int k = 0; k < 200000; ++k) {
+        x ^= x << 13U;
+        x ^= x >> 7U;
+        x ^= x << 17U;
+        Frame f{};
+        f.id = 0x100U + static_cast<std::uint32_t>(x % 0x200U);
+        f.dlc = static_cast<std::uint8_t>((x >> 20U) % 10U);
+        for (int b = 0; b < 8; ++b) {
+            f.data[b] = static_cast<std::uint8_t>(x >> (8 * b));
+        }
+        (void)ecu.core.on_frame(f, 0, ecu.out, fsmh_port::kMaxTxPerCall);
+    }
+    fsmh_can::msg::Command cmd{};
+    // After garbage, a clean case start is answered (counters resynchronise on their own after one fault).
+    (void)ecu.feed(tx.tick(cruising(), 0, true, fsmh::Model::fsm_h), cmd);
+    REQUIRE(ecu.feed(tx.tick(cruising(), 1, false, fsmh::Model::fsm_h), cmd));
+    CHECK(ecu.core.counters().rx_frames >= 200000U);
+}
