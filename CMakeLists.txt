@@ -34,6 +34,8 @@ target_compile_options(fsmh_warnings INTERFACE
   -Wcast-qual -Wnon-virtual-dtor -Woverloaded-virtual -Wnull-dereference -Wundef)
 
 add_subdirectory(lib)
+add_subdirectory(can_dbc)
+add_subdirectory(port)
 add_subdirectory(sim_host)
 
 if(FSMH_BUILD_TESTS)

@@ -7,6 +7,12 @@ packages=(
   g++ make cmake binutils   # build (nm from binutils is used by a test)
   catch2                    # unit tests (Catch2 v2.13)
   python3                   # CSV/JSON checks in the end-to-end tests (/usr/bin/python3)
+  python3-canmatrix         # independent DBC decoding in tests/can (Debian canmatrix 0.9.5)
+  clang-tidy-14 cppcheck    # the static-analysis gate (tests/gate, misra_notes/)
+  clang-14 libclang-rt-14-dev  # libFuzzer + ASan/UBSan fuzz targets (tests/fuzz)
+  valgrind                  # callgrind instruction budgets, valgrind/callgrind.h (tests/budget)
+  python3-matplotlib python3-numpy python3-scipy   # fsmh-report: figures and report.md of a sweep
+  user-mode-linux kmod iproute2 can-utils   # a real vcan0 without kernel CAN (scripts/with-vcan, VCAN.md)
 )
 
 missing=()
