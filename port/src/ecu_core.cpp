@@ -155,8 +155,9 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
         RxMessage& rx = s.rx[data];
         const std::int64_t now = (config_.mode == EcuMode::lockstep) ? s.sync_ticks : now_ns;
         if ((config_.mode == EcuMode::realtime) && (rx.received != 0U) && (data == kTargetPos)) {
-            // Early/late apply to the cyclic message; the others are sent on change.
-            const std::int64_t cycle_ns = std::int64_t{fsmh_can::msg::TargetPos::kCycleMs} * 1000000;
+            // Early/late apply to the cyclic message (the others are sent on change),
+            // against the ECU's own period: at 100 Hz the simulator sends every 10 ms.
+            const auto cycle_ns = static_cast<std::int64_t>(static_cast<double>(config_.params.dt_s) * 1e9);
             const std::int64_t gap = now_ns - rx.last_rx;
             if (gap * 2 < cycle_ns) {
                 ++counters_.rx_early;

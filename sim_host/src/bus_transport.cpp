@@ -366,12 +366,13 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
     im.frames.clear();
     im.wire.build(count, active, tick, in, im.frames);
     std::size_t done = 0U;
-    const std::int64_t send_deadline = fsmh_port::monotonic_ns() + 2000000000;
+    // One clock read per lockstep tick: every clock call is a system call inside User-Mode Linux.
+    const std::int64_t deadline = fsmh_port::monotonic_ns() + 2000000000;  // 2 s for one lockstep answer
     while (done < im.frames.size()) {
         std::size_t sent = 0U;
         const fsmh_port::BusStatus s = im.bus.send_batch(im.frames.data() + done, im.frames.size() - done, sent);
         done += sent;
-        if (s == fsmh_port::BusStatus::error || fsmh_port::monotonic_ns() > send_deadline) {
+        if (s == fsmh_port::BusStatus::error || (sent == 0U && fsmh_port::monotonic_ns() > deadline)) {
             error_ = "cannot send on " + im.iface + ": " + std::strerror(im.bus.last_error());
             return false;
         }
@@ -382,7 +383,6 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
             (void)im.log.write(t_us, im.iface.c_str(), f);
         }
     }
-    const std::int64_t deadline = fsmh_port::monotonic_ns() + 2000000000;  // 2 s for one lockstep answer
     bool waited = false;
     while (!im.wire.complete(count, active)) {
         if (!waited) {

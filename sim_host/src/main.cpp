@@ -66,6 +66,7 @@ const char* kSweepHelp =
     "  --slots N            cases run side by side on the bus, 1..16 (default 16 for bus transports)\n"
     "  --log FILE           write every frame of the run as a can-utils candump log (bus transports)\n"
     "  --fast-forward       stop exchanging with the reference once a case is inert (same results, faster)\n"
+    "  --also-codec         also run the codec transport and print crashes per model, ideal vs codec\n"
     "  --quiet              no progress line on stderr\n";
 
 const char* kCaseHelp =
@@ -240,6 +241,7 @@ int cmd_sweep(int argc, char** argv) {
     long long every = 1;
     bool quiet = false;
     bool fast_forward = false;
+    bool also_codec = false;
     CommonOptions common;
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
@@ -261,6 +263,10 @@ int cmd_sweep(int argc, char** argv) {
         }
         if (a == "--fast-forward") {
             fast_forward = true;
+            continue;
+        }
+        if (a == "--also-codec") {
+            also_codec = true;
             continue;
         }
         if (i + 1 >= argc) {
@@ -383,6 +389,35 @@ int cmd_sweep(int argc, char** argv) {
         return failure(err);
     }
     std::cout << report;
+    if (also_codec) {
+        fsmh_sim::SweepRequest codec_req = req;
+        codec_req.transport = fsmh_sim::make_transport_factory(fsmh_sim::TransportKind::codec, 1U, "", "");
+        codec_req.progress = false;
+        const fsmh_sim::SweepResult codec = fsmh_sim::run_sweep(codec_req);
+        if (!codec.error.empty()) {
+            return failure(codec.error);
+        }
+        std::string table = "\nWire resolution: crashes per model, transport " + meta.transport +
+                            " vs codec (cases whose crash outcome differs)\n";
+        for (std::size_t m = 0; m < req.models.size(); ++m) {
+            int a = 0;
+            int b = 0;
+            int differ = 0;
+            for (std::size_t c = 0; c < req.cases.size(); ++c) {
+                a += result.results[m][c].crash ? 1 : 0;
+                b += codec.results[m][c].crash ? 1 : 0;
+                differ += (result.results[m][c].crash != codec.results[m][c].crash) ? 1 : 0;
+            }
+            char line[160];
+            std::snprintf(line, sizeof(line), "  %-7s %6d | codec %6d  (%d cases differ)\n",
+                          fsmh::model_name(req.models[m]), a, b, differ);
+            table += line;
+        }
+        std::cout << table;
+        if (!fsmh_sim::write_file_atomic(out_dir + "/codec_cases.csv", fsmh_sim::cases_csv(codec_req, codec), err)) {
+            return failure(err);
+        }
+    }
     const double runs = static_cast<double>(req.cases.size() * req.models.size());
     std::fprintf(stderr, "fsmh-sim: %zu cases x %zu models in %.2f s wall on %lld thread(s): %.1f us per case-model\n",
                  req.cases.size(), req.models.size(), result.wall_s, threads,

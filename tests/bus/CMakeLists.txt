@@ -20,5 +20,14 @@ foreach(t equivalence replay bad_frames realtime)
   add_test(NAME "vcan: ${t}"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
                    ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/${t} $<TARGET_FILE:fsmh-replay>)
-  set_tests_properties("vcan: ${t}" PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500)
+  # RUN_SERIAL: User-Mode Linux is slow to switch between its processes when the
+  # host is busy, so these run alone (two UML instances side by side at most).
+  set_tests_properties("vcan: ${t}" PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE)
 endforeach()
+
+# The host-only part of the equivalence, in every preset (float32 and debug too):
+# codec and loopback give byte-identical cases.csv over 2,044 paper-grid cases.
+add_test(NAME "bus: codec and loopback equivalence (host)"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_equivalence.sh $<TARGET_FILE:fsmh-sim>
+                 ${CMAKE_CURRENT_BINARY_DIR}/host_equivalence)
+set_tests_properties("bus: codec and loopback equivalence (host)" PROPERTIES LABELS "bus")

@@ -36,7 +36,7 @@ echo "ecu rc \$?" >>"$work/case.txt"
 # Real-time ECU: 1.5 s of data, then silence.
 "$ecu" --bus vcan0 --period-ms 10 --duration-s 4 2>"$work/ecu_rt.log" &
 r=\$!
-candump -L vcan0,200:700,300:7FF >"$work/rt_out.log" &
+candump -r 8388608 -L vcan0,200:700,300:7FF >"$work/rt_out.log" &
 c=\$!
 sleep 0.3
 "$replay" --bus vcan0 "$work/rt_in.log" --realtime

@@ -91,7 +91,7 @@ print("equivalence: %d rows identical across codec, loopback, socketcan;" % len(
 picked = []
 for m in ("fsm", "fsm-lc", "fsm-h"):
     mr = [r for r in rows if r["model"] == m]
-    picked += [r for r in mr if r["crash"] == "True"][:3]
+    picked += [r for r in mr if r["crash"] == "True"][:4]
     picked += [r for r in mr if r["steered"] == "True" and r["crash"] == "False"][:2]
     picked += [r for r in mr if r["crash"] == "False" and r["steered"] != "True"][:2]
 with open(w + "/trace_cases.txt", "w") as f:

@@ -35,7 +35,7 @@ cat >"$work/run.sh" <<RUN
 for player in canplayer fsmh-replay; do
   "$ecu" --bus vcan0 --lockstep --idle-exit-s 3 2>"$work/ecu_\$player.log" &
   e=\$!
-  candump -L vcan0,200:600 >"$work/captured_\$player.log" &
+  candump -r 8388608 -L vcan0,200:600 >"$work/captured_\$player.log" &
   c=\$!
   sleep 1
   if [ \$player = canplayer ]; then

@@ -221,8 +221,9 @@ TEST_CASE("ECU core, real time: early and late frames are counted; a period with
     };
     fsmh_can::msg::Command cmd{};
     (void)ecu.feed(data_only(0), cmd, 0);
-    (void)ecu.feed(data_only(1), cmd, 20 * ms);   // TargetPos 20 ms after the previous: early (< 50 ms)
-    (void)ecu.feed(data_only(2), cmd, 200 * ms);  // 180 ms later: late (> 150 ms)
+    // The ECU's period is dt = 0.1 s: early below 50 ms, late above 150 ms.
+    (void)ecu.feed(data_only(1), cmd, 20 * ms);   // TargetPos 20 ms after the previous: early
+    (void)ecu.feed(data_only(2), cmd, 200 * ms);  // 180 ms later: late
     CHECK(ecu.core.counters().rx_early >= 1U);
     CHECK(ecu.core.counters().rx_late >= 1U);
     // A cycle right after fresh data steps normally; a cycle 400 ms after the last TargetPos is stale.
