@@ -201,7 +201,7 @@ int main(int argc, char** argv) {
             if ((idle_exit_s > 0.0) && (now - last_rx) > static_cast<std::int64_t>(idle_exit_s * 1e9)) {
                 break;
             }
-            const fsmh_port::BusStatus w = bus.wait_until(now + 100000000);  // wake at least every 100 ms
+            const fsmh_port::BusStatus w = bus.wait_for_ns(100000000);  // wake at least every 100 ms (no clock read)
             if (w == fsmh_port::BusStatus::error) {
                 std::fprintf(stderr, "fsmh-ecu: bus %s failed: %s\n", iface.c_str(), std::strerror(bus.last_error()));
                 status = 1;
