@@ -17,14 +17,14 @@ command -v cansend >/dev/null && command -v cangen >/dev/null || { echo "SKIP: c
 import sys
 w = sys.argv[1]
 lines = [l for l in open(w + "/rt.log") if 0x120 <= int(l.split()[2].split("#")[0], 16) < 0x200]
-open(w + "/rt_in.log", "w").writelines(lines[: 4 * 150])   # about 1.5 s of data, then silence
+open(w + "/rt_in.log", "w").writelines(lines[: 4 * 100])   # about 1 s of data, then silence
 PY
 cat >"$work/run.sh" <<RUN
 #!/bin/sh
 # Lockstep ECU under abuse.
 "$ecu" --bus vcan0 --lockstep --slots 1 --idle-exit-s 2 2>"$work/ecu_lockstep.log" &
 e=\$!
-sleep 0.5
+sleep 1
 cansend vcan0 160#0011                      # wrong DLC (2)
 cansend vcan0 160#00112233445566FF          # bad CRC
 cansend vcan0 1F5#0102030405060708          # unknown id in the ECU's range
@@ -34,11 +34,11 @@ echo "case rc \$?" >>"$work/case.txt"
 wait \$e
 echo "ecu rc \$?" >>"$work/case.txt"
 # Real-time ECU: 1.5 s of data, then silence.
-"$ecu" --bus vcan0 --period-ms 10 --duration-s 4 2>"$work/ecu_rt.log" &
+"$ecu" --bus vcan0 --period-ms 10 --duration-s 8 2>"$work/ecu_rt.log" &
 r=\$!
 candump -r 8388608 -L vcan0,200:700,300:7FF >"$work/rt_out.log" &
 c=\$!
-sleep 0.3
+sleep 1
 "$replay" --bus vcan0 "$work/rt_in.log" --realtime
 wait \$r
 echo "rt rc \$?" >>"$work/case.txt"

@@ -43,6 +43,7 @@ for h in A B; do
 #!/bin/sh
 "$ecu" --bus vcan0 --lockstep --idle-exit-s 20 2>"$work/ecu_$h.log" &
 e=\$!
+sleep 1   # let the ECU open its socket: frames sent before that are lost
 "$sim" sweep --cases "$work/cases_$h.csv" --transport socketcan --bus vcan0 --fast-forward --out "$work/socketcan_$h" --quiet >/dev/null 2>"$work/sim_$h.log"
 rc=\$?
 kill \$e 2>/dev/null; wait \$e
@@ -114,6 +115,7 @@ cat >"$work/run_traces.sh" <<RUN
 while read -r ego cut dist lat model; do
   "$ecu" --bus vcan0 --lockstep --idle-exit-s 5 --quiet &
   e=\$!
+  sleep 0.5
   "$sim" case --ego "\$ego" --cutin "\$cut" --dist "\$dist" --lat "\$lat" --model "\$model" --transport socketcan \
     --bus vcan0 --trace "$work/traces/socketcan_\${model}_\${ego}_\${cut}_\${dist}.csv" >/dev/null || exit 1
   kill \$e; wait \$e

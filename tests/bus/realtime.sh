@@ -20,7 +20,7 @@ cat >"$work/run.sh" <<RUN
 #!/bin/sh
 "$ecu" --bus vcan0 --period-ms 10 --duration-s 10 2>"$work/ecu.log" &
 e=\$!
-sleep 0.2
+sleep 1
 timeout 10 "$replay" --bus vcan0 "$work/rt_in.log" --realtime
 wait \$e
 echo "ecu rc \$?" >>"$work/ecu.log"
