@@ -11,8 +11,7 @@
 #include "fsmh_can/e2e.hpp"
 #include "fsmh_can/frame.hpp"
 
-namespace fsmh_can {
-namespace detail {
+namespace fsmh_can::detail {
 
 using fsmh::real_t;
 
@@ -154,5 +153,4 @@ inline std::uint8_t counter_of(const Frame& in) noexcept {
     return static_cast<std::uint8_t>(in.data[1] & 0x0FU);
 }
 
-}  // namespace detail
-}  // namespace fsmh_can
+}  // namespace fsmh_can::detail

@@ -32,6 +32,7 @@ std::uint8_t crc8_j1850(const std::uint8_t* data, std::size_t len, std::uint8_t 
     std::uint8_t crc = init;
     if (data != nullptr) {
         for (std::size_t i = 0U; i < len; ++i) {
+            // NOLINTNEXTLINE(cppcoreguidelines-pro-bounds-pointer-arithmetic): D-06, a caller's byte range bounded by len
             crc = kTable[static_cast<std::uint8_t>(crc ^ data[i])];
         }
     }
@@ -43,20 +44,23 @@ std::uint8_t e2e_crc(std::uint32_t id, const std::uint8_t* bytes1to7) noexcept {
     buf[0] = static_cast<std::uint8_t>(id & 0xFFU);
     buf[1] = static_cast<std::uint8_t>((id >> 8U) & 0xFFU);
     for (std::size_t i = 0U; i < 7U; ++i) {
+        // NOLINTNEXTLINE(cppcoreguidelines-pro-bounds-pointer-arithmetic): D-06, data[1..7] of a CAN frame (7 bytes)
         buf[2U + i] = (bytes1to7 != nullptr) ? bytes1to7[i] : std::uint8_t{0U};
     }
     return crc8_j1850(buf.data(), buf.size(), 0xFFU);
 }
 
 CounterResult check_counter(CounterState& state, std::uint8_t counter, std::uint8_t& lost) noexcept {
-    const std::uint8_t c = static_cast<std::uint8_t>(counter & 0x0FU);
+    const auto c = static_cast<std::uint8_t>(counter & 0x0FU);
     lost = 0U;
     if (state.valid == 0U) {
         state.last = c;
         state.valid = 1U;
         return CounterResult::first;
     }
-    const std::uint8_t delta = static_cast<std::uint8_t>((c - state.last) & 0x0FU);
+    // Modulo-16 difference computed in unsigned arithmetic (MISRA 7.0.4: no bitwise operator on a signed operand).
+    const auto delta =
+        static_cast<std::uint8_t>((static_cast<std::uint32_t>(c) - static_cast<std::uint32_t>(state.last)) & 0x0FU);
     if (delta == 0U) {
         return CounterResult::repeated;
     }

@@ -196,7 +196,7 @@ real_t lateral_demand_escape(const Params& p, const Explanation& why, real_t pfs
     } else if (lat.remaining_m > R(0.0)) {
         a = pfs_lc_value * p.a_y_comf_mps2;
     } else {
-        a = R(0.0);
+        // nothing left to clear: no lateral demand (a stays 0)
     }
     return a;
 }

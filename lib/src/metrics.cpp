@@ -37,7 +37,10 @@ Metric fuzzy_metric(real_t dist_m, real_t safe_m, real_t unsafe_m) noexcept {
     if (dist_m < unsafe_m) {
         return make_metric(R(1.0), dist_m, safe_m, unsafe_m, Branch::unsafe);
     }
-    return make_metric((dist_m - safe_m) / (unsafe_m - safe_m), dist_m, safe_m, unsafe_m, Branch::ramp);
+    // A distance that overflowed to infinity (an extreme but valid parameter set,
+    // found by fuzzing) makes the ramp inf/inf: take its limit, 1.
+    const real_t ramp = (dist_m - safe_m) / (unsafe_m - safe_m);
+    return make_metric(std::isnan(ramp) ? R(1.0) : ramp, dist_m, safe_m, unsafe_m, Branch::ramp);
 }
 
 Metric pfs_metric(const Params& p, real_t ego_speed_mps, real_t lead_speed_mps, real_t gap_m) noexcept {

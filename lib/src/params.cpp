@@ -1,6 +1,9 @@
 // fsmh — parameter sets, validation and preparation (see params.hpp for the table).
 #include "fsmh/params.hpp"
 
+#include <array>
+#include <cstddef>
+
 #include "fsmh/kinematics.hpp"
 
 namespace fsmh {
@@ -30,6 +33,35 @@ struct RangeRule {
     bool hi_inclusive;
 };
 
+// One row per real-valued field, in declaration order: the first failing row
+// is the one validate() names. Bounds mirror the table in params.hpp.
+// constexpr: a read-only table, not state (no mutable statics anywhere in lib/).
+constexpr std::size_t kRangeRuleCount = 21;
+constexpr std::array<RangeRule, kRangeRuleCount> kRangeRules{{
+    {"dt_s", &Params::dt_s, R(1e-4), R(1.0), true, true},
+    {"tau_s", &Params::tau_s, R(0.0), R(10.0), true, true},
+    {"tau_check_lane_s", &Params::tau_check_lane_s, R(0.0), R(10.0), true, true},
+    {"d_margin_m", &Params::d_margin_m, R(0.0), R(50.0), true, true},
+    {"pfs_gap_margin_m", &Params::pfs_gap_margin_m, R(0.0), R(50.0), true, true},
+    {"b_comf_mps2", &Params::b_comf_mps2, R(0.0), R(20.0), false, false},
+    {"b_max_mps2", &Params::b_max_mps2, R(0.0), R(20.0), false, true},
+    {"b_lead_max_mps2", &Params::b_lead_max_mps2, R(0.0), R(20.0), false, true},
+    {"fsm_demand_b_max_mps2", &Params::fsm_demand_b_max_mps2, R(0.0), R(20.0), false, true},
+    {"decel_rise_limit_mps3", &Params::decel_rise_limit_mps3, R(0.0), R(1000.0), false, true},
+    {"decel_cap_mps2", &Params::decel_cap_mps2, R(0.0), R(20.0), false, true},
+    {"a_y_comf_mps2", &Params::a_y_comf_mps2, R(0.0), R(20.0), false, false},
+    {"a_y_evasive_mps2", &Params::a_y_evasive_mps2, R(0.0), R(20.0), false, true},
+    {"lat_jerk_mps3", &Params::lat_jerk_mps3, R(0.0), R(1000.0), false, true},
+    {"lane_width_m", &Params::lane_width_m, R(0.0), R(10.0), false, true},
+    {"lat_clearance_m", &Params::lat_clearance_m, R(0.0), R(10.0), false, true},
+    {"lat_stop_speed_mps", &Params::lat_stop_speed_mps, R(0.0), R(1.0), false, true},
+    {"ego_length_m", &Params::ego_length_m, R(0.0), R(30.0), false, true},
+    {"ego_width_m", &Params::ego_width_m, R(0.0), R(5.0), false, true},
+    {"gate_time_margin_s", &Params::gate_time_margin_s, R(0.0), R(10.0), true, true},
+    {"failsafe_decel_mps2", &Params::failsafe_decel_mps2, R(0.0), R(20.0), true, true},
+}};
+// A row left out would be zero-initialised (a null member pointer): the last row must be a real one.
+static_assert(kRangeRules[kRangeRuleCount - 1U].field != nullptr, "kRangeRuleCount does not match the rows");
 
 bool in_range(real_t v, const RangeRule& r) noexcept {
     if (!is_finite(v)) {
@@ -47,34 +79,9 @@ bool counting_ok(DelayCounting c) noexcept {
 }  // namespace
 
 ValidationResult validate(const Params& p) noexcept {
-    // One row per real-valued field, in declaration order: the first failing row
-    // is the one validate() names. Bounds mirror the table in params.hpp.
-    // static constexpr: a read-only table, not state (no mutable statics anywhere in lib/).
-    static constexpr RangeRule kRules[] = {
-        {"dt_s", &Params::dt_s, R(1e-4), R(1.0), true, true},
-        {"tau_s", &Params::tau_s, R(0.0), R(10.0), true, true},
-        {"tau_check_lane_s", &Params::tau_check_lane_s, R(0.0), R(10.0), true, true},
-        {"d_margin_m", &Params::d_margin_m, R(0.0), R(50.0), true, true},
-        {"pfs_gap_margin_m", &Params::pfs_gap_margin_m, R(0.0), R(50.0), true, true},
-        {"b_comf_mps2", &Params::b_comf_mps2, R(0.0), R(20.0), false, false},
-        {"b_max_mps2", &Params::b_max_mps2, R(0.0), R(20.0), false, true},
-        {"b_lead_max_mps2", &Params::b_lead_max_mps2, R(0.0), R(20.0), false, true},
-        {"fsm_demand_b_max_mps2", &Params::fsm_demand_b_max_mps2, R(0.0), R(20.0), false, true},
-        {"decel_rise_limit_mps3", &Params::decel_rise_limit_mps3, R(0.0), R(1000.0), false, true},
-        {"decel_cap_mps2", &Params::decel_cap_mps2, R(0.0), R(20.0), false, true},
-        {"a_y_comf_mps2", &Params::a_y_comf_mps2, R(0.0), R(20.0), false, false},
-        {"a_y_evasive_mps2", &Params::a_y_evasive_mps2, R(0.0), R(20.0), false, true},
-        {"lat_jerk_mps3", &Params::lat_jerk_mps3, R(0.0), R(1000.0), false, true},
-        {"lane_width_m", &Params::lane_width_m, R(0.0), R(10.0), false, true},
-        {"lat_clearance_m", &Params::lat_clearance_m, R(0.0), R(10.0), false, true},
-        {"lat_stop_speed_mps", &Params::lat_stop_speed_mps, R(0.0), R(1.0), false, true},
-        {"ego_length_m", &Params::ego_length_m, R(0.0), R(30.0), false, true},
-        {"ego_width_m", &Params::ego_width_m, R(0.0), R(5.0), false, true},
-        {"gate_time_margin_s", &Params::gate_time_margin_s, R(0.0), R(10.0), true, true},
-        {"failsafe_decel_mps2", &Params::failsafe_decel_mps2, R(0.0), R(20.0), true, true},
-    };
-
-    for (const RangeRule& rule : kRules) {
+    // The first failing row, in declaration order, is the one validate() names.
+    for (const RangeRule& rule : kRangeRules) {
+        // cppcheck-suppress useStlAlgorithm ; std::find_if's iterator type clashes with clang-tidy's auto checks (misra_notes D-05)
         if (!in_range(p.*(rule.field), rule)) {
             return {Status::out_of_range, rule.name};
         }

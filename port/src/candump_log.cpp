@@ -225,7 +225,7 @@ CandumpParse parse_candump_line_ex(const char* line, TimedFrame& out, char* ifac
 
     out.frame.id = id;
     out.frame.dlc = dlc;
-    std::memcpy(out.frame.data, data, sizeof(data));
+    std::memcpy(out.frame.data.data(), data, sizeof(data));
     out.rx_time_ns = sec * 1000000000 + usec * 1000;
     if ((iface != nullptr) && (iface_len > 0U)) {
         std::memcpy(iface, name, name_len);

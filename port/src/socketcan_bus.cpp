@@ -55,7 +55,7 @@ void to_can_frame(const fsmh_can::Frame& f, can_frame& cf) noexcept {
     std::memset(&cf, 0, sizeof(cf));
     cf.can_id = f.id & kSffMask;
     cf.len = f.dlc;
-    std::memcpy(cf.data, f.data, f.dlc);
+    std::memcpy(cf.data, f.data.data(), f.dlc);
 }
 
 int set_int_opt(int fd, int level, int name, int value) noexcept {
@@ -455,7 +455,7 @@ BusStatus SocketCanBus::try_receive(TimedFrame& out) {
             std::memset(&out.frame, 0, sizeof(out.frame));
             out.frame.id = cf.can_id & kSffMask;
             out.frame.dlc = cf.len;
-            std::memcpy(out.frame.data, cf.data, cf.len);
+            std::memcpy(out.frame.data.data(), cf.data, cf.len);
             out.rx_time_ns = stamp;
             return BusStatus::ok;
         }

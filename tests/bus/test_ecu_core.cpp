@@ -258,8 +258,8 @@ TEST_CASE("ECU core: garbage never crashes it, and it keeps answering", "[ecu]")
         Frame f{};
         f.id = 0x100U + static_cast<std::uint32_t>(x % 0x200U);
         f.dlc = static_cast<std::uint8_t>((x >> 20U) % 10U);
-        for (int b = 0; b < 8; ++b) {
-            f.data[b] = static_cast<std::uint8_t>(x >> (8 * b));
+        for (std::size_t b = 0; b < 8U; ++b) {
+            f.data[b] = static_cast<std::uint8_t>(x >> (8U * b));
         }
         (void)ecu.core.on_frame(f, 0, ecu.out, fsmh_port::kMaxTxPerCall);
     }

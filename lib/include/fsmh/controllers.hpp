@@ -12,6 +12,8 @@
 // advance nor reset while the input is bad.
 #pragma once
 
+#include <array>
+
 #include "fsmh/metrics.hpp"
 #include "fsmh/params.hpp"
 #include "fsmh/types.hpp"
@@ -28,7 +30,7 @@ struct State {
     real_t decel_mps2;           ///< current deceleration (persists across ticks, JRC)
     std::int32_t unsafe_ticks;   ///< unsafe ticks counted so far, saturating at tau_ticks
     std::uint8_t reacted;        ///< 1 once a deceleration was commanded
-    std::uint8_t reserved[3];
+    std::array<std::uint8_t, 3> reserved;  ///< zero; keeps the struct free of padding
 };
 void reset(State& state) noexcept;
 Command step(const Setup& setup, const Perception& in, State& state) noexcept;

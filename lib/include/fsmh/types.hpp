@@ -29,6 +29,8 @@
 // explanation's `overlap` flag is set.
 #pragma once
 
+#include <array>
+
 #include "fsmh/scalar.hpp"
 
 namespace fsmh {
@@ -105,7 +107,7 @@ struct Metric {
     real_t safe_dist_m;    ///< S
     real_t unsafe_dist_m;  ///< U
     Branch branch;
-    std::uint8_t reserved[sizeof(real_t) - 1U];  ///< zero; keeps Metric free of padding
+    std::array<std::uint8_t, sizeof(real_t) - 1U> reserved;  ///< zero; keeps Metric free of padding
 };
 
 /// Why the command is what it is (ad-rss style: intermediate values exposed).

@@ -1,0 +1,209 @@
+#!/usr/bin/env python3
+"""fsmh — regenerate the MISRA C++:2023 compliance summary from the tool runs.
+
+usage: compliance_summary.py --src S --build B --out FILE [--require-results]
+
+Reads the guideline table (misra_notes/guidelines.csv), the deviation records
+(misra_notes/deviations.md) and the results the assurance tests of build B
+left behind:
+  tests/gate/results/summary.json        clang-tidy + cppcheck findings (run_gate.py)
+  tests/gate/banned.json                 banned constructs (check_plan.py banned)
+  tests/budget/stack/stack.json          stack budget (run_stack.py)
+  tests/budget/instructions/instructions.json   instruction budget (run_instructions.py)
+  tests/freestanding/out/result.json     freestanding link (run_freestanding.py)
+  tests/fuzz/results/<target>.json       fuzz runs (run_fuzz.py)
+and writes FILE (Markdown): compliance by category and enforcement method,
+the status of each tool run, and one line per guideline with its status
+(no finding / N findings / n/a / review / deviation). A result that is missing
+is reported as "not run"; with --require-results that is an error.
+Exit status: 0 written, 1 a result is missing with --require-results, 2 input error.
+"""
+
+import argparse
+import csv
+import datetime
+import glob
+import json
+import os
+import re
+import sys
+
+
+def load(path):
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--src", required=True)
+    ap.add_argument("--build", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--require-results", action="store_true")
+    a = ap.parse_args()
+    src, build = os.path.realpath(a.src), os.path.realpath(a.build)
+    rows = list(csv.DictReader(open(os.path.join(src, "misra_notes", "guidelines.csv"), encoding="utf-8")))
+    deviations = open(os.path.join(src, "misra_notes", "deviations.md"), encoding="utf-8").read()
+    dev_ids = sorted(set(re.findall(r"^## (D-\d\d)", deviations, re.M)))
+
+    gate = load(os.path.join(build, "tests", "gate", "results", "summary.json"))
+    banned = load(os.path.join(build, "tests", "gate", "banned.json"))
+    stack = load(os.path.join(build, "tests", "budget", "stack", "stack.json"))
+    instr = load(os.path.join(build, "tests", "budget", "instructions", "instructions.json"))
+    free = load(os.path.join(build, "tests", "freestanding", "out", "result.json"))
+    fuzz = [load(p) for p in sorted(glob.glob(os.path.join(build, "tests", "fuzz", "results", "*.json")))]
+    fuzz = [f for f in fuzz if f and f.get("target") != "fuzz_planted"]
+    cache = {}
+    cache_path = os.path.join(build, "CMakeCache.txt")
+    if os.path.isfile(cache_path):
+        for line in open(cache_path, encoding="utf-8", errors="replace"):
+            m = re.match(r"^(FSMH_SCALAR_FLOAT|CMAKE_BUILD_TYPE|CMAKE_CXX_COMPILER):\w+=(.*)$", line)
+            if m:
+                cache[m.group(1)] = m.group(2)
+    scalar = "float" if cache.get("FSMH_SCALAR_FLOAT", "OFF").upper() in ("ON", "1", "TRUE") else "double"
+
+    missing = [name for name, r in (("gate", gate), ("banned constructs", banned), ("stack budget", stack),
+                                    ("instruction budget", instr), ("freestanding link", free)) if r is None]
+    if not fuzz:
+        missing.append("fuzz runs")
+
+    gate_groups = []  # (set of check names a finding carries, count): clang-tidy lists aliases together
+    if gate:
+        for tool in ("clang_tidy", "cppcheck"):
+            for chk, n in gate[tool]["by_check"].items():
+                gate_groups.append((set(chk.split(",")), n))
+    banned_rules = {}
+    if banned:
+        for v in banned["violations"]:
+            banned_rules[v["rule"]] = banned_rules.get(v["rule"], 0) + 1
+
+    def status(r):
+        methods = [m.strip() for m in r["method"].split("+")]
+        names = set((r["clang_tidy"] + " " + r["cppcheck"]).split())
+        n = sum(cnt for group, cnt in gate_groups if group & names)
+        if "gate: banned constructs" in r["test"]:
+            n += banned_rules.get(r["guideline"], 0)
+        devs = re.findall(r"D-\d\d", r["note"])
+        if n:
+            return "%d finding(s)" % n
+        if "deviation" in methods:
+            return "deviation " + ", ".join(devs)
+        if methods == ["n/a"] or (methods[0] == "n/a" and len(methods) > 1 and "deviation" not in methods):
+            return "n/a (guarded)" if len(methods) > 1 or r["test"] else "n/a"
+        if methods == ["review"]:
+            return "review"
+        return "no finding" + (" (+review)" if "review" in methods else "")
+
+    statuses = [(r, status(r)) for r in rows]
+    cats = ["Mandatory", "Required", "Advisory"]
+    out = []
+    out.append("# fsmh — MISRA C++:2023 compliance summary")
+    out.append("")
+    out.append("Generated by `misra_notes/tools/compliance_summary.py` from the tool runs of the build `%s` "
+               "(%s, scalar `%s`) on %s; do not edit by hand. The guideline table is `misra_notes/guidelines.csv`, "
+               "the plan `misra_notes/README.md`, the deviations `misra_notes/deviations.md`." % (
+                   os.path.relpath(build, src) if build.startswith(src + "/") else build,
+                   cache.get("CMAKE_BUILD_TYPE", "?"), scalar, datetime.date.today().isoformat()))
+    out.append("")
+    if missing:
+        out.append("**Results missing (not run in this build):** " + ", ".join(missing) + ".")
+        out.append("")
+    out.append("## Tool runs")
+    out.append("")
+    out.append("| check | result |")
+    out.append("|---|---|")
+    if gate:
+        n_units = sum(1 for u in gate["units"] if not u.startswith(("header(included)", "extra")))
+        n_hdr = sum(1 for u in gate["units"] if u.startswith("header"))
+        out.append("| clang-tidy (%s) over %d units and %d headers of lib/ and can_dbc/ | **%d finding(s)** |" % (
+            gate["clang_tidy"]["version"], n_units, n_hdr, gate["clang_tidy"]["findings"]))
+        hs = gate.get("headers_self_contained")
+        if hs:
+            out.append("| every header compiled on its own, included twice | %d of %d fail |" % (
+                hs["failed"], hs["checked"]))
+        out.append("| cppcheck (%s, %s) | **%d finding(s)** |" % (
+            gate["cppcheck"]["version"], gate["cppcheck"]["enable"], gate["cppcheck"]["findings"]))
+    else:
+        out.append("| clang-tidy + cppcheck gate | not run |")
+    if banned:
+        out.append("| banned constructs (%d constructs, %d files) | **%d violation(s)** |" % (
+            banned["constructs"], banned["files"], len(banned["violations"])))
+    if free:
+        out.append("| freestanding float32 link (-nostdlib) | %s; needs from the platform: %s |" % (
+            "**ok**" if not free["errors"] else "**failed**: " + "; ".join(free["errors"]),
+            ", ".join(free["archive_undefined"]) or "nothing"))
+    if stack:
+        out.append("| stack: deepest step() chain | **%d of %d bytes**%s |" % (
+            stack["step_max_bytes"], stack["step_budget_bytes"],
+            "" if not stack["problems"] else "; " + "; ".join(stack["problems"])))
+    if instr:
+        out.append("| instructions per step (callgrind, %s) | worst %s %s **%d**, best %s %s %d, ratio %.2f; %s |" % (
+            instr["scalar"], instr["worst"][0], instr["worst"][1], instr["worst"][2], instr["best"][0],
+            instr["best"][1], instr["best"][2], instr["ratio"],
+            "all within budget" if not instr["problems"] else "; ".join(instr["problems"])))
+    for f in fuzz:
+        out.append("| fuzz %s (ASan + UBSan, %.0f s) | %s executions, %s |" % (
+            f["target"], f["seconds"], f["executions"],
+            "**no finding**" if not f["findings"] and f["exit"] == 0 else "**FINDING** " + ", ".join(f["findings"])))
+    out.append("")
+    out.append("## Guidelines by category and status")
+    out.append("")
+    keys = ["no finding", "finding", "deviation", "n/a", "review"]
+
+    def bucket(st):
+        if "finding(s)" in st:
+            return "finding"
+        for k in keys:
+            if st.startswith(k):
+                return k
+        return "review"
+
+    out.append("| category | guidelines | no finding (tool/test) | finding | deviation | n/a | review only |")
+    out.append("|---|---|---|---|---|---|---|")
+    for c in cats:
+        sel = [st for r, st in statuses if r["category"] == c]
+        cnt = {k: sum(1 for st in sel if bucket(st) == k) for k in keys}
+        out.append("| %s | %d | %d | %d | %d | %d | %d |" % (c, len(sel), cnt["no finding"], cnt["finding"],
+                                                           cnt["deviation"], cnt["n/a"], cnt["review"]))
+    tot = {k: sum(1 for _r, st in statuses if bucket(st) == k) for k in keys}
+    out.append("| **all** | %d | %d | %d | %d | %d | %d |" % (len(statuses), tot["no finding"], tot["finding"],
+                                                              tot["deviation"], tot["n/a"], tot["review"]))
+    out.append("")
+    methods = {}
+    for r in rows:
+        for m in r["method"].split("+"):
+            methods[m.strip()] = methods.get(m.strip(), 0) + 1
+    out.append("Enforcement methods (a guideline may have several): " +
+               ", ".join("%s %d" % (k, v) for k, v in sorted(methods.items())) + ".")
+    out.append("Deviation records: " + (", ".join(dev_ids) or "none") + ".")
+    out.append("")
+    findings = [(r, st) for r, st in statuses if "finding(s)" in st]
+    if findings:
+        out.append("## Guidelines with findings")
+        out.append("")
+        for r, st in findings:
+            out.append("- %s (%s) %s: %s" % (r["guideline"], r["category"], r["title"], st))
+        out.append("")
+    out.append("## Every guideline")
+    out.append("")
+    out.append("| guideline | category | method | status |")
+    out.append("|---|---|---|---|")
+    for r, st in statuses:
+        out.append("| %s | %s | %s | %s |" % (r["guideline"], r["category"], r["method"], st))
+    out.append("")
+    with open(a.out, "w", encoding="utf-8") as f:
+        f.write("\n".join(out))
+    print("compliance summary: %d guidelines (%s); written to %s" % (
+        len(rows), ", ".join("%s %d" % (k, v) for k, v in tot.items()), a.out))
+    if missing:
+        print("results missing: " + ", ".join(missing))
+        if a.require_results:
+            return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,122 @@
+// fsmh — the "tiny main" of the freestanding link test (tests/freestanding).
+//
+// Linked with -nostdlib against the freestanding archive of lib/ and can_dbc/
+// and nothing but libm (and libgcc's arithmetic helpers): no libstdc++, no C
+// library, no start files. A link that needed malloc, free, operator
+// new/delete or any exception support would fail with an undefined reference.
+//
+// A freestanding C++ implementation must provide memcpy, memmove, memset and
+// memcmp (GCC may emit calls to them for struct copies); they are defined
+// here, byte by byte. _start is the entry point (no crt1.o): it runs one
+// prepare() and a few step() calls and exits with status 0 when the commands
+// are what the model specifies, through the Linux exit system call.
+#include <cstddef>
+#include <cstdint>
+
+#include "fsmh/controllers.hpp"
+#include "fsmh/params.hpp"
+
+extern "C" {
+
+void* memcpy(void* dst, const void* src, std::size_t n) noexcept {
+    auto* d = static_cast<unsigned char*>(dst);
+    const auto* s = static_cast<const unsigned char*>(src);
+    for (std::size_t i = 0U; i < n; ++i) {
+        d[i] = s[i];
+    }
+    return dst;
+}
+
+void* memmove(void* dst, const void* src, std::size_t n) noexcept {
+    auto* d = static_cast<unsigned char*>(dst);
+    const auto* s = static_cast<const unsigned char*>(src);
+    if (d < s) {
+        for (std::size_t i = 0U; i < n; ++i) {
+            d[i] = s[i];
+        }
+    } else {
+        for (std::size_t i = n; i > 0U; --i) {
+            d[i - 1U] = s[i - 1U];
+        }
+    }
+    return dst;
+}
+
+void* memset(void* dst, int c, std::size_t n) noexcept {
+    auto* d = static_cast<unsigned char*>(dst);
+    for (std::size_t i = 0U; i < n; ++i) {
+        d[i] = static_cast<unsigned char>(c);
+    }
+    return dst;
+}
+
+int memcmp(const void* a, const void* b, std::size_t n) noexcept {
+    const auto* x = static_cast<const unsigned char*>(a);
+    const auto* y = static_cast<const unsigned char*>(b);
+    for (std::size_t i = 0U; i < n; ++i) {
+        if (x[i] != y[i]) {
+            return (x[i] < y[i]) ? -1 : 1;
+        }
+    }
+    return 0;
+}
+
+}  // extern "C"
+
+namespace {
+
+[[noreturn]] void sys_exit(long status) noexcept {
+#if defined(__x86_64__)
+    asm volatile("syscall" : : "a"(231L), "D"(status) : "rcx", "r11", "memory");  // exit_group
+#elif defined(__aarch64__)
+    register long x0 asm("x0") = status;
+    register long x8 asm("x8") = 94L;  // exit_group
+    asm volatile("svc 0" : : "r"(x0), "r"(x8) : "memory");
+#endif
+    for (;;) {
+    }
+}
+
+long run() noexcept {
+    fsmh::Setup setup{};
+    if (fsmh::prepare(fsmh::params_paper(), setup).status != fsmh::Status::ok) {
+        return 10;
+    }
+    // A slower lead close ahead in the ego lane: risk perceived at once.
+    fsmh::Perception in{};
+    in.ego_speed_mps = fsmh::R(25.0);
+    in.target_present = 1U;
+    in.target_rel_x_m = fsmh::R(20.0);
+    in.target_speed_mps = fsmh::R(10.0);
+    in.target_length_m = fsmh::R(4.3);
+    in.target_width_m = fsmh::R(1.9);
+    in.left_lane_free = 1U;
+    in.right_lane_free = 1U;
+    fsmh::fsm::State state{};
+    fsmh::fsm::reset(state);
+    fsmh::Command c = fsmh::fsm::step(setup, in, state);
+    if (c.phase != fsmh::Phase::perceiving) {
+        return 11;
+    }
+    for (int i = 0; i < 20; ++i) {
+        c = fsmh::fsm::step(setup, in, state);
+    }
+    if ((c.phase != fsmh::Phase::braking) || !(c.ax_mps2 < fsmh::R(0.0))) {
+        return 12;
+    }
+    // NaN in: the fail-safe.
+    in.ego_speed_mps = fsmh::kInf - fsmh::kInf;
+    fsmh::AnyState any{};
+    fsmh::reset(any, fsmh::Model::fsm_h);
+    c = fsmh::step(setup, in, any);
+    if ((c.phase != fsmh::Phase::fault) || ((c.faults & fsmh::fault::kEgoNonFinite) == 0U)) {
+        return 13;
+    }
+    return 0;
+}
+
+}  // namespace
+
+extern "C" [[noreturn]] __attribute__((force_align_arg_pointer)) void _start() noexcept {
+    sys_exit(run());
+}
