@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(fsmh VERSION 0.1.0 LANGUAGES CXX)
 
 # fsmh: hybrid braking/evasive Fuzzy Safety Model (FSM-H) reference.
-# Layers (DESIGN.md): sim_host -> port -> can_dbc -> lib; sim_host -> lib.
+# Layers (docs/design.md): sim_host -> port -> can_dbc -> lib; sim_host -> lib.
 
 option(FSMH_SCALAR_FLOAT "Build with float as the scalar type (float32 preset)" OFF)
 option(FSMH_SANITIZE "Build everything with ASan + UBSan (debug preset)" OFF)
@@ -16,7 +16,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-# Everything: no FMA contraction, never fast-math (DESIGN.md "Determinism").
+# Everything: no FMA contraction, never fast-math (docs/design.md "Determinism").
 add_compile_options(-ffp-contract=off -fno-fast-math)
 if(FSMH_SCALAR_FLOAT)
   add_compile_definitions(FSMH_SCALAR_FLOAT=1)

@@ -1,4 +1,4 @@
-# port/: the only code that touches an operating system (DESIGN.md).
+# port/: the only code that touches an operating system (docs/design.md).
 #
 # fsmh_port_os: the OS-facing backends of the port layer: SocketCAN bus,
 # in-memory loopback bus (header-only), can-utils candump log reader/writer,

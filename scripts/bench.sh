@@ -2,7 +2,7 @@
 # fsmh — build the release preset's bench_step and run it: time per step() of
 # each controller (fsm, fsm_lc, fsm_h, and the AnyState dispatcher) in a
 # nominal, a perceiving/braking and an evasive situation. Reported, never
-# asserted (DESIGN.md "Determinism and timing").
+# asserted (docs/design.md "Determinism and timing").
 #
 # usage: scripts/bench.sh [Catch2 options for bench_step...]
 #   e.g. scripts/bench.sh --benchmark-samples 200

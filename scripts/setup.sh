@@ -12,7 +12,7 @@ packages=(
   clang-14 libclang-rt-14-dev  # libFuzzer + ASan/UBSan fuzz targets (tests/fuzz)
   valgrind                  # callgrind instruction budgets, valgrind/callgrind.h (tests/budget)
   python3-matplotlib python3-numpy python3-scipy   # fsmh-report: figures and report.md of a sweep
-  user-mode-linux kmod iproute2 can-utils   # a real vcan0 without kernel CAN (scripts/with-vcan, VCAN.md)
+  user-mode-linux kmod iproute2 can-utils   # a real vcan0 without kernel CAN (scripts/with-vcan, docs/vcan.md)
 )
 
 missing=()

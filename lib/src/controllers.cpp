@@ -112,7 +112,7 @@ struct LateralView {
     bool blocked;              ///< the escape-side lane is not free
 };
 
-/// Escape away from the target's side (MODEL_SPEC.md [decision]); latched at the trigger.
+/// Escape away from the target's side (docs/models.md [decision]); latched at the trigger.
 std::int8_t candidate_escape_sign(const Params& p, const Perception& in) noexcept {
     if (in.target_present == 1U) {
         if (in.target_rel_y_m > R(0.0)) {
@@ -138,7 +138,7 @@ LateralView lateral_view(const Params& p, const Perception& in, std::int8_t latc
 }
 
 /// PFS-LC (optional), CFS-LC positive, and the completion branch while steering.
-/// The negative (completion) branch takes precedence (MODEL_SPEC.md FSM-LC).
+/// The negative (completion) branch takes precedence (docs/models.md FSM-LC).
 void lateral_metrics(const Setup& s, const Perception& in, const LateralView& lat, bool steering,
                      bool with_pfs_lc, Explanation& why) noexcept {
     const Params& p = s.params;

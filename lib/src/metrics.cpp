@@ -1,6 +1,6 @@
 // fsmh — fuzzy safety metrics (formulas and sources in metrics.hpp).
 //
-// Operation order follows JRC_CUTIN.md literally where the public reference
+// Operation order follows docs/reference-simulation.md literally where the public reference
 // defines the metric (PFS, CFS), so that results agree bit for bit.
 #include "fsmh/metrics.hpp"
 
@@ -132,7 +132,7 @@ PairGeometry pair_geometry(const Params& p, const Perception& in) noexcept {
     g.gap_m = (abs_dx - half_len_e) - half_len_t;
     g.gross_length_m = (abs_dx + half_len_e) + half_len_t;
     g.lat_gap_m = (abs_dy - half_w_e) - half_w_t;
-    // Lateral approach speed for the gate (MODEL_SPEC.md "Threat gating" [decision]):
+    // Lateral approach speed for the gate (docs/models.md "Threat gating" [decision]):
     // by default the target's speed towards the ego plus the ego's speed away
     // from it, so that an escape under way keeps the threat evaluated instead of
     // releasing the gate mid-manoeuvre; optionally the physical closing rate

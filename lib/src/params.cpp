@@ -10,14 +10,14 @@ namespace fsmh {
 
 Params params_jrc() noexcept {
     Params p{};
-    // JRC_CUTIN.md "FSM reaction": the reaction counter is a float decreased by dt.
+    // docs/reference-simulation.md "FSM reaction": the reaction counter is a float decreased by dt.
     p.tau_counting = DelayCounting::jrc_float;
     return p;
 }
 
 Params params_paper() noexcept {
     Params p = params_jrc();
-    // JRC_CUTIN.md "the `paper` preset": b_max = 0.774 g in the reaction demand only.
+    // docs/reference-simulation.md "the `paper` preset": b_max = 0.774 g in the reaction demand only.
     p.fsm_demand_b_max_mps2 = R(0.774 * 9.81);
     return p;
 }

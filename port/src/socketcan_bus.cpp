@@ -165,7 +165,7 @@ bool SocketCanBus::open_impl(const char* iface, const Filter* filters, std::size
     if (fd_ < 0) {
         const int err = errno;
         return give_up(err, (err == EAFNOSUPPORT) ? "socket(PF_CAN, SOCK_RAW, CAN_RAW) failed: this kernel has no "
-                                                    "CAN support (run under scripts/with-vcan, see VCAN.md)"
+                                                    "CAN support (run under scripts/with-vcan, see docs/vcan.md)"
                                                   : "socket(PF_CAN, SOCK_RAW, CAN_RAW) failed");
     }
 

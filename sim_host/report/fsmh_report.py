@@ -45,13 +45,13 @@ TRACE_COLUMNS = ["time_s", "time_from_cutin_s", "ego_x_m", "ego_y_m", "ego_vx_mp
                  "ego_ay_mps2", "cut_x_m", "cut_y_m", "cut_vx_mps", "cut_vy_mps", "cmd_ax_mps2", "cmd_ay_mps2",
                  "phase", "pfs", "cfs", "pfs_lc", "cfs_lc", "overlap"]
 
-# The illustrative hard cut-in of the paper (MODEL_SPEC.md, "What the paper reports").
+# The illustrative hard cut-in of the paper (docs/models.md, "What the paper reports").
 ILLUSTRATIVE = {"ego": 130.0, "cutin": 50.0, "dist": 50.0, "lat": 1.0}
-# Vehicle footprint and lane width (JRC_CUTIN.md; Params::lane_width_m).
+# Vehicle footprint and lane width (docs/reference-simulation.md; Params::lane_width_m).
 VEH_LENGTH_M = 4.3
 VEH_WIDTH_M = 1.9
 LANE_WIDTH_M = 3.5
-# Cases per ego speed in the paper's grid (1,200 per cut-in speed below the ego speed; MODEL_SPEC.md
+# Cases per ego speed in the paper's grid (1,200 per cut-in speed below the ego speed; docs/models.md
 # "crashes of 7200..14400 cases"), used to compare rates when the sweep is not the full paper grid.
 PAPER_CASES_BY_EGO = {70: 7200, 80: 8400, 90: 9600, 100: 10800, 110: 12000, 120: 13200, 130: 14400}
 
@@ -1210,7 +1210,7 @@ def md_against_paper(s, stats):
     if q is not None and "median" in pst:
         out.append("- TTC at FSM-H's brake-to-steer switch: median %.2f s, the paper %.2f s (ratio %.2f)." % (
             q["median"], pst["median"], q["median"] / pst["median"]))
-    out.append("- The README's \"Known limits\" and MODEL_SPEC.md discuss the known differences (FSM-H against "
+    out.append("- The README's \"Known limits\" and docs/models.md discuss the known differences (FSM-H against "
                "FSM-LC, the switch TTC, the illustrative case).\n")
     return out
 
@@ -1239,7 +1239,7 @@ def write_markdown(path, summary, data, traces, events, case_info, sim_cmds, cap
                  ", ".join("%s = `%s`" % (LABEL[m], traces[m]["path"]) for m in MODELS if m in traces))
     L.append("- Paper: Donà, Mattas, Ciuffo, \"Combining Evasive and Braking Reactions for Safety Reference Models "
              "in Automated Vehicles\" (JRC); its numbers as stored in summary.json. Compare ratios and shapes "
-             "rather than raw counts (MODEL_SPEC.md); the README's \"Known limits\" names where fsmh differs.")
+             "rather than raw counts (docs/models.md); the README's \"Known limits\" names where fsmh differs.")
     if paper and s["grid"] != "paper":
         L.append("- The paper's numbers belong to its own 75,600-case grid, not to this `%s` grid: the comparison "
                  "below is for orientation only." % s["grid"])

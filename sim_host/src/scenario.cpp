@@ -1,4 +1,4 @@
-// fsmh-sim — the cut-in scenario (JRC_CUTIN.md, every step cited inline).
+// fsmh-sim — the cut-in scenario (docs/reference-simulation.md, every step cited inline).
 #include "fsmh_sim/scenario.hpp"
 
 #include "fsmh_sim/geometry.hpp"
@@ -11,7 +11,7 @@ namespace fsmh_sim {
 
 namespace {
 
-// JRC_CUTIN.md "Constants": both vehicles 4.3 m x 1.9 m.
+// docs/reference-simulation.md "Constants": both vehicles 4.3 m x 1.9 m.
 constexpr double kVehicleLength_m = 4.3;
 constexpr double kVehicleWidth_m = 1.9;
 // Main horizon 35 s (350 samples at 10 Hz); cut-in lane offset 1.6 + 1.9 = 3.5 m;
@@ -25,7 +25,7 @@ double clampd(double v, double lo, double hi) { return std::max(lo, std::min(v, 
 /// Exact zero test without -Wfloat-equal noise (the reference compares with 0 exactly).
 bool is_zero(double v) { return std::fpclassify(v) == FP_ZERO; }
 
-/// Positions per JRC_CUTIN.md: pre-roll summed backwards from p0 (sample k is
+/// Positions per docs/reference-simulation.md: pre-roll summed backwards from p0 (sample k is
 /// p0 + sum_{j=k}^{n-1} (-v_j/rate)), then p0 itself, then the main profile as
 /// the running sum of speed, divided by the rate, plus p0 (sample 0 is p0 + v/rate).
 void fill_positions(const std::vector<double>& v, std::size_t n_pre, double p0, double rate,
@@ -109,7 +109,7 @@ CaseRunner::CaseRunner(const CaseSpec& spec, const SimConfig& config, std::vecto
     const double u_c = spec.cutin_kmh / 3.6;
     const double w = spec.lat_vel_mps;
 
-    // --- The cut-in's open-loop trajectory (JRC_CUTIN.md "The cut-in's trajectory").
+    // --- The cut-in's open-loop trajectory (docs/reference-simulation.md "The cut-in's trajectory").
     const std::size_t n_main = static_cast<std::size_t>(std::lround(kHorizon_s * rate_));
     const double ramp_step = kPrerollRamp_mps2 / rate_;
     // numpy.arange(0, -w, -0.15) has ceil((stop - start)/step) elements: with
@@ -323,7 +323,7 @@ void CaseRunner::fast_forward() {
 CaseResult CaseRunner::finish() {
     CaseResult& r = r_;
     r.pfs_only = (r.react_step >= 0) && !r.steered && !r.crash;
-    // --- min_ttc over all samples (JRC_CUTIN.md "Outputs per case"): np.nanmin.
+    // --- min_ttc over all samples (docs/reference-simulation.md "Outputs per case"): np.nanmin.
     double min_ttc = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t k = 0; k < n_; ++k) {
         const double t = ttc_sample(cut_x_[k], ego_x_[k], cut_y_[k], ego_y_[k], ego_vx_[k], cut_vx_[k], cut_vy_[k],

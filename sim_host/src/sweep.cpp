@@ -317,7 +317,7 @@ const char* model_label(fsmh::Model m) {
     return "?";
 }
 
-// The paper's figures (MODEL_SPEC.md "What the paper reports").
+// The paper's figures (docs/models.md "What the paper reports").
 const int kPaperEgo[7] = {70, 80, 90, 100, 110, 120, 130};
 const int kPaperCrashes[3][7] = {{347, 506, 713, 979, 1314, 1722, 2217},
                                  {213, 287, 367, 456, 553, 656, 884},

@@ -1,4 +1,4 @@
-# Allocation-counting test of lib/ (DESIGN.md: the ECU side "allocates nothing
+# Allocation-counting test of lib/ (docs/design.md: the ECU side "allocates nothing
 # after start-up"). counting_alloc.cpp replaces global operator new/delete and
 # the linker wraps the C allocator of every object in this binary.
 set(FSMH_ALLOC_WRAPPED malloc calloc realloc free aligned_alloc posix_memalign)

@@ -1,4 +1,4 @@
-// fsmh — the controllers allocate nothing (DESIGN.md: "allocates nothing after
+// fsmh — the controllers allocate nothing (docs/design.md: "allocates nothing after
 // start-up"; lib/: "no heap"). Every allocation function is counted by
 // counting_alloc.cpp; the counters are armed only around the measured loops,
 // which contain no Catch macros (Catch may allocate): results go into a

@@ -1,4 +1,4 @@
-# The archive check (DESIGN.md: lib/ is "no heap, no exceptions, no RTTI, no
+# The archive check (docs/design.md: lib/ is "no heap, no exceptions, no RTTI, no
 # OS"; "no statics, no globals"): tests/lib/check_archive_symbols.sh runs nm
 # (raw and -C) and objdump on libfsmh.a and fails on any heap, operator
 # new/delete, exception, RTTI or mutable static data reference.

@@ -1,4 +1,4 @@
-# Step-time benchmark (DESIGN.md: cost per step is reported, never asserted in
+# Step-time benchmark (docs/design.md: cost per step is reported, never asserted in
 # a unit test). Deliberately not registered with ctest: run scripts/bench.sh.
 # Debian's Catch2WithMain is built without benchmark support, so bench_step has
 # its own main (CATCH_CONFIG_ENABLE_BENCHMARKING + CATCH_CONFIG_RUNNER) and

@@ -1,5 +1,5 @@
 // fsmh — time per step() of each controller, in three situations
-// (DESIGN.md "Determinism and timing": cost per step is measured and reported,
+// (docs/design.md "Determinism and timing": cost per step is measured and reported,
 // never asserted). Not a ctest test: run scripts/bench.sh.
 //
 // Situations, each a window of a closed-loop scenario recorded once at start-up

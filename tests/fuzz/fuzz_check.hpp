@@ -1,5 +1,5 @@
 // fsmh fuzz targets — the invariants every step() answer must satisfy, whatever
-// the input (DESIGN.md: step is total and deterministic; the fail-safe of
+// the input (docs/design.md: step is total and deterministic; the fail-safe of
 // controllers.hpp). A violated invariant traps, which libFuzzer reports as a
 // crash with the input that caused it.
 #pragma once

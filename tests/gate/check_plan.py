@@ -339,7 +339,7 @@ BANNED = [
     ("Rule 10.2.2", r"\benum\s+(?!class\b|struct\b)\w+"),
     ("Rule 19.6.1", r"^\s*#\s*pragma\s+(?!once\b)|\b_Pragma\b"),
 ]
-# System headers the ECU-side code may include (DESIGN.md: freestanding headers only).
+# System headers the ECU-side code may include (docs/design.md: freestanding headers only).
 ALLOWED_SYSTEM_HEADERS = {"cmath", "cstdint", "cstddef", "limits", "array", "type_traits", "cfloat", "climits"}
 
 
@@ -402,7 +402,7 @@ def cmd_banned(a):
         for m in re.finditer(r'^\s*#\s*include\s*<([^>]+)>', raw, re.M):
             if m.group(1) not in ALLOWED_SYSTEM_HEADERS:
                 line = raw.count("\n", 0, m.start()) + 1
-                hits.append(("DESIGN.md headers", rel, line, "#include <%s> (not a freestanding header fsmh allows)"
+                hits.append(("docs/design.md headers", rel, line, "#include <%s> (not a freestanding header fsmh allows)"
                              % m.group(1)))
     print("banned constructs: %d file(s) of lib/ and can_dbc/ scanned for %d construct(s)" % (len(files), len(BANNED)))
     if a.json:

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # fsmh — check that a static archive has no heap, exception, RTTI or mutable
-# static data references (DESIGN.md: lib is "no heap, no exceptions, no RTTI,
+# static data references (docs/design.md: lib is "no heap, no exceptions, no RTTI,
 # no OS"; "no statics, no globals").
 #
 # usage: check_archive_symbols.sh [options] NM OBJDUMP ARCHIVE

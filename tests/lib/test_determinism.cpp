@@ -1,5 +1,5 @@
 // Determinism of the three controllers and the AnyState dispatcher
-// (DESIGN.md "step API": same inputs, same bits; "no statics, no globals").
+// (docs/design.md "step API": same inputs, same bits; "no statics, no globals").
 //
 // Command is padding-free (static_assert in types.hpp) and value-initialised
 // by every step(), so its bytes are its value: streams are compared with memcmp.

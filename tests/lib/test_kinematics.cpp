@@ -1,7 +1,7 @@
 // Unit tests of the jerk-limited lateral kinematics (lib/include/fsmh/kinematics.hpp).
 //
 // (a) hand-computed values for both closed-form branches of each function
-//     (MODEL_SPEC.md "Jerk-limited kinematics"; the arithmetic is in the comments);
+//     (docs/models.md "Jerk-limited kinematics"; the arithmetic is in the comments);
 // (b) agreement with a fine-step (dt = 1e-5 s) numerical integration of the same
 //     bang-bang jerk profile, written independently here (it never calls the
 //     closed forms: phase switches are decided from the simulated state);

@@ -1,5 +1,5 @@
 // Unit tests of the fuzzy safety metrics (lib/include/fsmh/metrics.hpp)
-// against HAND-COMPUTED values from MODEL_SPEC.md / JRC_CUTIN.md.
+// against HAND-COMPUTED values from docs/models.md / docs/reference-simulation.md.
 //
 // Every expected value below was derived by hand from the spec formulas (the
 // arithmetic is written in the comment beside it); none was copied from the
@@ -315,7 +315,7 @@ TEST_CASE("metrics/pfs_lc_metric: prepared default Setup uses T_LC(3) and T_LC(5
 // ===================================================== CFS-LC positive ==
 
 namespace {
-// Hand form of t_reach (MODEL_SPEC.md): ramp for tau_j covering d1 = v0 tau_j + A tau_j^2/6,
+// Hand form of t_reach (docs/models.md): ramp for tau_j covering d1 = v0 tau_j + A tau_j^2/6,
 // reaching v1 = v0 + A tau_j/2, then constant A: t = tau_j + (-v1 + sqrt(v1^2 + 2A(D - d1)))/A.
 // Used only for D > d1 (asserted by the callers' hand numbers).
 double t_reach_hand(double d, double v0, double a, double j) {
@@ -505,7 +505,7 @@ TEST_CASE("metrics/pair_geometry: cut-in from the left, closing", "[metrics][geo
 
 TEST_CASE("metrics/pair_geometry: lateral approach speed, spec wording (default) and physical rate",
           "[metrics][geometry]") {
-    // MODEL_SPEC.md "Threat gating": the relative lateral approach speed is "target towards the ego
+    // docs/models.md "Threat gating": the relative lateral approach speed is "target towards the ego
     // plus ego away from it" (default, lat_gate_relative = 0); lat_gate_relative = 1 is the physical
     // closing rate -d|dy|/dt (params.hpp). With a laterally still ego both are JRC's s.
     Params p{};

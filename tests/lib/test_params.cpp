@@ -381,7 +381,7 @@ TEST_CASE("params/delay_to_ticks: exact and JRC counting", "[params][ticks]") {
 }
 
 namespace {
-// The JRC counting rule as MODEL_SPEC.md states it, re-implemented here as the oracle for the
+// The JRC counting rule as docs/models.md states it, re-implemented here as the oracle for the
 // one corner where the answer depends on accumulated rounding (10 s in 1e-4 s steps).
 std::int64_t jrc_count_oracle(real_t delay, real_t dt) {
     real_t counter = delay;

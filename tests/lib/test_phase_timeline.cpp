@@ -1,7 +1,7 @@
 // Phase timelines with exact tick counts (issue: FSM-H timeline at 10 Hz and
-// 100 Hz, FSM reaction as in JRC_CUTIN.md's worked example).
+// 100 Hz, FSM reaction as in docs/reference-simulation.md's worked example).
 //
-// Expected tick counts come from MODEL_SPEC.md "Delays in ticks": tau = 0.75 s
+// Expected tick counts come from docs/models.md "Delays in ticks": tau = 0.75 s
 // is 8 ticks at 10 Hz and 75 at 100 Hz; tau_check_lane = 0.5 s is 5 / 50 with
 // exact counting and 6 at 10 Hz with the JRC float counting.
 #include <catch2/catch.hpp>
@@ -172,7 +172,7 @@ TEST_CASE("FSM-H brakes with -PFS*b_comf in the ramp of PFS", "[timeline][fsm_h]
 
 TEST_CASE("FSM reaction: 8 hold ticks, then 1.265, 2.53, 3.795, 5.06, then capped by the demand",
           "[timeline][fsm]") {
-    // JRC_CUTIN.md "FSM reaction" with CFS = 1: demand = 1*(6 - 4) + 4 = 6;
+    // docs/reference-simulation.md "FSM reaction" with CFS = 1: demand = 1*(6 - 4) + 4 = 6;
     // decel = min(prev + 12.65*0.1, 0.774*9.81, 6).
     fsmh::Setup s{};
     REQUIRE(fsmh::prepare(fsmh::params_jrc(), s).status == fsmh::Status::ok);

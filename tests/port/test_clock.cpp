@@ -1,5 +1,5 @@
 // fsmh tests — clocks and real-time setup (port/include/fsmh_port/clock.hpp).
-// Timing is printed, never asserted tightly (DESIGN.md: no wall-clock limits
+// Timing is printed, never asserted tightly (docs/design.md: no wall-clock limits
 // in unit tests); only "not early" is asserted.
 #include <catch2/catch.hpp>
 

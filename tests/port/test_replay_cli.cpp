@@ -1,5 +1,5 @@
 // fsmh tests — fsmh-replay command-line errors: one clear line on stderr and
-// a non-zero exit (DESIGN.md "Errors"). Needs no CAN bus; the replay itself is
+// a non-zero exit (docs/design.md "Errors"). Needs no CAN bus; the replay itself is
 // tested on vcan0 in test_canutils_vcan.cpp.
 #include <catch2/catch.hpp>
 

@@ -1,19 +1,21 @@
 file(GLOB FSMH_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(test_sim ${FSMH_SIM_TEST_SOURCES})
 target_link_libraries(test_sim PRIVATE fsmh_sim Catch2::Catch2WithMain fsmh_warnings)
-# The reference data lives in ../shared beside the project root (DESIGN.md).
-get_filename_component(FSMH_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
-target_compile_definitions(test_sim PRIVATE FSMH_SHARED_DIR="${FSMH_SHARED_DIR}")
+# The public reference's results that the tests compare with are carried in the
+# repository (tests/data/README.md says where they come from): no test reads
+# anything outside the project.
+set(FSMH_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
+target_compile_definitions(test_sim PRIVATE FSMH_TEST_DATA_DIR="${FSMH_TEST_DATA_DIR}")
 catch_discover_tests(test_sim TEST_PREFIX "sim: " PROPERTIES LABELS "sim")
 
 # End-to-end command-line checks (need /usr/bin/python3 for the CSV/JSON checks).
 foreach(mode reduced-sweep threads case-file trace errors)
   add_test(NAME "sim: cli ${mode}"
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${mode} $<TARGET_FILE:fsmh-sim> ${FSMH_SHARED_DIR}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${mode} $<TARGET_FILE:fsmh-sim> ${FSMH_TEST_DATA_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_${mode})
   set_tests_properties("sim: cli ${mode}" PROPERTIES LABELS "sim;cli")
 endforeach()
 add_test(NAME "sim: cli full paper sweep"
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh full-sweep $<TARGET_FILE:fsmh-sim> ${FSMH_SHARED_DIR}
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh full-sweep $<TARGET_FILE:fsmh-sim> ${FSMH_TEST_DATA_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/cli_full)
 set_tests_properties("sim: cli full paper sweep" PROPERTIES LABELS "sim;slow")

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end checks of the fsmh-sim command line. Usage: cli_test.sh MODE FSMH_SIM SHARED_DIR WORK_DIR
 set -u
-mode=$1; sim=$2; shared=$3; work=$4
+mode=$1; sim=$2; data=$3; work=$4
 py=/usr/bin/python3
 rm -rf "$work"; mkdir -p "$work"
 fail() { echo "FAIL: $*"; exit 1; }
@@ -81,9 +81,9 @@ threads)
   ;;
 case-file)
   # A published case list runs as is: the JRC reference sample (extra columns ignored).
-  "$sim" sweep --cases "$shared/data/jrc_reference_sample.csv" --models fsm --param-set jrc --out "$work/c" --quiet \
+  "$sim" sweep --cases "$data/jrc_reference_sample.csv" --models fsm --param-set jrc --out "$work/c" --quiet \
     >/dev/null || fail "sweep --cases failed"
-  "$py" - "$work/c" "$shared/data/jrc_reference_sample.csv" <<'PY' || exit 1
+  "$py" - "$work/c" "$data/jrc_reference_sample.csv" <<'PY' || exit 1
 import csv, sys
 ours = list(csv.DictReader(open(sys.argv[1] + "/cases.csv")))
 ref = list(csv.DictReader(open(sys.argv[2])))

@@ -1,4 +1,4 @@
-// Collision geometry and TTC with hand-computed cases (JRC_CUTIN.md step 4 and
+// Collision geometry and TTC with hand-computed cases (docs/reference-simulation.md step 4 and
 // "Outputs per case"). Vehicles 4.3 m x 1.9 m: half sizes 2.15 and 0.95.
 #include <catch2/catch.hpp>
 

@@ -1,5 +1,6 @@
 // The braking FSM in the `jrc` scenario against the public JRC-FSM reference's
-// own results (../shared/data/jrc_reference_sample.csv). Expected values are the
+// own results (tests/data/jrc_reference_sample.csv, a copy of the
+// reference's results carried in the repository). Expected values are the
 // reference's, not ours.
 #include <catch2/catch.hpp>
 
@@ -39,7 +40,7 @@ std::vector<std::string> split_csv(const std::string& line) {
 }
 
 std::vector<RefRow> load_reference() {
-    const std::string path = std::string(FSMH_SHARED_DIR) + "/data/jrc_reference_sample.csv";
+    const std::string path = std::string(FSMH_TEST_DATA_DIR) + "/jrc_reference_sample.csv";
     std::ifstream f(path);
     REQUIRE(f.good());
     std::string line;

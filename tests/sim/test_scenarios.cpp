@@ -16,13 +16,13 @@ fsmh_sim::CaseResult illustrative(fsmh::Model model, std::vector<fsmh_sim::Trace
     config.model = model;
     config.param_set = fsmh_sim::ParamSet::paper;
     config.lat_actuation = fsmh_sim::LatActuation::unlimited;
-    // MODEL_SPEC.md: 130 vs 50 km/h, 50 m, 1 m/s.
+    // docs/models.md: 130 vs 50 km/h, 50 m, 1 m/s.
     return fsmh_sim::run_case_ideal({130.0, 50.0, 50.0, 1.0}, config, trace);
 }
 }  // namespace
 
 TEST_CASE("illustrative case: FSM collides (paper set: index 42, grazing 2.1 m/s)", "[scenario][illustrative]") {
-    // JRC_CUTIN.md: the `paper` set crashes at loop index 42 (3.5 s after the
+    // docs/reference-simulation.md: the `paper` set crashes at loop index 42 (3.5 s after the
     // cut-in start, which is index 7: ceil(1/0.15) = 7 pre-roll samples).
     const auto r = illustrative(fsmh::Model::fsm);
     CHECK(r.n_preroll == 7);

@@ -49,7 +49,7 @@ void reset(State& state) noexcept;
 Command step(const Setup& setup, const Perception& in, State& state) noexcept;
 }  // namespace fsm_lc
 
-/// FSM-H, hybrid [paper section II-B, eq. 7-8, Fig. 3; MODEL_SPEC.md phases].
+/// FSM-H, hybrid [paper section II-B, eq. 7-8, Fig. 3; docs/models.md phases].
 namespace fsm_h {
 struct State {
     real_t decel_mps2;             ///< only used with fsm_h_brake_rise_limited
@@ -78,7 +78,7 @@ void reset(AnyState& state, Model model) noexcept;
 Command step(const Setup& setup, const Perception& in, AnyState& state) noexcept;
 
 /// The parameters a model runs with from a parameter set: the JRC float
-/// counting of tau applies to the braking FSM only (MODEL_SPEC.md "Delays in
+/// counting of tau applies to the braking FSM only (docs/models.md "Delays in
 /// ticks"); FSM-LC and FSM-H count their delays exactly.
 Params params_for_model(const Params& set, Model model) noexcept;
 

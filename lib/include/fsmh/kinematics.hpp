@@ -1,4 +1,4 @@
-// fsmh — jerk-limited lateral kinematics (MODEL_SPEC.md "Jerk-limited
+// fsmh — jerk-limited lateral kinematics (docs/models.md "Jerk-limited
 // kinematics"; Soudbakhsh & Eskandarian 2011, re-derived). Every profile has
 // |acceleration| <= A and |jerk| <= J, and tau_j = A/J is the time a full
 // acceleration ramp takes. Pure functions: no state, total on their domain.

@@ -2,7 +2,7 @@
 // together with the distances it compared (safe S, unsafe U, actual d) and the
 // branch that decided, so that a user can see why a situation was judged so.
 //
-// Formulas: MODEL_SPEC.md (FSM eq. 1-2, FSM-LC eq. 4-5) and JRC_CUTIN.md
+// Formulas: docs/models.md (FSM eq. 1-2, FSM-LC eq. 4-5) and docs/reference-simulation.md
 // (the public reference's exact arrangement of PFS and CFS, which fsmh follows
 // bit for bit: same operation order, squares as x*x).
 #pragma once
@@ -55,7 +55,7 @@ struct PairGeometry {
 
 PairGeometry pair_geometry(const Params& p, const Perception& in) noexcept;
 
-/// JRC threat gate (JRC_CUTIN.md "FSM check", steps 1-2), generalised to a
+/// JRC threat gate (docs/reference-simulation.md "FSM check", steps 1-2), generalised to a
 /// laterally moving ego through the approach speed of pair_geometry() [decision]:
 /// gate_ahead if the target is behind; gate_lateral if lat_gap > 0 and either
 /// nothing closes or the gap closes later than the ego passes

@@ -1,7 +1,7 @@
 // fsmh — model parameters, their valid ranges, and the prepared (validated,
 // tick-converted) form that the controllers step with.
 //
-// Sources (MODEL_SPEC.md marks): [paper] Table I of Donà, Mattas, Ciuffo;
+// Sources (docs/models.md marks): [paper] Table I of Donà, Mattas, Ciuffo;
 // [JRC] the public JRC-FSM reference; [decision] fsmh's documented choice.
 //
 // Valid ranges (checked by validate(); every bound is unit-tested in
@@ -44,7 +44,7 @@
 
 namespace fsmh {
 
-/// How a delay in seconds becomes whole ticks (MODEL_SPEC.md "Delays in ticks").
+/// How a delay in seconds becomes whole ticks (docs/models.md "Delays in ticks").
 enum class DelayCounting : std::uint8_t {
     exact = 0,      ///< ceil(delay/dt), robust to representation error (0.5 s @10 Hz = 5)
     jrc_float = 1,  ///< JRC: count while a float counter, decreased by dt, stays > 0 (0.5 s @10 Hz = 6)
@@ -80,7 +80,7 @@ struct Params {
     real_t ego_width_m = R(1.9);
     real_t gate_time_margin_s = R(0.1);  ///< [JRC] "+ 0.1" in the lateral pass-time early-out
     /// Lateral gate speed [decision]: 0 = target towards the ego plus ego away
-    /// from it (MODEL_SPEC.md wording, default); 1 = physical closing rate.
+    /// from it (docs/models.md wording, default); 1 = physical closing rate.
     std::uint8_t lat_gate_relative = 0U;
 
     real_t failsafe_decel_mps2 = R(4.0);  ///< fault command: a_x = -this, a_y = 0
@@ -89,7 +89,7 @@ struct Params {
 
 /// The public reference parameter set (`jrc`): JRC float counting for tau.
 Params params_jrc() noexcept;
-/// `paper`: `jrc` with b_max = 0.774 g in FSM's reaction (JRC_CUTIN.md).
+/// `paper`: `jrc` with b_max = 0.774 g in FSM's reaction (docs/reference-simulation.md).
 Params params_paper() noexcept;
 
 enum class Status : std::uint8_t {
@@ -108,7 +108,7 @@ constexpr std::int32_t kMaxDelayTicks = 100000;
 
 ValidationResult validate(const Params& params) noexcept;
 
-/// Whole ticks for a delay (MODEL_SPEC.md "Delays in ticks"). Returns -1 if
+/// Whole ticks for a delay (docs/models.md "Delays in ticks"). Returns -1 if
 /// the count would exceed kMaxDelayTicks or the inputs are not usable.
 std::int32_t delay_to_ticks(real_t delay_s, real_t dt_s, DelayCounting counting) noexcept;
 

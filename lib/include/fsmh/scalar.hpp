@@ -1,7 +1,7 @@
 // fsmh — scalar alias and small numeric helpers shared by every model.
 //
 // The whole library computes in one floating-point type chosen at build time
-// (DESIGN.md "step API"): double by default, float when FSMH_SCALAR_FLOAT is
+// (docs/design.md "step API"): double by default, float when FSMH_SCALAR_FLOAT is
 // defined (the `float32` preset, for FPU-single MCUs). Nothing here allocates,
 // throws, or touches the OS.
 #pragma once

@@ -1,4 +1,4 @@
-// fsmh — the bus interface of the port layer (DESIGN.md: port/ is the only
+// fsmh — the bus interface of the port layer (docs/design.md: port/ is the only
 // code that touches an operating system). Implementations: SocketCAN
 // (socketcan_bus.hpp), in-memory loopback (loopback_bus.hpp).
 //

@@ -1,5 +1,5 @@
 // fsmh — clocks, absolute-deadline sleep and optional real-time setup for the
-// Linux port (DESIGN.md "Determinism and timing": the real-time ECU loop uses
+// Linux port (docs/design.md "Determinism and timing": the real-time ECU loop uses
 // absolute-deadline clock_nanosleep, optional SCHED_FIFO/mlockall with a clear
 // warning when not permitted).
 //

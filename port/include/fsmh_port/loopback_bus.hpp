@@ -1,6 +1,6 @@
 // fsmh — in-memory loopback bus: two endpoints joined by two fixed-capacity
 // rings, for running the ECU loop and the simulator in one process
-// (DESIGN.md "transport = loopback bus").
+// (docs/design.md "transport = loopback bus").
 //
 //   fsmh_port::LoopbackLink<64> link;
 //   Bus& sim = link.a();   Bus& ecu = link.b();

@@ -1,5 +1,5 @@
 // fsmh-sim — transports that put the reference behind the CAN interface
-// (DESIGN.md "The data path"):
+// (docs/design.md "The data path"):
 //   codec      encode to frames and decode again, in-process (no ECU loop)
 //   loopback   frames through the in-memory bus and the ECU loop, same process
 //   socketcan  frames over a SocketCAN bus to a separate fsmh-ecu process

@@ -1,5 +1,5 @@
 // fsmh-sim — collision and TTC of two axis-aligned vehicle footprints, exactly
-// as the JRC reference computes them (JRC_CUTIN.md "The closed loop" step 4
+// as the JRC reference computes them (docs/reference-simulation.md "The closed loop" step 4
 // and "Outputs per case").
 #pragma once
 

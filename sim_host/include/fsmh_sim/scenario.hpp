@@ -1,7 +1,7 @@
 // fsmh-sim — the UN R157 cut-in scenario and its closed loop (host only).
 //
 // The `jrc` scenario reproduces the public JRC-FSM reference cut-in exactly
-// (JRC_CUTIN.md): 10 Hz, pre-roll, lateral step profile, collision on index i.
+// (docs/reference-simulation.md): 10 Hz, pre-roll, lateral step profile, collision on index i.
 // The same loop, extended, lets the ego integrate its commanded lateral
 // acceleration (optionally rate-limited by the lateral jerk limit) so that
 // FSM-LC and FSM-H can steer away; the collision test then uses the ego's
@@ -28,7 +28,7 @@ struct CaseSpec {
 enum class ParamSet : std::uint8_t { jrc = 0, paper = 1 };
 const char* param_set_name(ParamSet set);
 
-/// Lateral actuation of the simulated ego (MODEL_SPEC.md FSM-LC [decision]).
+/// Lateral actuation of the simulated ego (docs/models.md FSM-LC [decision]).
 enum class LatActuation : std::uint8_t { limited = 0, unlimited = 1 };
 
 struct SimConfig {
@@ -115,7 +115,7 @@ struct CaseResult {
     std::uint16_t faults_seen = 0;
 };
 
-/// One case as a steppable closed loop (JRC_CUTIN.md "The closed loop"), so
+/// One case as a steppable closed loop (docs/reference-simulation.md "The closed loop"), so
 /// that a transport can run several side by side. Usage:
 ///   CaseRunner r(spec, config, trace); while (!r.done()) r.apply(step(r.perception())); r.finish();
 class CaseRunner {

@@ -12,7 +12,7 @@
 
 namespace fsmh_sim {
 
-/// jrc-high (JRC_CUTIN.md "Grids"): D = 1..119 step 2, ego 70/90/110/130,
+/// jrc-high (docs/reference-simulation.md "Grids"): D = 1..119 step 2, ego 70/90/110/130,
 /// cut-in range(10, ego, 30), w = 0.1*k for k = 0..17. 14,040 cases.
 std::vector<CaseSpec> grid_jrc_high();
 
