@@ -4,7 +4,8 @@ add_library(fsmh_lib STATIC
   src/params.cpp
   src/kinematics.cpp
   src/metrics.cpp
-  src/controllers.cpp)
+  src/controllers.cpp
+  src/reference_models.cpp)
 add_library(fsmh::lib ALIAS fsmh_lib)
 target_include_directories(fsmh_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(fsmh_lib PRIVATE -fno-exceptions -fno-rtti -fno-threadsafe-statics)

@@ -2,8 +2,14 @@
 # library allowed here (documented deviation, misra_notes/).
 find_package(Threads REQUIRED)
 add_library(fsmh_sim STATIC
-  src/scenario.cpp
+  src/world.cpp
+  src/runner.cpp
+  src/scenario_cut_in.cpp
+  src/scenario_cut_out.cpp
+  src/scenario_car_following.cpp
+  src/grids.cpp
   src/sweep.cpp
+  src/outputs.cpp
   src/trace.cpp
   src/geometry.cpp
   src/bus_transport.cpp)

@@ -2,80 +2,17 @@
 #include "fsmh/controllers.hpp"
 
 #include "fsmh/kinematics.hpp"
+#include "step_common.hpp"
 
 namespace fsmh {
 
 namespace {
 
-// ---------------------------------------------------------------- inputs --
-
-bool within(real_t v, real_t lo, real_t hi) noexcept { return (v >= lo) && (v <= hi); }
-
-/// Fault bits for a perception (types.hpp table). NaN fails every comparison,
-/// so finiteness is checked first and reported separately.
-std::uint16_t check_perception(const Perception& in) noexcept {
-    std::uint16_t faults = 0U;
-    const bool ego_finite = is_finite(in.ego_speed_mps) && is_finite(in.ego_accel_mps2) &&
-                            is_finite(in.ego_lat_pos_m) && is_finite(in.ego_lat_speed_mps);
-    if (!ego_finite) {
-        faults |= fault::kEgoNonFinite;
-    } else if (!within(in.ego_speed_mps, R(0.0), InputRanges::ego_speed_max_mps) ||
-               !within(in.ego_accel_mps2, -InputRanges::ego_accel_abs_max_mps2, InputRanges::ego_accel_abs_max_mps2) ||
-               !within(in.ego_lat_pos_m, -InputRanges::ego_lat_pos_abs_max_m, InputRanges::ego_lat_pos_abs_max_m) ||
-               !within(in.ego_lat_speed_mps, -InputRanges::lat_speed_abs_max_mps, InputRanges::lat_speed_abs_max_mps)) {
-        faults |= fault::kEgoRange;
-    } else {
-        // ego fine
-    }
-    if ((in.target_present > 1U) || (in.left_lane_free > 1U) || (in.right_lane_free > 1U)) {
-        faults |= fault::kFlags;
-    }
-    if (in.target_present == 1U) {
-        const bool target_finite = is_finite(in.target_rel_x_m) && is_finite(in.target_rel_y_m) &&
-                                   is_finite(in.target_speed_mps) && is_finite(in.target_lat_speed_mps) &&
-                                   is_finite(in.target_length_m) && is_finite(in.target_width_m);
-        if (!target_finite) {
-            faults |= fault::kTargetNonFinite;
-        } else if (!within(in.target_rel_x_m, -InputRanges::rel_x_abs_max_m, InputRanges::rel_x_abs_max_m) ||
-                   !within(in.target_rel_y_m, -InputRanges::rel_y_abs_max_m, InputRanges::rel_y_abs_max_m) ||
-                   !within(in.target_speed_mps, R(0.0), InputRanges::target_speed_max_mps) ||
-                   !within(in.target_lat_speed_mps, -InputRanges::lat_speed_abs_max_mps,
-                           InputRanges::lat_speed_abs_max_mps) ||
-                   !(in.target_length_m > R(0.0)) || (in.target_length_m > InputRanges::length_max_m) ||
-                   !(in.target_width_m > R(0.0)) || (in.target_width_m > InputRanges::width_max_m)) {
-            faults |= fault::kTargetRange;
-        } else {
-            // target fine
-        }
-    }
-    return faults;
-}
-
-Metric unused_metric(Branch branch) noexcept {
-    Metric m{};
-    m.branch = branch;
-    return m;
-}
-
-Command failsafe_command(const Setup& setup, std::uint16_t faults) noexcept {
-    Command c{};
-    const real_t decel = (setup.valid != 0U) ? setup.params.failsafe_decel_mps2 : kFallbackFailsafeDecel;
-    c.ax_mps2 = -decel;
-    c.ay_mps2 = R(0.0);
-    c.phase = Phase::fault;
-    c.faults = faults;
-    return c;
-}
-
-/// Fault bits for this tick, Setup first (an invalid Setup makes inputs moot).
-std::uint16_t tick_faults(const Setup& setup, const Perception& in) noexcept {
-    if (setup.valid == 0U) {
-        return fault::kParams;
-    }
-    return check_perception(in);
-}
-
-std::int32_t saturating_increment(std::int32_t v) noexcept { return (v < kMaxDelayTicks) ? (v + 1) : v; }
+using detail::failsafe_command;
+using detail::ramped_decel;
+using detail::saturating_increment;
+using detail::tick_faults;
+using detail::unused_metric;
 
 bool nonzero(real_t v) noexcept { return (v > R(0.0)) || (v < R(0.0)); }
 
@@ -247,11 +184,6 @@ void update_steering(const Params& p, const Explanation& why, const LateralView&
     if ((steering == kSteerCompleting) && (lat.speed_escape_mps <= p.lat_stop_speed_mps)) {
         steering = kSteerNone;  // aligned again: v_y back to (almost) 0
     }
-}
-
-/// JRC ramp: min(prev + rise, cap, demand).
-real_t ramped_decel(const Setup& s, real_t previous, real_t demand) noexcept {
-    return min_r(min_r(previous + s.decel_rise_per_tick_mps2, s.params.decel_cap_mps2), demand);
 }
 
 }  // namespace
@@ -444,6 +376,9 @@ void reset(AnyState& state, Model model) noexcept {
     fsm::reset(state.fsm);
     fsm_lc::reset(state.fsm_lc);
     fsm_h::reset(state.fsm_h);
+    cc_driver::reset(state.cc_driver);
+    rss::reset(state.rss);
+    reg157::reset(state.reg157);
 }
 
 Command step(const Setup& setup, const Perception& in, AnyState& state) noexcept {
@@ -454,6 +389,12 @@ Command step(const Setup& setup, const Perception& in, AnyState& state) noexcept
             return fsm_lc::step(setup, in, state.fsm_lc);
         case Model::fsm_h:
             return fsm_h::step(setup, in, state.fsm_h);
+        case Model::cc_driver:
+            return cc_driver::step(setup, in, state.cc_driver);
+        case Model::rss:
+            return rss::step(setup, in, state.rss);
+        case Model::reg157:
+            return reg157::step(setup, in, state.reg157);
         default:
             break;
     }
@@ -462,7 +403,7 @@ Command step(const Setup& setup, const Perception& in, AnyState& state) noexcept
 
 Params params_for_model(const Params& set, Model model) noexcept {
     Params p = set;
-    if (model != Model::fsm) {
+    if ((model == Model::fsm_lc) || (model == Model::fsm_h)) {
         p.tau_counting = DelayCounting::exact;
     }
     return p;
@@ -476,6 +417,12 @@ const char* model_name(Model model) noexcept {
             return "fsm-lc";
         case Model::fsm_h:
             return "fsm-h";
+        case Model::cc_driver:
+            return "cc-driver";
+        case Model::rss:
+            return "rss";
+        case Model::reg157:
+            return "reg157";
         default:
             break;
     }

@@ -36,7 +36,7 @@ struct RangeRule {
 // One row per real-valued field, in declaration order: the first failing row
 // is the one validate() names. Bounds mirror the table in params.hpp.
 // constexpr: a read-only table, not state (no mutable statics anywhere in lib/).
-constexpr std::size_t kRangeRuleCount = 21;
+constexpr std::size_t kRangeRuleCount = 34;
 constexpr std::array<RangeRule, kRangeRuleCount> kRangeRules{{
     {"dt_s", &Params::dt_s, R(1e-4), R(1.0), true, true},
     {"tau_s", &Params::tau_s, R(0.0), R(10.0), true, true},
@@ -59,6 +59,19 @@ constexpr std::array<RangeRule, kRangeRuleCount> kRangeRules{{
     {"ego_width_m", &Params::ego_width_m, R(0.0), R(5.0), false, true},
     {"gate_time_margin_s", &Params::gate_time_margin_s, R(0.0), R(10.0), true, true},
     {"failsafe_decel_mps2", &Params::failsafe_decel_mps2, R(0.0), R(20.0), true, true},
+    {"cc_reaction_time_s", &Params::cc_reaction_time_s, R(0.0), R(10.0), true, true},
+    {"cc_release_decel_mps2", &Params::cc_release_decel_mps2, R(0.0), R(20.0), true, true},
+    {"cc_critical_ttc_s", &Params::cc_critical_ttc_s, R(0.0), R(100.0), false, true},
+    {"rss_response_time_s", &Params::rss_response_time_s, R(0.0), R(10.0), true, true},
+    {"rss_accel_max_mps2", &Params::rss_accel_max_mps2, R(0.0), R(20.0), true, true},
+    {"rss_brake_min_mps2", &Params::rss_brake_min_mps2, R(0.0), R(20.0), false, true},
+    {"rss_lead_brake_max_mps2", &Params::rss_lead_brake_max_mps2, R(0.0), R(20.0), false, true},
+    {"rss_lat_accel_max_mps2", &Params::rss_lat_accel_max_mps2, R(0.0), R(20.0), false, true},
+    {"rss_lat_margin_m", &Params::rss_lat_margin_m, R(0.0), R(10.0), true, true},
+    {"reg157_reaction_time_s", &Params::reg157_reaction_time_s, R(0.0), R(10.0), true, true},
+    {"reg157_decel_mps2", &Params::reg157_decel_mps2, R(0.0), R(20.0), false, true},
+    {"reg157_lat_safe_dist_m", &Params::reg157_lat_safe_dist_m, R(0.0), R(10.0), true, true},
+    {"reg157_ttc_margin_s", &Params::reg157_ttc_margin_s, R(0.0), R(10.0), true, true},
 }};
 // A row left out would be zero-initialised (a null member pointer): the last row must be a real one.
 static_assert(kRangeRules[kRangeRuleCount - 1U].field != nullptr, "kRangeRuleCount does not match the rows");
@@ -101,6 +114,9 @@ ValidationResult validate(const Params& p) noexcept {
     if ((p.escape_side_if_centred != 1) && (p.escape_side_if_centred != -1)) {
         return {Status::out_of_range, "escape_side_if_centred"};
     }
+    if ((p.risk_rule != RiskRule::cut_in) && (p.risk_rule != RiskRule::immediate)) {
+        return {Status::out_of_range, "risk_rule"};
+    }
     if (!(p.b_comf_mps2 < p.b_max_mps2)) {
         return {Status::inconsistent, "b_comf_mps2"};
     }
@@ -115,6 +131,15 @@ ValidationResult validate(const Params& p) noexcept {
     }
     if (delay_to_ticks(p.tau_check_lane_s, p.dt_s, p.lane_check_counting) < 0) {
         return {Status::too_many_ticks, "tau_check_lane_s"};
+    }
+    if (delay_to_ticks(p.cc_reaction_time_s, p.dt_s, p.tau_counting) < 0) {
+        return {Status::too_many_ticks, "cc_reaction_time_s"};
+    }
+    if (delay_to_ticks(p.rss_response_time_s, p.dt_s, p.tau_counting) < 0) {
+        return {Status::too_many_ticks, "rss_response_time_s"};
+    }
+    if (delay_to_ticks(p.reg157_reaction_time_s, p.dt_s, p.tau_counting) < 0) {
+        return {Status::too_many_ticks, "reg157_reaction_time_s"};
     }
     return {Status::ok, ""};
 }
@@ -162,6 +187,9 @@ ValidationResult prepare(const Params& params, Setup& out) noexcept {
     out.decel_rise_per_tick_mps2 = params.decel_rise_limit_mps3 * params.dt_s;
     out.t_lc_comf_s = lane_change_time_s(params.lane_width_m, params.a_y_comf_mps2, params.lat_jerk_mps3);
     out.t_lc_evasive_s = lane_change_time_s(params.lane_width_m, params.a_y_evasive_mps2, params.lat_jerk_mps3);
+    out.cc_delay_ticks = delay_to_ticks(params.cc_reaction_time_s, params.dt_s, params.tau_counting);
+    out.rss_delay_ticks = delay_to_ticks(params.rss_response_time_s, params.dt_s, params.tau_counting);
+    out.reg157_delay_ticks = delay_to_ticks(params.reg157_reaction_time_s, params.dt_s, params.tau_counting);
     out.valid = 1U;
     return v;
 }

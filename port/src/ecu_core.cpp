@@ -36,7 +36,7 @@ bool EcuCore::init(const EcuConfig& config, const char*& bad_field) noexcept {
         bad_field = "timeout_cycles";
         return false;
     }
-    for (std::uint8_t m = 0U; m < 3U; ++m) {
+    for (std::uint8_t m = 0U; m < fsmh::kModelCount; ++m) {
         const fsmh::ValidationResult v =
             fsmh::prepare(fsmh::params_for_model(config.params, static_cast<fsmh::Model>(m)), setups_[m]);
         if (v.status != fsmh::Status::ok) {
@@ -187,7 +187,7 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     }
     // A sync frame.
     if (sync.CaseStart != 0U) {
-        const fsmh::Model model = (sync.Model <= 2U) ? static_cast<fsmh::Model>(sync.Model) : fsmh::Model::fsm_h;
+        const fsmh::Model model = (sync.Model < fsmh::kModelCount) ? static_cast<fsmh::Model>(sync.Model) : fsmh::Model::fsm_h;
         fsmh::reset(s.state, model);
         s.sync_ticks = 0;
         s.started = 1U;
@@ -256,7 +256,7 @@ std::size_t EcuCore::step_slot(std::size_t slot, std::uint32_t tick, std::int64_
     s.last_wire_faults = wire;
     fsmh::Command cmd{};
     const fsmh::Model model = s.state.model;
-    const fsmh::Setup& setup = setups_[static_cast<std::uint8_t>(model) % 3U];
+    const fsmh::Setup& setup = setups_[static_cast<std::uint8_t>(model) % fsmh::kModelCount];
     if (wire != 0U) {
         // Documented fail-safe: the library's own fail-safe command, controller not stepped.
         ++counters_.failsafe_steps;

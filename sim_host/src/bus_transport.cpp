@@ -40,10 +40,7 @@ bool parse_transport(const std::string& text, TransportKind& kind) {
 
 // ------------------------------------------------------------------ codec --
 
-CodecTransport::CodecTransport(const SimConfig& config, std::size_t slots) : states_(slots) {
-    for (int m = 0; m < 3; ++m) {
-        (void)fsmh::prepare(params_for(config.param_set, config.rate_hz, static_cast<fsmh::Model>(m)), setups_[m]);
-    }
+CodecTransport::CodecTransport(const SimConfig& config, std::size_t slots) : setups_(config), states_(slots) {
     for (auto& st : states_) {
         fsmh::reset(st, fsmh::Model::fsm);
     }
@@ -58,7 +55,7 @@ bool CodecTransport::exchange(std::size_t count, const std::uint8_t* active, con
             continue;
         }
         const fsmh::Perception seen = fsmh_can::quantize(in[k]);
-        const fsmh::Command cmd = fsmh::step(setups_[static_cast<int>(states_[k].model)], seen, states_[k]);
+        const fsmh::Command cmd = fsmh::step(setups_[states_[k].model], seen, states_[k]);
         out[k] = fsmh_can::quantize(cmd, static_cast<std::uint32_t>(tick[k]));
     }
     return true;
@@ -210,8 +207,10 @@ constexpr std::size_t kLoopbackCapacity = 4096U;
 
 fsmh_port::EcuConfig ecu_config_for(const SimConfig& config, std::size_t slots) {
     fsmh_port::EcuConfig ec;
+    // The set's parameters with the scenario's risk rule; the ECU applies the per-model counting itself.
     ec.params = (config.param_set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
     ec.params.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(config.rate_hz));
+    ec.params.risk_rule = params_for(config).risk_rule;
     ec.slots = static_cast<std::uint8_t>(slots);
     ec.mode = fsmh_port::EcuMode::lockstep;
     return ec;

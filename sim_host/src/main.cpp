@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -38,7 +39,8 @@ int failure(const std::string& msg) {
 }
 
 const char* kTopHelp =
-    "fsmh-sim: UN R157 cut-in scenarios for the FSM, FSM-LC and FSM-H safety reference models\n"
+    "fsmh-sim: UN R157 scenarios for the FSM, FSM-LC and FSM-H safety reference models and the regulation's\n"
+    "CC driver, RSS and Reg157 references\n"
     "\n"
     "usage: fsmh-sim <command> [options]\n"
     "\n"
@@ -49,11 +51,16 @@ const char* kTopHelp =
     "Run `fsmh-sim <command> --help` for the options of each command.\n";
 
 const char* kSweepHelp =
-    "usage: fsmh-sim sweep (--grid paper|jrc-high | --cases FILE) --out DIR [options]\n"
+    "usage: fsmh-sim sweep [--scenario S] (--grid NAME | --cases FILE) --out DIR [options]\n"
     "\n"
-    "  --grid NAME          paper (75,600 seeded cases) or jrc-high (14,040 cases)\n"
-    "  --cases FILE         CSV with columns ego_kmh,cutin_kmh,long_dist,lat_vel (extra columns ignored)\n"
-    "  --models LIST        comma-separated: fsm,fsm-lc,fsm-h (default: all three)\n"
+    "  --scenario S         cut-in (default), cut-out or car-following\n"
+    "  --grid NAME          cut-in: paper (75,600 seeded cases), jrc-high (14,040) or jrc-low (15,930);\n"
+    "                       cut-out: jrc (5,850); car-following: jrc (1,121)\n"
+    "  --cases FILE         CSV with the scenario's case columns (extra columns ignored): cut-in\n"
+    "                       ego_kmh,cutin_kmh,long_dist,lat_vel; cut-out velocity,front_distance,lateral_velocities;\n"
+    "                       car-following max_deceleration,velocity\n"
+    "  --models LIST        comma-separated: fsm,fsm-lc,fsm-h,cc-driver,rss,reg157, or all\n"
+    "                       (default: fsm,fsm-lc,fsm-h)\n"
     "  --out DIR            output directory (created if missing): cases.csv, summary.json, report.txt\n"
     "  --threads N          worker threads (default 1); results do not depend on N\n"
     "  --dt S               step size in seconds, 1/S must be a whole rate (default 0.1; 0.01 supported)\n"
@@ -70,13 +77,14 @@ const char* kSweepHelp =
     "  --quiet              no progress line on stderr\n";
 
 const char* kCaseHelp =
-    "usage: fsmh-sim case --ego KMH --cutin KMH --dist M --lat MPS --model NAME [options]\n"
+    "usage: fsmh-sim case [--scenario S] <case values> --model NAME [options]\n"
     "\n"
-    "  --ego KMH            ego speed, km/h\n"
-    "  --cutin KMH          cut-in vehicle speed, km/h\n"
-    "  --dist M             initial bumper gap, m\n"
-    "  --lat MPS            cut-in lateral speed, m/s (0: no cut-in)\n"
-    "  --model NAME         fsm, fsm-lc or fsm-h\n"
+    "  --scenario S         cut-in (default), cut-out or car-following\n"
+    "  case values, cut-in:        --ego KMH --cutin KMH --dist M --lat MPS (cut-in lateral speed, 0: none)\n"
+    "               cut-out:       --velocity KMH --front-distance M --lateral-velocity MPS (< 0)\n"
+    "               car-following: --max-deceleration G --velocity KMH\n"
+    "               cut-out and car-following, optional: --initial-distance M (default: the model's own)\n"
+    "  --model NAME         fsm, fsm-lc, fsm-h, cc-driver, rss or reg157\n"
     "  --trace FILE         write a per-tick CSV with every signal\n"
     "  --dt S, --param-set NAME, --lat-actuation M, --transport T, --bus IFACE, --log FILE   as for sweep\n";
 
@@ -101,20 +109,77 @@ bool parse_int(const std::string& text, long long& out) {
 }
 
 bool parse_model(const std::string& name, fsmh::Model& m) {
-    if (name == "fsm") {
-        m = fsmh::Model::fsm;
-    } else if (name == "fsm-lc") {
-        m = fsmh::Model::fsm_lc;
-    } else if (name == "fsm-h") {
-        m = fsmh::Model::fsm_h;
-    } else {
-        return false;
+    for (std::uint8_t k = 0; k < fsmh::kModelCount; ++k) {
+        if (name == fsmh::model_name(static_cast<fsmh::Model>(k))) {
+            m = static_cast<fsmh::Model>(k);
+            return true;
+        }
     }
-    return true;
+    return false;
 }
 
-/// Options shared by sweep and case. Returns "" or an error message.
+const char* kModelNames = "fsm, fsm-lc, fsm-h, cc-driver, rss, reg157";
+
+/// The options of a command: a table of names, each with a handler that takes
+/// the value (or "" for a flag) and returns "" or the error message. One loop
+/// parses every command (no near-copy option loops).
+class OptionTable {
+public:
+    using Handler = std::function<std::string(const std::string&)>;
+    void value(const std::string& name, Handler h) { options_.push_back({name, true, std::move(h)}); }
+    void flag(const std::string& name, std::function<void()> h) {
+        options_.push_back({name, false, [h](const std::string&) {
+                                h();
+                                return std::string();
+                            }});
+    }
+    /// "" when every argument was taken; "help" when --help was given; else the error.
+    std::string parse(int argc, char** argv, int first, const std::string& command) const {
+        for (int i = first; i < argc; ++i) {
+            const std::string a = argv[i];
+            if (a == "--help" || a == "-h") {
+                return "help";
+            }
+            const Option* o = find(a);
+            if (o == nullptr) {
+                return (a.rfind("--", 0) == 0) ? "unknown option '" + a + "' for " + command
+                                               : "unexpected argument '" + a + "'";
+            }
+            std::string v;
+            if (o->takes_value) {
+                if (i + 1 >= argc) {
+                    return a + " needs a value";
+                }
+                v = argv[++i];
+            }
+            const std::string err = o->handler(v);
+            if (!err.empty()) {
+                return err;
+            }
+        }
+        return "";
+    }
+
+private:
+    struct Option {
+        std::string name;
+        bool takes_value;
+        Handler handler;
+    };
+    const Option* find(const std::string& name) const {
+        for (const Option& o : options_) {
+            if (o.name == name) {
+                return &o;
+            }
+        }
+        return nullptr;
+    }
+    std::vector<Option> options_;
+};
+
+/// Options shared by sweep and case.
 struct CommonOptions {
+    std::string scenario = "cut-in";
     double dt_s = 0.1;
     std::string param_set = "paper";
     std::string lat_actuation;  // empty: the param set's default
@@ -124,7 +189,45 @@ struct CommonOptions {
     std::string log_path;       // candump log of the run's frames (loopback, socketcan)
 };
 
+void add_common(OptionTable& t, CommonOptions& o) {
+    t.value("--scenario", [&o](const std::string& v) {
+        o.scenario = v;
+        return std::string();
+    });
+    t.value("--dt", [&o](const std::string& v) {
+        return parse_double(v, o.dt_s) ? std::string() : "--dt needs a number, not '" + v + "'";
+    });
+    t.value("--param-set", [&o](const std::string& v) {
+        o.param_set = v;
+        return std::string();
+    });
+    t.value("--lat-actuation", [&o](const std::string& v) {
+        o.lat_actuation = v;
+        return std::string();
+    });
+    t.value("--transport", [&o](const std::string& v) {
+        o.transport = v;
+        return std::string();
+    });
+    t.value("--bus", [&o](const std::string& v) {
+        o.bus = v;
+        return std::string();
+    });
+    t.value("--slots", [&o](const std::string& v) {
+        return (parse_int(v, o.slots) && o.slots >= 1 && o.slots <= 16)
+                   ? std::string()
+                   : "--slots needs a whole number in 1..16, not '" + v + "'";
+    });
+    t.value("--log", [&o](const std::string& v) {
+        o.log_path = v;
+        return std::string();
+    });
+}
+
 std::string apply_common(const CommonOptions& o, SimConfig& config) {
+    if (!fsmh_sim::parse_scenario(o.scenario, config.scenario)) {
+        return "--scenario must be cut-in, cut-out or car-following, not '" + o.scenario + "'";
+    }
     const double rate = 1.0 / o.dt_s;
     const double rounded = std::round(rate);
     if (!(o.dt_s > 0.0) || rounded < 1.0 || rounded > 1000.0 || std::fabs(rate - rounded) > 1e-9 * rounded) {
@@ -174,42 +277,6 @@ std::string transport_from(const CommonOptions& o, fsmh_sim::TransportFactory& f
     return "";
 }
 
-/// Consume a common option at argv[i]; returns 1 if consumed (i advanced), 0 if not, -1 on error.
-int take_common(int argc, char** argv, int& i, CommonOptions& o, std::string& err) {
-    const std::string a = argv[i];
-    if (a != "--dt" && a != "--param-set" && a != "--lat-actuation" && a != "--transport" && a != "--bus" &&
-        a != "--slots" && a != "--log") {
-        return 0;
-    }
-    if (i + 1 >= argc) {
-        err = a + " needs a value";
-        return -1;
-    }
-    const std::string v = argv[++i];
-    if (a == "--dt") {
-        if (!parse_double(v, o.dt_s)) {
-            err = "--dt needs a number, not '" + v + "'";
-            return -1;
-        }
-    } else if (a == "--param-set") {
-        o.param_set = v;
-    } else if (a == "--transport") {
-        o.transport = v;
-    } else if (a == "--bus") {
-        o.bus = v;
-    } else if (a == "--slots") {
-        if (!parse_int(v, o.slots) || o.slots < 1 || o.slots > 16) {
-            err = "--slots needs a whole number in 1..16, not '" + v + "'";
-            return -1;
-        }
-    } else if (a == "--log") {
-        o.log_path = v;
-    } else {
-        o.lat_actuation = v;
-    }
-    return 1;
-}
-
 bool make_dir(const std::string& dir, std::string& err) {
     std::string partial;
     for (std::size_t k = 0; k <= dir.size(); ++k) {
@@ -231,6 +298,35 @@ bool make_dir(const std::string& dir, std::string& err) {
     return true;
 }
 
+/// "fsm,rss" or "all" into models; "" or the error.
+std::string parse_models(const std::string& list, std::vector<fsmh::Model>& models) {
+    if (list == "all") {
+        for (std::uint8_t k = 0; k < fsmh::kModelCount; ++k) {
+            models.push_back(static_cast<fsmh::Model>(k));
+        }
+        return "";
+    }
+    std::string item;
+    for (std::size_t k = 0; k <= list.size(); ++k) {
+        if (k == list.size() || list[k] == ',') {
+            fsmh::Model m{};
+            if (!parse_model(item, m)) {
+                return "--models takes " + std::string(kModelNames) + " or all; not '" + item + "'";
+            }
+            for (fsmh::Model seen : models) {
+                if (seen == m) {
+                    return "--models names '" + item + "' twice";
+                }
+            }
+            models.push_back(m);
+            item.clear();
+        } else {
+            item.push_back(list[k]);
+        }
+    }
+    return "";
+}
+
 int cmd_sweep(int argc, char** argv) {
     std::string grid;
     std::string cases_file;
@@ -243,62 +339,46 @@ int cmd_sweep(int argc, char** argv) {
     bool fast_forward = false;
     bool also_codec = false;
     CommonOptions common;
-    for (int i = 2; i < argc; ++i) {
-        const std::string a = argv[i];
-        std::string err;
-        const int c = take_common(argc, argv, i, common, err);
-        if (c < 0) {
-            return usage_error(err);
-        }
-        if (c > 0) {
-            continue;
-        }
-        if (a == "--help" || a == "-h") {
+    OptionTable t;
+    add_common(t, common);
+    auto text = [](std::string& target) {
+        return [&target](const std::string& v) {
+            target = v;
+            return std::string();
+        };
+    };
+    t.value("--grid", text(grid));
+    t.value("--cases", text(cases_file));
+    t.value("--models", text(models_arg));
+    t.value("--out", text(out_dir));
+    t.value("--threads", [&threads](const std::string& v) {
+        return (parse_int(v, threads) && threads >= 1 && threads <= 256)
+                   ? std::string()
+                   : "--threads needs a whole number in 1..256, not '" + v + "'";
+    });
+    t.value("--seed", [&seed](const std::string& v) {
+        return (parse_int(v, seed) && seed >= 0) ? std::string()
+                                                 : "--seed needs a non-negative whole number, not '" + v + "'";
+    });
+    t.value("--every", [&every](const std::string& v) {
+        return (parse_int(v, every) && every >= 1) ? std::string()
+                                                   : "--every needs a whole number >= 1, not '" + v + "'";
+    });
+    t.flag("--quiet", [&quiet]() { quiet = true; });
+    t.flag("--fast-forward", [&fast_forward]() { fast_forward = true; });
+    t.flag("--also-codec", [&also_codec]() { also_codec = true; });
+    {
+        const std::string err = t.parse(argc, argv, 2, "sweep");
+        if (err == "help") {
             std::cout << kSweepHelp;
             return 0;
         }
-        if (a == "--quiet") {
-            quiet = true;
-            continue;
-        }
-        if (a == "--fast-forward") {
-            fast_forward = true;
-            continue;
-        }
-        if (a == "--also-codec") {
-            also_codec = true;
-            continue;
-        }
-        if (i + 1 >= argc) {
-            return usage_error(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument '" + a + "'");
-        }
-        const std::string v = argv[++i];
-        if (a == "--grid") {
-            grid = v;
-        } else if (a == "--cases") {
-            cases_file = v;
-        } else if (a == "--models") {
-            models_arg = v;
-        } else if (a == "--out") {
-            out_dir = v;
-        } else if (a == "--threads") {
-            if (!parse_int(v, threads) || threads < 1 || threads > 256) {
-                return usage_error("--threads needs a whole number in 1..256, not '" + v + "'");
-            }
-        } else if (a == "--seed") {
-            if (!parse_int(v, seed) || seed < 0) {
-                return usage_error("--seed needs a non-negative whole number, not '" + v + "'");
-            }
-        } else if (a == "--every") {
-            if (!parse_int(v, every) || every < 1) {
-                return usage_error("--every needs a whole number >= 1, not '" + v + "'");
-            }
-        } else {
-            return usage_error("unknown option '" + a + "' for sweep");
+        if (!err.empty()) {
+            return usage_error(err);
         }
     }
     if (grid.empty() == cases_file.empty()) {
-        return usage_error("sweep needs exactly one of --grid paper|jrc-high and --cases FILE");
+        return usage_error("sweep needs exactly one of --grid NAME and --cases FILE");
     }
     if (out_dir.empty()) {
         return usage_error("sweep needs --out DIR");
@@ -311,42 +391,24 @@ int cmd_sweep(int argc, char** argv) {
             return usage_error(err);
         }
     }
-    // Models.
     {
-        std::string item;
-        for (std::size_t k = 0; k <= models_arg.size(); ++k) {
-            if (k == models_arg.size() || models_arg[k] == ',') {
-                fsmh::Model m{};
-                if (!parse_model(item, m)) {
-                    return usage_error("--models takes fsm, fsm-lc, fsm-h; not '" + item + "'");
-                }
-                for (fsmh::Model seen : req.models) {
-                    if (seen == m) {
-                        return usage_error("--models names '" + item + "' twice");
-                    }
-                }
-                req.models.push_back(m);
-                item.clear();
-            } else {
-                item.push_back(models_arg[k]);
-            }
+        const std::string err = parse_models(models_arg, req.models);
+        if (!err.empty()) {
+            return usage_error(err);
         }
     }
     std::vector<CaseSpec> cases;
     if (!grid.empty()) {
-        if (grid == "paper") {
-            cases = fsmh_sim::grid_paper(static_cast<std::uint64_t>(seed));
-            meta.has_seed = true;
-            meta.seed = static_cast<std::uint64_t>(seed);
-        } else if (grid == "jrc-high") {
-            cases = fsmh_sim::grid_jrc_high();
-        } else {
-            return usage_error("--grid must be paper or jrc-high, not '" + grid + "'");
+        std::string err;
+        if (!fsmh_sim::grid_by_name(req.base.scenario, grid, static_cast<std::uint64_t>(seed), cases, meta.has_seed,
+                                    err)) {
+            return usage_error(err);
         }
+        meta.seed = static_cast<std::uint64_t>(seed);
         meta.grid = grid;
     } else {
         std::string err;
-        if (!fsmh_sim::read_case_file(cases_file, cases, err)) {
+        if (!fsmh_sim::read_case_file(cases_file, req.base.scenario, cases, err)) {
             return failure(err);
         }
         meta.grid = "file:" + cases_file;
@@ -409,7 +471,7 @@ int cmd_sweep(int argc, char** argv) {
                 differ += (result.results[m][c].crash != codec.results[m][c].crash) ? 1 : 0;
             }
             char line[160];
-            std::snprintf(line, sizeof(line), "  %-7s %6d | codec %6d  (%d cases differ)\n",
+            std::snprintf(line, sizeof(line), "  %-9s %6d | codec %6d  (%d cases differ)\n",
                           fsmh::model_name(req.models[m]), a, b, differ);
             table += line;
         }
@@ -425,74 +487,101 @@ int cmd_sweep(int argc, char** argv) {
     return 0;
 }
 
+/// The one-line description of a case for `fsmh-sim case`.
+std::string describe_case(const fsmh_sim::ScenarioRules& rules, const CaseSpec& spec) {
+    std::string out;
+    for (const fsmh_sim::CaseColumn& c : rules.columns()) {
+        out += (out.empty() ? "" : ", ") + std::string(c.name) + " " + fsmh_sim::format_double(spec.*(c.field)) + " " +
+               c.unit;
+    }
+    return out;
+}
+
 int cmd_case(int argc, char** argv) {
     CaseSpec spec;
-    bool have[4] = {false, false, false, false};
+    // The case values of every scenario are options; which ones a case needs depends on --scenario.
+    struct ValueOption {
+        const char* option;
+        double CaseSpec::*field;
+        bool given;
+    };
+    std::vector<ValueOption> values;
+    for (std::uint8_t k = 0; k < fsmh_sim::kScenarioCount; ++k) {
+        const fsmh_sim::ScenarioRules& r = fsmh_sim::scenario_rules(static_cast<fsmh_sim::ScenarioKind>(k));
+        std::vector<fsmh_sim::CaseColumn> all = r.columns();
+        all.insert(all.end(), r.optional_columns().begin(), r.optional_columns().end());
+        for (const fsmh_sim::CaseColumn& c : all) {
+            bool known = false;
+            for (const ValueOption& v : values) {
+                known = known || (std::string(v.option) == c.option);
+            }
+            if (!known) {
+                values.push_back({c.option, c.field, false});
+            }
+        }
+    }
     std::string model_name;
     std::string trace_path;
     CommonOptions common;
-    for (int i = 2; i < argc; ++i) {
-        const std::string a = argv[i];
-        std::string err;
-        const int c = take_common(argc, argv, i, common, err);
-        if (c < 0) {
-            return usage_error(err);
-        }
-        if (c > 0) {
-            continue;
-        }
-        if (a == "--help" || a == "-h") {
+    OptionTable t;
+    add_common(t, common);
+    for (ValueOption& v : values) {
+        t.value(v.option, [&spec, &v](const std::string& text) {
+            if (!parse_double(text, spec.*(v.field))) {
+                return std::string(v.option) + " needs a number, not '" + text + "'";
+            }
+            v.given = true;
+            return std::string();
+        });
+    }
+    t.value("--model", [&model_name](const std::string& v) {
+        model_name = v;
+        return std::string();
+    });
+    t.value("--trace", [&trace_path](const std::string& v) {
+        trace_path = v;
+        return std::string();
+    });
+    {
+        const std::string err = t.parse(argc, argv, 2, "case");
+        if (err == "help") {
             std::cout << kCaseHelp;
             return 0;
         }
-        if (i + 1 >= argc) {
-            return usage_error(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument '" + a + "'");
+        if (!err.empty()) {
+            return usage_error(err);
         }
-        const std::string v = argv[++i];
-        double* target = nullptr;
-        int slot = -1;
-        if (a == "--ego") {
-            target = &spec.ego_kmh;
-            slot = 0;
-        } else if (a == "--cutin") {
-            target = &spec.cutin_kmh;
-            slot = 1;
-        } else if (a == "--dist") {
-            target = &spec.long_dist_m;
-            slot = 2;
-        } else if (a == "--lat") {
-            target = &spec.lat_vel_mps;
-            slot = 3;
-        } else if (a == "--model") {
-            model_name = v;
-        } else if (a == "--trace") {
-            trace_path = v;
-        } else {
-            return usage_error("unknown option '" + a + "' for case");
-        }
-        if (target != nullptr) {
-            if (!parse_double(v, *target)) {
-                return usage_error(a + " needs a number, not '" + v + "'");
-            }
-            have[slot] = true;
-        }
-    }
-    if (!have[0] || !have[1] || !have[2] || !have[3] || model_name.empty()) {
-        return usage_error("case needs --ego, --cutin, --dist, --lat and --model");
-    }
-    if (!(spec.ego_kmh > 0.0) || spec.ego_kmh > 360.0 || spec.cutin_kmh < 0.0 || spec.cutin_kmh > 360.0 ||
-        spec.long_dist_m < 0.0 || spec.lat_vel_mps < 0.0) {
-        return usage_error("case values out of range: --ego in (0, 360], --cutin in [0, 360], --dist >= 0, --lat >= 0");
     }
     SimConfig config;
-    if (!parse_model(model_name, config.model)) {
-        return usage_error("--model must be fsm, fsm-lc or fsm-h, not '" + model_name + "'");
-    }
     {
         const std::string err = apply_common(common, config);
         if (!err.empty()) {
             return usage_error(err);
         }
+    }
+    const fsmh_sim::ScenarioRules& rules = fsmh_sim::scenario_rules(config.scenario);
+    std::string needed;
+    bool complete = !model_name.empty();
+    for (const fsmh_sim::CaseColumn& c : rules.columns()) {
+        needed += std::string(c.option) + ", ";
+        for (const ValueOption& v : values) {
+            if (std::string(v.option) == c.option) {
+                complete = complete && v.given;
+            }
+        }
+    }
+    if (!complete) {
+        return usage_error("case (" + std::string(fsmh_sim::scenario_name(config.scenario)) + ") needs " + needed +
+                           "and --model");
+    }
+    {
+        const std::string bad = rules.check_case(spec);
+        if (!bad.empty()) {
+            return usage_error("case " + bad);
+        }
+    }
+    if (!parse_model(model_name, config.model)) {
+        return usage_error("--model must be one of " + std::string(kModelNames) + ", not '" + model_name + "'");
     }
     fsmh_sim::TransportFactory factory;
     std::string transport_name;
@@ -524,26 +613,41 @@ int cmd_case(int argc, char** argv) {
         }
     }
     const double rate = static_cast<double>(config.rate_hz);
-    std::printf("case: ego %s km/h, cut-in %s km/h, gap %s m, lateral %s m/s; model %s, param set %s, dt %s s, "
-                "lateral actuation %s, transport %s\n",
-                fsmh_sim::format_double(spec.ego_kmh).c_str(), fsmh_sim::format_double(spec.cutin_kmh).c_str(),
-                fsmh_sim::format_double(spec.long_dist_m).c_str(), fsmh_sim::format_double(spec.lat_vel_mps).c_str(),
-                fsmh::model_name(config.model), fsmh_sim::param_set_name(config.param_set),
-                fsmh_sim::format_double(1.0 / rate).c_str(),
+    const bool cut_in = config.scenario == fsmh_sim::ScenarioKind::cut_in;
+    if (cut_in) {
+        std::printf("case: ego %s km/h, cut-in %s km/h, gap %s m, lateral %s m/s; ",
+                    fsmh_sim::format_double(spec.ego_kmh).c_str(), fsmh_sim::format_double(spec.cutin_kmh).c_str(),
+                    fsmh_sim::format_double(spec.long_dist_m).c_str(), fsmh_sim::format_double(spec.lat_vel_mps).c_str());
+    } else {
+        std::printf("case: %s, %s; ", fsmh_sim::scenario_name(config.scenario), describe_case(rules, spec).c_str());
+    }
+    std::printf("model %s, param set %s, dt %s s, lateral actuation %s, transport %s\n", fsmh::model_name(config.model),
+                fsmh_sim::param_set_name(config.param_set), fsmh_sim::format_double(1.0 / rate).c_str(),
                 config.lat_actuation == fsmh_sim::LatActuation::limited ? "limited" : "unlimited",
                 transport_name.c_str());
-    std::printf("cut-in starts at tick %d (t = %.2f s)\n", r.n_preroll, r.n_preroll / rate);
+    if (cut_in) {
+        std::printf("cut-in starts at tick %d (t = %.2f s)\n", r.n_preroll, r.n_preroll / rate);
+    } else {
+        std::printf("initial gap %.3f m; first control call at tick %d\n", r.initial_distance_m, r.first_control_step);
+    }
     if (r.crash) {
         std::printf("outcome: COLLISION at tick %d (t = %.2f s, %.2f s after the cut-in start), type %d, "
-                    "ego %.3f m/s, relative %.3f m/s\n",
+                    "ego %.3f m/s, relative %.3f m/s, with %s\n",
                     r.crash_step, r.crash_step / rate, (r.crash_step - r.n_preroll) / rate, r.crash_type,
-                    r.impact_speed_ego, r.impact_speed_rel);
+                    r.impact_speed_ego, r.impact_speed_rel, rules.vehicle_name(r.crash_with));
     } else {
         std::printf("outcome: no collision\n");
     }
-    std::printf("react_step %d, max_pfs %.6g, max_cfs %.6g, min_ttc %.6g s, min a_x %.3f m/s^2\n", r.react_step,
-                r.max_pfs, r.max_cfs, r.min_ttc, r.min_brake_ax);
-    if (config.model != fsmh::Model::fsm) {
+    if (r.other_crash) {
+        std::printf("the cut-out vehicle hits the stopped vehicle at tick %d\n", r.other_crash_step);
+    }
+    if (r.large_ttc_step >= 0) {
+        std::printf("the CC driver's large-TTC rule ends the run at tick %d\n", r.large_ttc_step);
+    }
+    std::printf("react_step %d, max_pfs %.6g, max_cfs %.6g, min_ttc %s, min a_x %.3f m/s^2, end at tick %d\n",
+                r.react_step, r.max_pfs, r.max_cfs,
+                r.has_min_ttc ? (fsmh_sim::format_double(r.min_ttc) + " s").c_str() : "-", r.min_brake_ax, r.end_step);
+    if (config.model == fsmh::Model::fsm_lc || config.model == fsmh::Model::fsm_h) {
         if (r.steered) {
             std::printf("steering from tick %d (t = %.2f s, %.2f s after the cut-in start), TTC there %.3f s\n",
                         r.switch_step, r.switch_step / rate, (r.switch_step - r.n_preroll) / rate, r.switch_ttc);

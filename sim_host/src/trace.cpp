@@ -33,6 +33,20 @@ const char* branch_name(fsmh::Branch branch) {
     return "unknown";
 }
 
+const char* rule_quantity_name(fsmh::RuleQuantity q) {
+    switch (q) {
+        case fsmh::RuleQuantity::none:
+            return "none";
+        case fsmh::RuleQuantity::gap_m:
+            return "gap_m";
+        case fsmh::RuleQuantity::lat_gap_m:
+            return "lat_gap_m";
+        case fsmh::RuleQuantity::ttc_s:
+            return "ttc_s";
+    }
+    return "unknown";
+}
+
 namespace {
 void metric_cells(std::string& out, const fsmh::Metric& m) {
     out += ',' + format_double(static_cast<double>(m.value)) + ',' + format_double(static_cast<double>(m.dist_m)) +
@@ -51,7 +65,8 @@ std::string trace_csv(const std::vector<TraceRow>& rows) {
         "pfs_lc,pfs_lc_dist_m,pfs_lc_safe_m,pfs_lc_unsafe_m,pfs_lc_branch,"
         "cfs_lc,cfs_lc_dist_m,cfs_lc_safe_m,cfs_lc_unsafe_m,cfs_lc_branch,"
         "lat_remaining_m,lat_stop_comf_m,lat_stop_evasive_m,brake_demand_mps2,ticks_left,escape_sign,"
-        "escape_blocked,reacted,overlap\n";
+        "escape_blocked,reacted,overlap,"
+        "rule_value,rule_threshold,rule_quantity,rule_branch,large_ttc,called,target\n";
     for (const TraceRow& r : rows) {
         const fsmh::Command& c = r.command;
         out += std::to_string(r.index);
@@ -75,7 +90,11 @@ std::string trace_csv(const std::vector<TraceRow>& rows) {
                format_double(static_cast<double>(c.why.lat_stop_evasive_m)) + ',' +
                format_double(static_cast<double>(c.why.brake_demand_mps2)) + ',' + std::to_string(c.why.ticks_left) +
                ',' + std::to_string(c.why.escape_sign) + ',' + std::to_string(c.why.escape_blocked) + ',' +
-               std::to_string(c.why.reacted) + ',' + (r.overlap ? "1" : "0") + '\n';
+               std::to_string(c.why.reacted) + ',' + (r.overlap ? "1" : "0");
+        out += ',' + format_double(static_cast<double>(c.why.rule.value)) + ',' +
+               format_double(static_cast<double>(c.why.rule.threshold)) + ',' + rule_quantity_name(c.why.rule.quantity) +
+               ',' + branch_name(c.why.rule.branch) + ',' + std::to_string(c.why.rule.large_ttc) + ',' +
+               (r.called ? "1" : "0") + ',' + std::to_string(r.target) + '\n';
     }
     return out;
 }

@@ -16,6 +16,7 @@
 
 #include "fsmh/metrics.hpp"
 #include "fsmh/params.hpp"
+#include "fsmh/reference_models.hpp"
 #include "fsmh/types.hpp"
 
 namespace fsmh {
@@ -63,26 +64,32 @@ void reset(State& state) noexcept;
 Command step(const Setup& setup, const Perception& in, State& state) noexcept;
 }  // namespace fsm_h
 
-/// The three models behind one tagged value, for hosts and the ECU that
-/// select a model at run time. Plain data; no virtual dispatch, no heap.
-enum class Model : std::uint8_t { fsm = 0, fsm_lc = 1, fsm_h = 2 };
+/// Every model behind one tagged value, for hosts and the ECU that select a
+/// model at run time. Plain data; no virtual dispatch, no heap. The values are
+/// the wire's (FSMH_Sync.Model).
+enum class Model : std::uint8_t { fsm = 0, fsm_lc = 1, fsm_h = 2, cc_driver = 3, rss = 4, reg157 = 5 };
+constexpr std::uint8_t kModelCount = 6U;
 
 struct AnyState {
     Model model;
     fsm::State fsm;
     fsm_lc::State fsm_lc;
     fsm_h::State fsm_h;
+    cc_driver::State cc_driver;
+    rss::State rss;
+    reg157::State reg157;
 };
 void reset(AnyState& state, Model model) noexcept;
 /// Dispatches on state.model; a model tag outside the enum gives the fail-safe with fault::kParams.
 Command step(const Setup& setup, const Perception& in, AnyState& state) noexcept;
 
-/// The parameters a model runs with from a parameter set: the JRC float
-/// counting of tau applies to the braking FSM only (docs/models.md "Delays in
-/// ticks"); FSM-LC and FSM-H count their delays exactly.
+/// The parameters a model runs with from a parameter set: the set's delay
+/// counting applies to the braking FSM and the regulation's reference models
+/// (the reference's own counting); FSM-LC and FSM-H count their delays exactly
+/// (docs/models.md "Delays in ticks").
 Params params_for_model(const Params& set, Model model) noexcept;
 
-/// "fsm", "fsm-lc", "fsm-h" (static strings).
+/// "fsm", "fsm-lc", "fsm-h", "cc-driver", "rss", "reg157" (static strings).
 const char* model_name(Model model) noexcept;
 const char* phase_name(Phase phase) noexcept;
 

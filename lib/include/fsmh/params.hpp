@@ -35,6 +35,26 @@
 // | lat_gate_relative        | 0        | 0 or 1        | -      | decision   |
 // | failsafe_decel_mps2      | 4.0      | [0, 20]       | m/s^2  | decision   |
 // | escape_side_if_centred   | +1 left  | -1 or +1      | -      | decision   |
+// | risk_rule                | cut_in   | enum          | -      | JRC        |
+// | cc_reaction_time_s       | 0.75     | [0, 10]       | s      | R157 A3    |
+// | cc_release_decel_mps2    | 0.4      | [0, 20]       | m/s^2  | JRC        |
+// | cc_critical_ttc_s        | 2.0      | (0, 100]      | s      | JRC        |
+// | rss_response_time_s      | 0.75     | [0, 10]       | s      | JRC        |
+// | rss_accel_max_mps2       | 3.0      | [0, 20]       | m/s^2  | JRC        |
+// | rss_brake_min_mps2       | 6.0      | (0, 20]       | m/s^2  | JRC        |
+// | rss_lead_brake_max_mps2  | 6.0      | (0, 20]       | m/s^2  | JRC        |
+// | rss_lat_accel_max_mps2   | 1.0      | (0, 20]       | m/s^2  | JRC        |
+// | rss_lat_margin_m         | 0.3      | [0, 10]       | m      | JRC (mu)   |
+// | reg157_reaction_time_s   | 0.35     | [0, 10]       | s      | R157 5.2.5 |
+// | reg157_decel_mps2        | 6.0      | (0, 20]       | m/s^2  | R157 5.2.5 |
+// | reg157_lat_safe_dist_m   | 0.5      | [0, 10]       | m      | JRC        |
+// | reg157_ttc_margin_s      | 0.1      | [0, 10]       | s      | JRC        |
+//
+// The last block parameterises the regulation's other reference models
+// (cc_driver, rss, reg157; docs/models.md "The regulation's reference models").
+// They brake with the same rise limit and cap as the FSM (decel_rise_limit_mps3,
+// decel_cap_mps2: the reference uses 12.65 m/s^3 and 0.774 g for all three of
+// FSM, CC driver and RSS) and count their delays with tau_counting.
 //
 // Cross-field rules: b_comf < b_max; b_comf < fsm_demand_b_max;
 // a_y_comf < a_y_evasive; every delay converts to at most kMaxDelayTicks.
@@ -43,6 +63,12 @@
 #include "fsmh/scalar.hpp"
 
 namespace fsmh {
+
+/// When the CC driver and Reg157 perceive a risk (docs/models.md "The regulation's reference models").
+enum class RiskRule : std::uint8_t {
+    cut_in = 0,     ///< the reference's cut-in checks (lateral gap, then TTC), used in its cut-in scenarios
+    immediate = 1,  ///< every reported target is a risk: the reference's plain checks (cut-out, car-following)
+};
 
 /// How a delay in seconds becomes whole ticks (docs/models.md "Delays in ticks").
 enum class DelayCounting : std::uint8_t {
@@ -85,6 +111,22 @@ struct Params {
 
     real_t failsafe_decel_mps2 = R(4.0);  ///< fault command: a_x = -this, a_y = 0
     std::int8_t escape_side_if_centred = 1;  ///< +1 left, -1 right, when the target is laterally centred
+
+    // --- The regulation's other reference models, as the JRC reference implements them.
+    RiskRule risk_rule = RiskRule::cut_in;      ///< CC driver and Reg157: when a risk is perceived
+    real_t cc_reaction_time_s = R(0.75);        ///< CC driver: perception + reaction time [R157 Annex 3]
+    real_t cc_release_decel_mps2 = R(0.4);      ///< CC driver: deceleration while reacting (pedal released)
+    real_t cc_critical_ttc_s = R(2.0);          ///< CC driver: a TTC above this is no risk (and ends the JRC run)
+    real_t rss_response_time_s = R(0.75);       ///< RSS rho
+    real_t rss_accel_max_mps2 = R(3.0);         ///< RSS a_max,accel of the ego during rho
+    real_t rss_brake_min_mps2 = R(6.0);         ///< RSS b_min,brake of the ego
+    real_t rss_lead_brake_max_mps2 = R(6.0);    ///< RSS b_max,brake of the other vehicle
+    real_t rss_lat_accel_max_mps2 = R(1.0);     ///< RSS lateral a_max of the other vehicle
+    real_t rss_lat_margin_m = R(0.3);           ///< RSS lateral margin mu
+    real_t reg157_reaction_time_s = R(0.35);    ///< Reg157 ALKS reaction time [R157 5.2.5.2]
+    real_t reg157_decel_mps2 = R(6.0);          ///< Reg157 deceleration after the reaction time
+    real_t reg157_lat_safe_dist_m = R(0.5);     ///< Reg157: a lateral gap above this is no cut-in yet
+    real_t reg157_ttc_margin_s = R(0.1);        ///< Reg157: "+ 0.1" in the reference's TTC test
 };
 
 /// The public reference parameter set (`jrc`): JRC float counting for tau.
@@ -121,6 +163,9 @@ struct Setup {
     real_t decel_rise_per_tick_mps2 = R(0.0);  ///< decel_rise_limit * dt
     real_t t_lc_comf_s = R(0.0);     ///< T_LC(a_y_comf): full lane change, rest to rest
     real_t t_lc_evasive_s = R(0.0);  ///< T_LC(a_y_evasive)
+    std::int32_t cc_delay_ticks = 0;      ///< cc_reaction_time_s in ticks (tau_counting)
+    std::int32_t rss_delay_ticks = 0;     ///< rss_response_time_s in ticks (tau_counting)
+    std::int32_t reg157_delay_ticks = 0;  ///< reg157_reaction_time_s in ticks (tau_counting)
     std::uint8_t valid = 0U;
 };
 

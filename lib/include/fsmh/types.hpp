@@ -110,12 +110,34 @@ struct Metric {
     std::array<std::uint8_t, sizeof(real_t) - 1U> reserved;  ///< zero; keeps Metric free of padding
 };
 
+/// Which quantity a regulation reference model's check compared (RuleCheck).
+enum class RuleQuantity : std::uint8_t {
+    none = 0,       ///< nothing compared (no target, ego ahead, or the immediate risk rule)
+    gap_m = 1,      ///< longitudinal bumper gap against a safe distance (RSS), m
+    lat_gap_m = 2,  ///< lateral gap against a lateral safe distance (RSS, Reg157, CC), m
+    ttc_s = 3,      ///< |gap / du| against a time threshold (CC, Reg157), s
+};
+
+/// What the check of cc_driver, rss or reg157 compared this tick and how it
+/// decided (docs/models.md "The regulation's reference models"). The check is
+/// unsafe exactly when branch == Branch::unsafe.
+struct RuleCheck {
+    real_t value;           ///< the quantity compared, in the unit RuleQuantity names
+    real_t threshold;       ///< the limit it was compared with (same unit)
+    RuleQuantity quantity;
+    Branch branch;          ///< no_target, gate_ahead, gate_lateral (laterally clear), safe, unsafe
+    std::uint8_t large_ttc; ///< CC driver: the TTC exceeded the critical TTC (the JRC run ends here)
+    std::uint8_t reserved0;
+    std::uint32_t reserved1;  ///< zero; keeps RuleCheck free of padding in both scalar builds
+};
+
 /// Why the command is what it is (ad-rss style: intermediate values exposed).
 struct Explanation {
     Metric pfs;
     Metric cfs;
     Metric pfs_lc;
     Metric cfs_lc;
+    RuleCheck rule;           ///< cc_driver, rss, reg157 (branch not_evaluated for the fuzzy models)
     real_t lat_remaining_m;   ///< D_rem = max(0, dy_clear - y_escape)
     real_t lat_stop_comf_m;   ///< lateral stopping distance with a_y_comf
     real_t lat_stop_evasive_m;
@@ -139,7 +161,8 @@ struct Command {
 
 static_assert(sizeof(Perception) == 10U * sizeof(real_t) + 8U, "Perception must have no padding");
 static_assert(sizeof(Metric) == 5U * sizeof(real_t), "Metric must have no padding");
-static_assert(sizeof(Explanation) == 4U * sizeof(Metric) + 4U * sizeof(real_t) + 8U,
+static_assert(sizeof(RuleCheck) == 2U * sizeof(real_t) + 8U, "RuleCheck must have no padding");
+static_assert(sizeof(Explanation) == 4U * sizeof(Metric) + sizeof(RuleCheck) + 4U * sizeof(real_t) + 8U,
               "Explanation must have no padding");
 static_assert(sizeof(Command) == 2U * sizeof(real_t) + sizeof(Explanation) + 8U,
               "Command must have no padding (determinism tests compare its bytes)");

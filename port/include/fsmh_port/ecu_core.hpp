@@ -126,7 +126,7 @@ private:
     std::int64_t stale_after(DataMsg msg) const noexcept;
 
     EcuConfig config_{};
-    fsmh::Setup setups_[3]{};
+    fsmh::Setup setups_[fsmh::kModelCount]{};
     Slot slots_[kMaxSlots]{};
     EcuCounters counters_{};
     std::uint8_t status_counter_ = 0U;

@@ -35,7 +35,7 @@ public:
                   const fsmh::Perception* in, fsmh::Command* out) override;
 
 private:
-    fsmh::Setup setups_[3]{};
+    ModelSetups setups_;
     std::vector<fsmh::AnyState> states_;
 };
 

@@ -1,10 +1,12 @@
-// fsmh-sim — the UN R157 cut-in scenario and its closed loop (host only).
+// fsmh-sim — scenarios and their closed loop (host only).
 //
-// The `jrc` scenario reproduces the public JRC-FSM reference cut-in exactly
-// (docs/reference-simulation.md): 10 Hz, pre-roll, lateral step profile, collision on index i.
-// The same loop, extended, lets the ego integrate its commanded lateral
-// acceleration (optionally rate-limited by the lateral jerk limit) so that
-// FSM-LC and FSM-H can steer away; the collision test then uses the ego's
+// Every scenario reproduces the public JRC-FSM reference's simulation exactly
+// (docs/reference-simulation.md): its profiles, initial conditions, loop order,
+// which vehicle the ego reacts to at each index, its collision test and its
+// early ends. One loop (CaseRunner) runs them all; a ScenarioRules object says
+// what differs. The same loop, extended, lets the ego integrate its commanded
+// lateral acceleration (optionally rate-limited by the lateral jerk limit) so
+// that FSM-LC and FSM-H can steer away; the collision test then uses the ego's
 // lateral position. The host always computes in double; the library's scalar
 // (double or float) is what the controller sees.
 #pragma once
@@ -14,40 +16,52 @@
 #include <vector>
 
 #include "fsmh/controllers.hpp"
+#include "fsmh_sim/case.hpp"
+#include "fsmh_sim/world.hpp"
 
 namespace fsmh_sim {
 
-/// One logical-scenario case, in the units of the published case lists.
-struct CaseSpec {
-    double ego_kmh = 0.0;
-    double cutin_kmh = 0.0;
-    double long_dist_m = 0.0;  ///< initial bumper gap D
-    double lat_vel_mps = 0.0;  ///< cut-in lateral speed w (> 0 towards the ego lane; 0: no cut-in)
+/// A case column of a scenario: its name in case lists and cases.csv, the
+/// `fsmh-sim case` option that sets it, its unit, and the CaseSpec field.
+struct CaseColumn {
+    const char* name;
+    const char* option;
+    const char* unit;
+    double CaseSpec::*field;
 };
 
-enum class ParamSet : std::uint8_t { jrc = 0, paper = 1 };
-const char* param_set_name(ParamSet set);
-
-/// Lateral actuation of the simulated ego (docs/models.md FSM-LC [decision]).
-enum class LatActuation : std::uint8_t { limited = 0, unlimited = 1 };
-
-struct SimConfig {
-    fsmh::Model model = fsmh::Model::fsm;
-    ParamSet param_set = ParamSet::paper;
-    std::int32_t rate_hz = 10;                   ///< 10 (JRC) or 100; dt = 1/rate_hz
-    LatActuation lat_actuation = LatActuation::unlimited;
-    double sensor_range_m = 500.0;               ///< targets farther than this (|dx|) are not perceived
-    /// End the exchange with the reference once the rest of the case is inert
-    /// (CaseRunner::inert()): the remaining ticks are run with the nominal
-    /// command the reference would give. Outcomes are unchanged (tested on the
-    /// full paper grid); traces are not available for skipped ticks.
-    bool fast_forward = false;
+/// What distinguishes one scenario family from another. Stateless: one
+/// instance per family (scenario_rules()), per-case state lives in World.
+class ScenarioRules {
+public:
+    virtual ~ScenarioRules() = default;
+    virtual ScenarioKind kind() const = 0;
+    /// The case parameters, in the reference's names and order.
+    virtual const std::vector<CaseColumn>& columns() const = 0;
+    /// Columns a case list may give and the scenario otherwise derives (cut-out, car-following:
+    /// initial_distance); NaN in the CaseSpec when absent.
+    virtual const std::vector<CaseColumn>& optional_columns() const {
+        static const std::vector<CaseColumn> kNone;
+        return kNone;
+    }
+    /// "" if the case can run, else one line saying which value is out of range.
+    virtual std::string check_case(const CaseSpec& spec) const = 0;
+    /// Name of other vehicle k (cases.csv crash_with): "cut_in", "cut_out", "stopped", "lead".
+    virtual const char* vehicle_name(std::int32_t k) const = 0;
+    /// Initial conditions and open-loop profiles; fills the result's scenario fields known up front.
+    virtual void build(const CaseSpec& spec, const SimConfig& config, World& world, CaseResult& result) const = 0;
+    /// World events at loop index i before the ego's control call (cut-out: the cut-out vehicle
+    /// hits the stopped one); returns the vehicle the ego reacts to at i, or -1 for no call.
+    virtual std::int32_t before_tick(std::size_t i, World& world, CaseResult& result) const = 0;
+    /// After index i; target is the vehicle the ego reacted to (-1: no control call, cmd unused).
+    /// False ends the run.
+    virtual bool after_tick(std::size_t i, std::int32_t target, World& world, const fsmh::Command& cmd,
+                            CaseResult& result) const = 0;
+    /// Whether the reference computes min TTC for this scenario (the cut-in only).
+    virtual bool has_min_ttc() const = 0;
 };
 
-/// The parameters a configuration runs with: param set, dt = 1/rate, and the
-/// per-model delay counting of fsmh::params_for_model.
-fsmh::Params params_for(const SimConfig& config);
-fsmh::Params params_for(ParamSet set, std::int32_t rate_hz, fsmh::Model model);
+const ScenarioRules& scenario_rules(ScenarioKind kind);
 
 /// Interface between the world loop and the reference. A transport serves
 /// `slots()` cases side by side in lockstep (bus transports multiplex them on
@@ -67,6 +81,14 @@ public:
     virtual std::string error() const { return {}; }
 };
 
+/// One prepared Setup per model for a configuration (the per-model delay
+/// counting and the scenario's risk rule applied).
+struct ModelSetups {
+    explicit ModelSetups(const SimConfig& config);
+    const fsmh::Setup& operator[](fsmh::Model model) const { return setups[static_cast<std::uint8_t>(model) % fsmh::kModelCount]; }
+    fsmh::Setup setups[fsmh::kModelCount]{};
+};
+
 /// In-process, no quantisation (paper reproduction).
 class IdealTransport final : public Transport {
 public:
@@ -77,77 +99,54 @@ public:
                   const fsmh::Perception* in, fsmh::Command* out) override;
 
 private:
-    fsmh::Setup setups_[3]{};
+    ModelSetups setups_;
     std::vector<fsmh::AnyState> states_;
 };
 
-/// One tick of a trace: world truth, what the controller saw and answered.
-struct TraceRow {
-    std::int32_t index;       ///< loop index i (0 = first pre-roll sample)
-    double time_s;            ///< i / rate
-    double time_from_cutin_s; ///< (i - n_preroll) / rate: 0 when the cut-in starts moving laterally
-    double ego_x_m, ego_y_m, ego_vx_mps, ego_vy_mps, ego_ax_mps2, ego_ay_mps2;
-    double cut_x_m, cut_y_m, cut_vx_mps, cut_vy_mps;
-    fsmh::Perception perception;
-    fsmh::Command command;
-    bool overlap;
-};
-
-struct CaseResult {
-    bool ok = true;                ///< false: the transport failed (bus error); the rest is meaningless
-    bool crash = false;
-    std::int32_t crash_type = 0;   ///< 0 none, 1 ego ahead of the cut-in's centre, 2 behind
-    std::int32_t crash_step = -1;
-    double impact_speed_ego = 0.0;  ///< valid when crash
-    double impact_speed_rel = 0.0;  ///< du at the first overlap, valid when crash
-    std::int32_t react_step = -1;   ///< first tick whose command left nominal
-    double max_pfs = 0.0;
-    double max_cfs = 0.0;           ///< FSM: CFS; lateral models: max |CFS-LC|
-    double min_ttc = 0.0;
-    bool steered = false;           ///< any evasive tick
-    bool cfs_lc_steered = false;    ///< an evasive tick commanding a_y with CFS-LC > 0 (evasive, not PFS-LC comfort)
-    bool pfs_only = false;          ///< reacted, never steered, no crash (braking alone resolved it)
-    std::int32_t switch_step = -1;  ///< first evasive tick
-    double switch_ttc = 0.0;        ///< gap/du at switch_step (valid when switch_step >= 0)
-    double min_brake_ax = 0.0;      ///< most negative commanded a_x
-    std::int32_t n_preroll = 0;
-    std::int32_t n_samples = 0;
-    std::uint16_t faults_seen = 0;
-};
-
-/// One case as a steppable closed loop (docs/reference-simulation.md "The closed loop"), so
-/// that a transport can run several side by side. Usage:
+/// One case as a steppable closed loop (docs/reference-simulation.md "The
+/// closed loop"), so that a transport can run several side by side. Indices
+/// at which the scenario makes no control call are run inside the runner.
+/// Usage:
 ///   CaseRunner r(spec, config, trace); while (!r.done()) r.apply(step(r.perception())); r.finish();
 class CaseRunner {
 public:
+    CaseRunner() = default;
     CaseRunner(const CaseSpec& spec, const SimConfig& config, std::vector<TraceRow>* trace);
-    bool done() const { return i_ + 1U >= n_; }
-    std::int32_t tick() const { return static_cast<std::int32_t>(i_); }
-    /// What the ego's sensors report at the current index i.
+    /// (Re)start with a new case; the buffers keep their capacity.
+    void start(const CaseSpec& spec, const SimConfig& config, std::vector<TraceRow>* trace);
+    bool done() const { return done_; }
+    /// The wire tick of the pending control call: calls so far in this case.
+    std::int32_t tick() const { return calls_; }
+    /// The loop index of the pending control call.
+    std::int32_t index() const { return static_cast<std::int32_t>(i_); }
+    /// What the ego's sensors report for the pending control call.
     const fsmh::Perception& perception() const { return in_; }
-    /// Apply the reference's command for index i and advance to i + 1.
+    /// Apply the reference's command for the pending call and run on to the next call (or the end).
     void apply(const fsmh::Command& cmd);
-    /// Outcome (computes min_ttc over all samples); call once done().
+    /// Outcome (computes min_ttc over all samples where the scenario has it); call once done().
     CaseResult finish();
     /// True when no future command can differ from nominal zero and no future
-    /// tick can change the outcome: the ego is fully ahead of the target and not
-    /// slower, or fully behind, not faster, and every metric safely 0; the last
-    /// command nominal; no lateral motion. Only after apply().
+    /// tick can change the outcome (cut-in only): the ego is fully ahead of the
+    /// target and not slower, or fully behind, not faster, and every metric
+    /// safely 0; the last command nominal; no lateral motion. Only after apply().
     bool inert() const;
-    /// Run the remaining ticks with the nominal zero command (see inert()).
+    /// Run the remaining calls with the nominal zero command (see inert()).
     void fast_forward();
+    const World& world() const { return w_; }
 
 private:
-    void make_perception();
+    void run_to_next_call();
+    void make_perception(std::size_t target);
+    void record(std::size_t i, std::int32_t target, bool called, const fsmh::Command& cmd, bool overlap);
+    const ScenarioRules* rules_ = nullptr;
     SimConfig config_;
     double rate_ = 10.0;
-    double u_e_ = 0.0;
     double jerk_step_ = 0.0;
-    std::size_t n_ = 0;
-    std::size_t n_pre_ = 0;
     std::size_t i_ = 0;
-    std::vector<double> cut_x_, cut_y_, cut_vx_, cut_vy_;
-    std::vector<double> ego_x_, ego_y_, ego_vx_, ego_vy_, ego_ay_;
+    std::int32_t target_ = -1;
+    std::int32_t calls_ = 0;
+    bool done_ = true;
+    World w_;
     bool ego_reacted_ = false;
     fsmh::Command last_cmd_{};
     bool has_last_ = false;
@@ -162,8 +161,5 @@ CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& tr
 
 /// Convenience: ideal transport with the configuration's parameters.
 CaseResult run_case_ideal(const CaseSpec& spec, const SimConfig& config, std::vector<TraceRow>* trace = nullptr);
-
-/// Python's float floor division (a // b) for b > 0, used by the cut-in profile.
-double python_floor_div(double a, double b);
 
 }  // namespace fsmh_sim

@@ -17,5 +17,6 @@ std::string trace_csv(const std::vector<TraceRow>& rows);
 std::string phase_timeline(const std::vector<TraceRow>& rows);
 
 const char* branch_name(fsmh::Branch branch);
+const char* rule_quantity_name(fsmh::RuleQuantity quantity);
 
 }  // namespace fsmh_sim

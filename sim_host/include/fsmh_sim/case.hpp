@@ -1,0 +1,120 @@
+// fsmh-sim — what one simulated case is (its scenario parameters), how it is
+// run (SimConfig) and what comes out of it (CaseResult, TraceRow). Host only.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "fsmh/controllers.hpp"
+
+namespace fsmh_sim {
+
+/// The UN R157 scenario families of the public reference (docs/reference-simulation.md).
+enum class ScenarioKind : std::uint8_t {
+    cut_in = 0,         ///< a vehicle cuts in from the adjacent lane (high and low speed grids)
+    cut_out = 1,        ///< the lead vehicle changes lanes and reveals a stopped vehicle
+    car_following = 2,  ///< the lead vehicle brakes to a stop
+};
+constexpr std::uint8_t kScenarioCount = 3U;
+const char* scenario_name(ScenarioKind kind);  ///< "cut-in", "cut-out", "car-following"
+bool parse_scenario(const std::string& text, ScenarioKind& kind);
+
+/// One case of a logical scenario, in the units of the published case lists.
+/// Each scenario reads its own fields (ScenarioRules::columns() names them).
+struct CaseSpec {
+    // cut-in: the reference's ego_speed, cut_in_speed, long_dist, lat_vel.
+    double ego_kmh = 0.0;
+    double cutin_kmh = 0.0;
+    double long_dist_m = 0.0;  ///< initial bumper gap D
+    double lat_vel_mps = 0.0;  ///< cut-in lateral speed w (> 0 towards the ego lane; 0: no cut-in)
+    // cut-out: velocity (ego and cut-out vehicle), front_distance, lateral_velocities.
+    // car-following: max_deceleration, velocity (ego and lead).
+    double velocity_kmh = 0.0;
+    double front_distance_m = 0.0;      ///< cut-out: nominal gap cut-out vehicle -> stopped vehicle's centre minus 4.3 m
+    double lateral_velocity_mps = 0.0;  ///< cut-out: the cut-out vehicle's lateral speed (< 0: away from the ego lane)
+    double max_deceleration_g = 0.0;    ///< car-following: the lead's deceleration in g (9.81 m/s^2)
+    /// cut-out, car-following: the initial gap between the ego and the vehicle ahead. NaN (the
+    /// default): the model's own distance function, as the reference computes it; a case list may
+    /// give it (optional column initial_distance), e.g. the reference's own value.
+    double initial_distance_m = std::numeric_limits<double>::quiet_NaN();
+};
+
+enum class ParamSet : std::uint8_t { jrc = 0, paper = 1 };
+const char* param_set_name(ParamSet set);
+
+/// Lateral actuation of the simulated ego (docs/models.md FSM-LC [decision]).
+enum class LatActuation : std::uint8_t { limited = 0, unlimited = 1 };
+
+struct SimConfig {
+    ScenarioKind scenario = ScenarioKind::cut_in;
+    fsmh::Model model = fsmh::Model::fsm;
+    ParamSet param_set = ParamSet::paper;
+    std::int32_t rate_hz = 10;                   ///< 10 (JRC) or 100; dt = 1/rate_hz
+    LatActuation lat_actuation = LatActuation::unlimited;
+    double sensor_range_m = 500.0;               ///< targets farther than this (|dx|) are not perceived
+    /// End the exchange with the reference once the rest of the case is inert
+    /// (CaseRunner::inert()): the remaining ticks are run with the nominal
+    /// command the reference would give. Outcomes are unchanged (tested on the
+    /// full paper grid); traces are not available for skipped ticks.
+    bool fast_forward = false;
+};
+
+/// The parameters a configuration runs with: param set, dt = 1/rate, the
+/// per-model delay counting of fsmh::params_for_model, and the scenario's risk
+/// rule for the CC driver and Reg157 (the reference's cut-in checks in the
+/// cut-in, its plain checks elsewhere).
+fsmh::Params params_for(const SimConfig& config);
+fsmh::Params params_for(ParamSet set, std::int32_t rate_hz, fsmh::Model model,
+                        ScenarioKind scenario = ScenarioKind::cut_in);
+
+/// What one case gives (cases.csv columns; docs/reference-simulation.md "Outputs per case").
+struct CaseResult {
+    bool ok = true;                ///< false: the transport failed (bus error); the rest is meaningless
+    bool crash = false;
+    std::int32_t crash_type = 0;   ///< 0 none, 1 ego ahead of the other vehicle's centre, 2 behind
+    std::int32_t crash_step = -1;
+    std::int32_t crash_with = -1;  ///< index of the vehicle the ego hit (ScenarioRules::vehicle_name)
+    double impact_speed_ego = 0.0;  ///< valid when crash
+    double impact_speed_rel = 0.0;  ///< du at the first overlap, valid when crash
+    std::int32_t react_step = -1;   ///< first tick whose command left nominal
+    double max_pfs = 0.0;
+    double max_cfs = 0.0;           ///< FSM: CFS; lateral models: max |CFS-LC|
+    double min_ttc = 0.0;           ///< cut-in only (has_min_ttc)
+    bool has_min_ttc = true;
+    bool steered = false;           ///< any evasive tick
+    bool cfs_lc_steered = false;    ///< an evasive tick commanding a_y with CFS-LC > 0 (evasive, not PFS-LC comfort)
+    bool pfs_only = false;          ///< reacted, never steered, no crash (braking alone resolved it)
+    std::int32_t switch_step = -1;  ///< first evasive tick
+    double switch_ttc = 0.0;        ///< gap/du at switch_step (valid when switch_step >= 0)
+    double min_brake_ax = 0.0;      ///< most negative commanded a_x
+    std::int32_t n_preroll = 0;
+    std::int32_t n_samples = 0;
+    std::uint16_t faults_seen = 0;
+    // Scenario extras (docs/reference-simulation.md; -1 / 0 where a scenario has none).
+    std::int32_t first_control_step = -1;  ///< first loop index with a control call
+    std::int32_t end_step = -1;            ///< last loop index run
+    std::int32_t large_ttc_step = -1;      ///< cut-in, CC driver: the large-TTC rule ended the run here
+    double initial_distance_m = 0.0;       ///< cut-out, car-following: the model's initial gap
+    bool other_crash = false;              ///< cut-out: the cut-out vehicle hit the stopped one (Crash_front)
+    std::int32_t other_crash_step = -1;
+    double jrc_pfs = 0.0;                  ///< cut-out: the PFS/CFS the reference writes (see the docs)
+    double jrc_cfs = 0.0;
+    double speed_difference = 0.0;         ///< car-following: v_ego - v_lead at the crash step
+};
+
+/// One tick of a trace: world truth, what the controller saw and answered.
+struct TraceRow {
+    std::int32_t index;       ///< loop index i (0 = first pre-roll sample)
+    double time_s;            ///< i / rate
+    double time_from_cutin_s; ///< (i - n_preroll) / rate: 0 when the cut-in starts moving laterally
+    double ego_x_m, ego_y_m, ego_vx_mps, ego_vy_mps, ego_ax_mps2, ego_ay_mps2;
+    double cut_x_m, cut_y_m, cut_vx_mps, cut_vy_mps;  ///< the vehicle the ego reacts to (the first other when none)
+    fsmh::Perception perception;
+    fsmh::Command command;
+    bool overlap;
+    bool called;              ///< the controller was stepped at this index (false: the scenario made no call)
+    std::int32_t target;      ///< index of the vehicle the ego reacted to, -1 none
+};
+
+}  // namespace fsmh_sim

@@ -1,0 +1,501 @@
+// fsmh-sim — sweep outputs (see outputs.hpp).
+#include "fsmh_sim/outputs.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace fsmh_sim {
+
+std::string format_double(double v) {
+    if (std::isnan(v)) {
+        return "nan";
+    }
+    if (std::isinf(v)) {
+        return (v > 0.0) ? "inf" : "-inf";
+    }
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof(buf), v);
+    // Integral values print as "70"; keep them so (the published lists do too).
+    return std::string(buf, res.ptr);
+}
+
+const char* model_label(fsmh::Model m) {
+    switch (m) {
+        case fsmh::Model::fsm:
+            return "FSM";
+        case fsmh::Model::fsm_lc:
+            return "FSM-LC";
+        case fsmh::Model::fsm_h:
+            return "FSM-H";
+        case fsmh::Model::cc_driver:
+            return "CC driver";
+        case fsmh::Model::rss:
+            return "RSS";
+        case fsmh::Model::reg157:
+            return "Reg157";
+    }
+    return "?";
+}
+
+double quantile(std::vector<double> values, double q) {
+    if (values.empty()) {
+        return std::nan("");
+    }
+    std::sort(values.begin(), values.end());
+    const double pos = q * static_cast<double>(values.size() - 1U);
+    const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+    const std::size_t hi = std::min(lo + 1U, values.size() - 1U);
+    const double frac = pos - static_cast<double>(lo);
+    return values[lo] + (values[hi] - values[lo]) * frac;
+}
+
+namespace {
+
+// The paper's figures (docs/models.md "What the paper reports").
+const int kPaperEgo[7] = {70, 80, 90, 100, 110, 120, 130};
+const int kPaperCrashes[3][7] = {{347, 506, 713, 979, 1314, 1722, 2217},
+                                 {213, 287, 367, 456, 553, 656, 884},
+                                 {258, 344, 436, 538, 650, 771, 899}};
+const int kPaperTotals[3] = {7798, 3416, 3896};
+constexpr int kPaperBrakingOnlyFsmH = 43831;
+constexpr int kPaperSteeredFsmH = 13766;
+constexpr int kPaperSteeredFsmLc = 20628;
+constexpr double kPaperMedianImpactFsmH = 16.1;
+constexpr double kPaperMedianImpactFsmLc = 18.1;
+constexpr double kPaperSwitchTtc[4] = {3.08, 3.14, 2.50, 3.72};  // median, mean, Q1, Q3
+
+/// Row of the paper's tables for a model, or -1 (the paper reports FSM, FSM-LC and FSM-H only).
+int paper_index(fsmh::Model m) { return (static_cast<int>(m) < 3) ? static_cast<int>(m) : -1; }
+
+/// The speed a scenario's tables are keyed by: the ego speed (cut-in), the common velocity (others).
+double speed_of(ScenarioKind scenario, const CaseSpec& c) {
+    return (scenario == ScenarioKind::cut_in) ? c.ego_kmh : c.velocity_kmh;
+}
+
+struct ModelStats {
+    std::map<double, int> cases_by_ego;
+    std::map<double, int> crashes_by_ego;
+    int cases = 0;
+    int crashes = 0;
+    int steered = 0;
+    int cfs_lc_steered = 0;
+    int pfs_only = 0;
+    int reacted = 0;
+    int faulted = 0;
+    std::vector<double> impact_rel;
+    std::vector<double> switch_ttc;
+};
+
+ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
+                      const std::vector<CaseResult>& results) {
+    ModelStats s;
+    for (std::size_t c = 0; c < cases.size(); ++c) {
+        const CaseResult& r = results[c];
+        const double speed = speed_of(scenario, cases[c]);
+        ++s.cases;
+        ++s.cases_by_ego[speed];
+        s.crashes_by_ego[speed] += r.crash ? 1 : 0;
+        s.crashes += r.crash ? 1 : 0;
+        s.steered += r.steered ? 1 : 0;
+        s.cfs_lc_steered += r.cfs_lc_steered ? 1 : 0;
+        s.pfs_only += r.pfs_only ? 1 : 0;
+        s.reacted += (r.react_step >= 0) ? 1 : 0;
+        s.faulted += (r.faults_seen != 0U) ? 1 : 0;
+        if (r.crash) {
+            s.impact_rel.push_back(r.impact_speed_rel);
+        }
+        if (r.switch_step >= 0 && std::isfinite(r.switch_ttc)) {
+            s.switch_ttc.push_back(r.switch_ttc);
+        }
+    }
+    return s;
+}
+
+double mean_of(const std::vector<double>& v) {
+    if (v.empty()) {
+        return std::nan("");
+    }
+    double sum = 0.0;
+    for (double x : v) {
+        sum += x;
+    }
+    return sum / static_cast<double>(v.size());
+}
+
+std::string fmt(double v, int decimals) {
+    if (!std::isfinite(v)) {
+        return "-";
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+    return buf;
+}
+
+std::string json_number(double v) { return std::isfinite(v) ? format_double(v) : "null"; }
+
+bool is_paper_grid(const SweepRequest& request, const SweepMeta& meta) {
+    return request.base.scenario == ScenarioKind::cut_in && meta.grid == "paper" && meta.every == 1;
+}
+
+}  // namespace
+
+namespace {
+
+std::string csv_bool(bool v) { return v ? "True" : "False"; }
+
+/// The outcome columns every scenario shares, from crash to cfs_lc_steered (README "fsmh-sim").
+void outcome_cells(std::string& out, const CaseResult& r, bool lateral) {
+    out += r.crash ? ",True," : ",False,";
+    out += std::to_string(r.crash_type) + ',' + std::to_string(r.crash_step) + ',';
+    if (r.crash) {
+        out += format_double(r.impact_speed_ego) + ',' + format_double(r.impact_speed_rel);
+    } else {
+        out += ',';
+    }
+    out += ',' + std::to_string(r.react_step) + ',' + format_double(r.max_pfs) + ',' + format_double(r.max_cfs) + ',' +
+           (r.has_min_ttc ? format_double(r.min_ttc) : std::string()) + ',';
+    if (lateral) {
+        out += r.steered ? "True," : "False,";
+        out += r.pfs_only ? "True," : "False,";
+        if (r.switch_step >= 0) {
+            out += std::to_string(r.switch_step) + ',' +
+                   (std::isfinite(r.switch_ttc) ? format_double(r.switch_ttc) : std::string());
+        } else {
+            out += ',';
+        }
+        out += r.cfs_lc_steered ? ",True" : ",False";
+    } else {
+        out += ",,,,";
+    }
+}
+
+bool is_lateral(fsmh::Model m) { return (m == fsmh::Model::fsm_lc) || (m == fsmh::Model::fsm_h); }
+
+}  // namespace
+
+std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
+    const ScenarioKind scenario = request.base.scenario;
+    const ScenarioRules& rules = scenario_rules(scenario);
+    std::string out;
+    out.reserve(request.cases.size() * request.models.size() * 160U);
+    out += "model";
+    for (const CaseColumn& c : rules.columns()) {
+        out += ',';
+        out += c.name;
+    }
+    out +=
+        ",crash,crash_type,crash_step,impact_speed_ego,impact_speed_rel,react_step,max_pfs,max_cfs,min_ttc,steered,"
+        "pfs_only,switch_step,switch_ttc,cfs_lc_steered";
+    if (scenario == ScenarioKind::cut_out) {
+        out += ",crash_with,crash_front,crash_front_step,initial_distance,first_control_step,end_step,jrc_pfs,jrc_cfs";
+    } else if (scenario == ScenarioKind::car_following) {
+        out += ",crash_with,initial_distance,speed_difference,end_step";
+    } else {
+        // the cut-in's columns are the original ones: its only other vehicle is the cut-in
+    }
+    out += ",case_id\n";
+    for (std::size_t m = 0; m < request.models.size(); ++m) {
+        const bool lateral = is_lateral(request.models[m]);
+        for (std::size_t c = 0; c < request.cases.size(); ++c) {
+            const CaseSpec& s = request.cases[c];
+            const CaseResult& r = result.results[m][c];
+            out += fsmh::model_name(request.models[m]);
+            for (const CaseColumn& col : rules.columns()) {
+                out += ',' + format_double(s.*(col.field));
+            }
+            outcome_cells(out, r, lateral);
+            const std::string crash_with = (r.crash_with >= 0) ? rules.vehicle_name(r.crash_with) : "";
+            if (scenario == ScenarioKind::cut_out) {
+                out += ',' + crash_with + ',' + csv_bool(r.other_crash) + ',' + std::to_string(r.other_crash_step) +
+                       ',' + format_double(r.initial_distance_m) + ',' + std::to_string(r.first_control_step) + ',' +
+                       std::to_string(r.end_step) + ',' + format_double(r.jrc_pfs) + ',' + format_double(r.jrc_cfs);
+            } else if (scenario == ScenarioKind::car_following) {
+                out += ',' + crash_with + ',' + format_double(r.initial_distance_m) + ',' +
+                       format_double(r.speed_difference) + ',' + std::to_string(r.end_step);
+            } else {
+                // cut-in: no extra columns
+            }
+            out += ',' + std::to_string(c) + '\n';
+        }
+    }
+    return out;
+}
+
+std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {
+    std::ostringstream j;
+    const bool cut_in = request.base.scenario == ScenarioKind::cut_in;
+    const char* speed_key = cut_in ? "ego_kmh" : "velocity_kmh";
+    j << "{\n";
+    j << "  \"scenario\": \"" << scenario_name(request.base.scenario) << "\",\n";
+    j << "  \"grid\": \"" << meta.grid << "\",\n";
+    if (meta.has_seed) {
+        j << "  \"seed\": " << meta.seed << ",\n";
+    }
+    j << "  \"every\": " << meta.every << ",\n";
+    j << "  \"cases\": " << request.cases.size() << ",\n";
+    j << "  \"param_set\": \"" << param_set_name(request.base.param_set) << "\",\n";
+    j << "  \"dt_s\": " << format_double(1.0 / static_cast<double>(request.base.rate_hz)) << ",\n";
+    j << "  \"rate_hz\": " << request.base.rate_hz << ",\n";
+    j << "  \"lat_actuation\": \""
+      << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited") << "\",\n";
+    j << "  \"transport\": \"" << meta.transport << "\",\n";
+    j << "  \"definitions\": {\"impact_speed\": \"relative speed du at the first overlap\", "
+         "\"switch_ttc\": \"bumper gap / du at the first evasive tick\", "
+         "\"pfs_only\": \"reacted, never steered, no crash\", \"quantiles\": \"linear interpolation\"},\n";
+    j << "  \"models\": {\n";
+    for (std::size_t m = 0; m < request.models.size(); ++m) {
+        const fsmh::Model model = request.models[m];
+        const ModelStats s = stats_for(request.base.scenario, request.cases, result.results[m]);
+        j << "    \"" << fsmh::model_name(model) << "\": {\n";
+        j << "      \"cases\": " << s.cases << ",\n";
+        j << "      \"crashes\": " << s.crashes << ",\n";
+        j << "      \"reacted\": " << s.reacted << ",\n";
+        j << "      \"steered\": " << s.steered << ",\n";
+        j << "      \"cfs_lc_steered\": " << s.cfs_lc_steered << ",\n";
+        j << "      \"pfs_only\": " << s.pfs_only << ",\n";
+        j << "      \"faulted\": " << s.faulted << ",\n";
+        j << "      \"by_" << speed_key << "\": [";
+        bool first = true;
+        for (const auto& kv : s.cases_by_ego) {
+            j << (first ? "" : ", ") << "{\"" << speed_key << "\": " << format_double(kv.first) << ", \"cases\": " << kv.second
+              << ", \"crashes\": " << s.crashes_by_ego.at(kv.first) << "}";
+            first = false;
+        }
+        j << "],\n";
+        j << "      \"median_impact_speed_rel\": " << json_number(quantile(s.impact_rel, 0.5)) << ",\n";
+        j << "      \"switch_ttc\": {\"count\": " << s.switch_ttc.size()
+          << ", \"median\": " << json_number(quantile(s.switch_ttc, 0.5))
+          << ", \"mean\": " << json_number(mean_of(s.switch_ttc))
+          << ", \"q1\": " << json_number(quantile(s.switch_ttc, 0.25))
+          << ", \"q3\": " << json_number(quantile(s.switch_ttc, 0.75)) << "}\n";
+        j << "    }" << ((m + 1U < request.models.size()) ? "," : "") << "\n";
+    }
+    j << (cut_in ? "  },\n" : "  }\n");
+    if (cut_in) {
+        j << "  \"paper\": {\"crashes_by_ego_kmh\": {";
+        for (int k = 0; k < 7; ++k) {
+            j << (k ? ", " : "") << "\"" << kPaperEgo[k] << "\": [" << kPaperCrashes[0][k] << ", " << kPaperCrashes[1][k]
+              << ", " << kPaperCrashes[2][k] << "]";
+    }
+        j << "}, \"columns\": [\"fsm\", \"fsm-lc\", \"fsm-h\"], \"totals\": [" << kPaperTotals[0] << ", "
+          << kPaperTotals[1] << ", " << kPaperTotals[2] << "], \"fsm_h_braking_only\": " << kPaperBrakingOnlyFsmH
+          << ", \"fsm_h_steered\": " << kPaperSteeredFsmH << ", \"fsm_lc_steered\": " << kPaperSteeredFsmLc
+          << ", \"median_impact_speed\": {\"fsm-h\": " << kPaperMedianImpactFsmH << ", \"fsm-lc\": "
+          << kPaperMedianImpactFsmLc << "}, \"switch_ttc\": {\"median\": " << kPaperSwitchTtc[0]
+          << ", \"mean\": " << kPaperSwitchTtc[1] << ", \"q1\": " << kPaperSwitchTtc[2] << ", \"q3\": "
+          << kPaperSwitchTtc[3] << "}}\n";
+    }
+    j << "}\n";
+    return j.str();
+}
+
+namespace {
+
+/// The report of the scenarios without the paper's figures (cut-out, car-following):
+/// crashes by speed per model, impact speeds.
+std::string scenario_report(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {
+    std::ostringstream o;
+    const ScenarioKind scenario = request.base.scenario;
+    o << "fsmh-sim sweep: scenario " << scenario_name(scenario) << ", grid " << meta.grid;
+    if (meta.every > 1) {
+        o << ", every " << meta.every << "th case";
+    }
+    o << ", " << request.cases.size() << " cases, param set " << param_set_name(request.base.param_set) << ", dt "
+      << format_double(1.0 / static_cast<double>(request.base.rate_hz)) << " s, lateral actuation "
+      << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited") << ", transport "
+      << meta.transport << "\n";
+    std::vector<ModelStats> stats;
+    for (std::size_t m = 0; m < request.models.size(); ++m) {
+        stats.push_back(stats_for(scenario, request.cases, result.results[m]));
+    }
+    o << "\nCrashes by velocity (ego and " << ((scenario == ScenarioKind::cut_out) ? "cut-out vehicle" : "lead")
+      << ", km/h)\n";
+    char line[512];
+    std::snprintf(line, sizeof(line), "%-8s %6s", "km/h", "cases");
+    o << line;
+    for (fsmh::Model model : request.models) {
+        std::snprintf(line, sizeof(line), " | %9s", model_label(model));
+        o << line;
+    }
+    o << "\n";
+    const std::map<double, int> cases_by_speed = stats.empty() ? std::map<double, int>{} : stats[0].cases_by_ego;
+    for (const auto& kv : cases_by_speed) {
+        std::snprintf(line, sizeof(line), "%-8s %6d", format_double(kv.first).c_str(), kv.second);
+        o << line;
+        for (std::size_t m = 0; m < request.models.size(); ++m) {
+            std::snprintf(line, sizeof(line), " | %9d", stats[m].crashes_by_ego[kv.first]);
+            o << line;
+        }
+        o << "\n";
+    }
+    std::snprintf(line, sizeof(line), "%-8s %6zu", "total", request.cases.size());
+    o << line;
+    for (std::size_t m = 0; m < request.models.size(); ++m) {
+        std::snprintf(line, sizeof(line), " | %9d", stats[m].crashes);
+        o << line;
+    }
+    o << "\n\nMedian impact speed (relative, m/s)\n";
+    for (std::size_t m = 0; m < request.models.size(); ++m) {
+        o << "  " << model_label(request.models[m]) << ": " << fmt(quantile(stats[m].impact_rel, 0.5), 2) << "\n";
+    }
+    return o.str();
+}
+
+}  // namespace
+
+std::string report_text(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {
+    if (request.base.scenario != ScenarioKind::cut_in) {
+        return scenario_report(request, result, meta);
+    }
+    std::ostringstream o;
+    const bool paper = is_paper_grid(request, meta);
+    o << "fsmh-sim sweep: grid " << meta.grid;
+    if (meta.has_seed) {
+        o << " (seed " << meta.seed << ")";
+    }
+    if (meta.every > 1) {
+        o << ", every " << meta.every << "th case";
+    }
+    o << ", " << request.cases.size() << " cases, param set " << param_set_name(request.base.param_set) << ", dt "
+      << format_double(1.0 / static_cast<double>(request.base.rate_hz)) << " s, lateral actuation "
+      << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited") << ", transport "
+      << meta.transport << "\n";
+    if (!paper) {
+        o << "(paper columns are shown for reference only: they belong to the full 75,600-case paper grid)\n";
+    }
+    std::vector<ModelStats> stats;
+    for (std::size_t m = 0; m < request.models.size(); ++m) {
+        stats.push_back(stats_for(request.base.scenario, request.cases, result.results[m]));
+    }
+    // Crash table by ego speed, in the shape of the paper's Table II.
+    o << "\nCrashes by ego speed (fsmh | paper | fsmh/paper)\n";
+    char line[512];
+    std::snprintf(line, sizeof(line), "%-8s %7s", "ego km/h", "cases");
+    o << line;
+    for (fsmh::Model model : request.models) {
+        std::snprintf(line, sizeof(line), " | %-6s %6s %6s %6s", model_label(model), "fsmh", "paper", "ratio");
+        o << line;
+    }
+    o << "\n";
+    std::map<double, int> cases_by_ego = stats.empty() ? std::map<double, int>{} : stats[0].cases_by_ego;
+    for (const auto& kv : cases_by_ego) {
+        std::snprintf(line, sizeof(line), "%-8s %7d", format_double(kv.first).c_str(), kv.second);
+        o << line;
+        int paper_k = -1;
+        for (int k = 0; k < 7; ++k) {
+            if (std::fabs(static_cast<double>(kPaperEgo[k]) - kv.first) < 1e-9) {
+                paper_k = k;
+            }
+        }
+        for (std::size_t m = 0; m < request.models.size(); ++m) {
+            const int ours = stats[m].crashes_by_ego[kv.first];
+            const int row = paper_index(request.models[m]);
+            const int theirs = (paper_k >= 0 && row >= 0) ? kPaperCrashes[row][paper_k] : -1;
+            std::snprintf(line, sizeof(line), " | %-6s %6d %6s %6s", "", ours,
+                          (theirs >= 0) ? std::to_string(theirs).c_str() : "-",
+                          (theirs > 0) ? fmt(static_cast<double>(ours) / theirs, 2).c_str() : "-");
+            o << line;
+        }
+        o << "\n";
+    }
+    std::snprintf(line, sizeof(line), "%-8s %7zu", "total", request.cases.size());
+    o << line;
+    for (std::size_t m = 0; m < request.models.size(); ++m) {
+        const int row = paper_index(request.models[m]);
+        const int theirs = (row >= 0) ? kPaperTotals[row] : -1;
+        std::snprintf(line, sizeof(line), " | %-6s %6d %6s %6s", "", stats[m].crashes,
+                      (theirs >= 0) ? std::to_string(theirs).c_str() : "-",
+                      (theirs > 0) ? fmt(static_cast<double>(stats[m].crashes) / theirs, 2).c_str() : "-");
+        o << line;
+    }
+    o << "\n";
+
+    auto find = [&](fsmh::Model model) -> const ModelStats* {
+        for (std::size_t m = 0; m < request.models.size(); ++m) {
+            if (request.models[m] == model) {
+                return &stats[m];
+            }
+        }
+        return nullptr;
+    };
+    const ModelStats* s_fsm = find(fsmh::Model::fsm);
+    const ModelStats* s_lc = find(fsmh::Model::fsm_lc);
+    const ModelStats* s_h = find(fsmh::Model::fsm_h);
+    o << "\nRatios of crash totals (fsmh | paper)\n";
+    if (s_fsm && s_h && s_fsm->crashes > 0) {
+        o << "  FSM-H / FSM    " << fmt(static_cast<double>(s_h->crashes) / s_fsm->crashes, 3) << " | "
+          << fmt(3896.0 / 7798.0, 3) << "\n";
+    }
+    if (s_lc && s_h && s_lc->crashes > 0) {
+        o << "  FSM-H / FSM-LC " << fmt(static_cast<double>(s_h->crashes) / s_lc->crashes, 3) << " | "
+          << fmt(3896.0 / 3416.0, 3) << "\n";
+    }
+    if (s_fsm && s_lc && s_fsm->crashes > 0) {
+        o << "  FSM-LC / FSM   " << fmt(static_cast<double>(s_lc->crashes) / s_fsm->crashes, 3) << " | "
+          << fmt(3416.0 / 7798.0, 3) << "\n";
+    }
+    const std::string pp = paper ? "" : " (full paper grid)";
+    if (s_h) {
+        o << "\nFSM-H cases resolved by braking alone: " << s_h->pfs_only << " | paper " << kPaperBrakingOnlyFsmH << pp
+          << "\n";
+        o << "FSM-H cases with steering:              " << s_h->steered << " | paper " << kPaperSteeredFsmH << pp << "\n";
+    }
+    if (s_lc) {
+        o << "FSM-LC cases with steering:             " << s_lc->steered << " | paper " << kPaperSteeredFsmLc << pp
+          << "\n";
+        o << "  of which CFS-LC (evasive) steering:   " << s_lc->cfs_lc_steered << "\n";
+    }
+    o << "\nMedian impact speed (relative, m/s)\n";
+    for (std::size_t m = 0; m < request.models.size(); ++m) {
+        const fsmh::Model model = request.models[m];
+        o << "  " << model_label(model) << ": " << fmt(quantile(stats[m].impact_rel, 0.5), 2);
+        if (model == fsmh::Model::fsm_h) {
+            o << " | paper " << fmt(kPaperMedianImpactFsmH, 1);
+        } else if (model == fsmh::Model::fsm_lc) {
+            o << " | paper " << fmt(kPaperMedianImpactFsmLc, 1);
+        }
+        o << "\n";
+    }
+    if (s_h) {
+        const auto& t = s_h->switch_ttc;
+        o << "\nFSM-H TTC at the brake-to-steer switch (gap/du, s; " << t.size() << " switches)\n";
+        o << "  median " << fmt(quantile(t, 0.5), 2) << " | paper " << fmt(kPaperSwitchTtc[0], 2) << "\n";
+        o << "  mean   " << fmt(mean_of(t), 2) << " | paper " << fmt(kPaperSwitchTtc[1], 2) << "\n";
+        o << "  Q1     " << fmt(quantile(t, 0.25), 2) << " | paper " << fmt(kPaperSwitchTtc[2], 2) << "\n";
+        o << "  Q3     " << fmt(quantile(t, 0.75), 2) << " | paper " << fmt(kPaperSwitchTtc[3], 2) << "\n";
+    }
+    return o.str();
+}
+
+bool write_file_atomic(const std::string& path, const std::string& text, std::string& error) {
+    const std::string tmp = path + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+    {
+        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+        if (!f) {
+            error = "cannot write '" + tmp + "'";
+            return false;
+        }
+        f.write(text.data(), static_cast<std::streamsize>(text.size()));
+        f.flush();
+        if (!f) {
+            error = "write to '" + tmp + "' failed";
+            std::remove(tmp.c_str());
+            return false;
+        }
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        error = "cannot rename '" + tmp + "' to '" + path + "'";
+        std::remove(tmp.c_str());
+        return false;
+    }
+    return true;
+}
+
+}  // namespace fsmh_sim

@@ -1,0 +1,94 @@
+// fsmh-sim — tracks and the reference's profile helpers (see world.hpp).
+#include "fsmh_sim/world.hpp"
+
+#include <cmath>
+
+namespace fsmh_sim {
+
+namespace {
+/// Exact zero test without -Wfloat-equal noise (the reference compares with 0 exactly).
+bool is_zero(double v) { return std::fpclassify(v) == FP_ZERO; }
+}  // namespace
+
+void Track::resize(std::size_t n) {
+    x.assign(n, 0.0);
+    y.assign(n, 0.0);
+    vx.assign(n, 0.0);
+    vy.assign(n, 0.0);
+}
+
+double python_floor_div(double a, double b) {
+    // CPython float_floor_div: fmod-based, then floor with the 0.5 correction.
+    double mod = std::fmod(a, b);
+    double div = (a - mod) / b;
+    if (!is_zero(mod)) {
+        if ((b < 0.0) != (mod < 0.0)) {
+            mod += b;
+            div -= 1.0;
+        }
+    }
+    double floordiv;
+    if (!is_zero(div)) {
+        floordiv = std::floor(div);
+        if (div - floordiv > 0.5) {
+            floordiv += 1.0;
+        }
+    } else {
+        floordiv = std::copysign(0.0, a / b);
+    }
+    return floordiv;
+}
+
+void decelerating_profile(Track& t, std::size_t n, double rate, double x0, double y0, double v0, double decel) {
+    t.resize(n);
+    double running = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+        // numpy: v0 - arange(n) * a / freq, i.e. (k * a) / freq first; negatives replaced by 0.
+        double v = v0 - (static_cast<double>(k) * decel) / rate;
+        if (v < 0.0) {
+            v = 0.0;
+        }
+        t.vx[k] = v;
+        running += v;
+        t.x[k] = running / rate + x0;
+        t.y[k] = y0;  // cumsum of an integer zero array / freq + y0
+    }
+}
+
+void lane_change_profile(Track& t, std::size_t n, double rate, double x0, double y0, double v0, double vy) {
+    t.resize(n);
+    std::size_t moving = 0U;
+    if (!is_zero(vy)) {
+        // int(np.abs(freq * y0) // np.abs(vy) + 1), truncated to the horizon.
+        const double d = python_floor_div(std::fabs(rate * y0), std::fabs(vy)) + 1.0;
+        moving = (d >= static_cast<double>(n)) ? n : static_cast<std::size_t>(d);
+    }
+    double run_x = 0.0;
+    double run_y = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+        t.vx[k] = v0;
+        t.vy[k] = (k < moving) ? vy : 0.0;
+        run_x += v0;
+        run_y += t.vy[k];
+        t.x[k] = run_x / rate + x0;
+        t.y[k] = run_y / rate + y0;
+    }
+}
+
+void preroll_positions(const std::vector<double>& v, std::size_t n_pre, double p0, double rate,
+                       std::vector<double>& pos) {
+    pos.assign(v.size(), 0.0);
+    double back = 0.0;
+    for (std::size_t k = n_pre; k-- > 0;) {
+        back += -v[k] / rate;
+        pos[k] = p0 + back;
+    }
+    pos[n_pre] = p0;
+    double running = 0.0;
+    for (std::size_t k = n_pre + 1; k < v.size(); ++k) {
+        running += v[k];
+        pos[k] = running / rate + p0;
+    }
+}
+
+}  // namespace fsmh_sim
