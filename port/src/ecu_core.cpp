@@ -1,4 +1,4 @@
-// fsmh — the ECU core (reactions documented in ecu_core.hpp and port/README.md).
+// fsmh — the ECU core (reactions documented in ecu_core.hpp and docs/design.md).
 #include "fsmh_port/ecu_core.hpp"
 
 #include "fsmh_can/mapping.hpp"

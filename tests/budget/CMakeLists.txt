@@ -1,4 +1,4 @@
-# Budgets of the ECU-side code (misra_notes/README.md "Budgets"):
+# Budgets of the ECU-side code (README.md "Assurance"):
 #  - stack: -fstack-usage/-fcallgraph-info over lib/ and can_dbc/, deepest
 #    step() call chain against tests/budget/stack_budget.txt; no recursion, no
 #    VLA, no dynamic frame (run_stack.py);

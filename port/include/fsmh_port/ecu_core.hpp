@@ -4,7 +4,7 @@
 // compile time (kMaxSlots); nothing here allocates, throws or reads a clock
 // (times are handed in by the caller).
 //
-// Reactions (documented in port/README.md):
+// Reactions (also in docs/design.md "Errors"):
 // - A frame with a wrong DLC, a bad CRC or a repeated alive counter is rejected
 //   and counted; a skipped counter (frames lost) is accepted and counted. Any of
 //   these makes the next step of that slot command the fail-safe, with the wire

@@ -1,6 +1,6 @@
 // fsmh — in-memory loopback bus: two endpoints joined by two fixed-capacity
 // rings, for running the ECU loop and the simulator in one process
-// (docs/design.md "transport = loopback bus").
+// (docs/design.md "The data path": transport = loopback).
 //
 //   fsmh_port::LoopbackLink<64> link;
 //   Bus& sim = link.a();   Bus& ecu = link.b();
