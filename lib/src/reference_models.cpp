@@ -1,7 +1,7 @@
 // fsmh — cc_driver, rss and reg157 (behaviour and sources in reference_models.hpp).
 //
 // The checks follow the public JRC reference's operation order (docs/models.md
-// "The regulation's reference models"), squares as x*x, so that the results agree
+// "The regulation's other reference models"), squares as x*x, so that the results agree
 // with its cut-in, cut-out and car-following runs.
 #include "fsmh/reference_models.hpp"
 

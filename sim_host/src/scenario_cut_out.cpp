@@ -1,4 +1,4 @@
-// fsmh-sim — the cut-out scenario (docs/reference-simulation.md "Cut-out"): the
+// fsmh-sim — the cut-out scenario (docs/reference-simulation.md "The cut-out"): the
 // lead changes lanes away from the ego and reveals a stopped vehicle.
 #include <cmath>
 

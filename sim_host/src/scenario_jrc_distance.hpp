@@ -1,5 +1,5 @@
 // fsmh-sim — the initial gaps of the reference's cut-out and car-following
-// scenarios (docs/reference-simulation.md "Initial distances"): each model
+// scenarios (docs/reference-simulation.md "Cut-out initial conditions"): each model
 // starts at its own safe following distance.
 #pragma once
 

@@ -51,7 +51,7 @@
 // | reg157_ttc_margin_s      | 0.1      | [0, 10]       | s      | JRC        |
 //
 // The last block parameterises the regulation's other reference models
-// (cc_driver, rss, reg157; docs/models.md "The regulation's reference models").
+// (cc_driver, rss, reg157; docs/models.md "The regulation's other reference models").
 // They brake with the same rise limit and cap as the FSM (decel_rise_limit_mps3,
 // decel_cap_mps2: the reference uses 12.65 m/s^3 and 0.774 g for all three of
 // FSM, CC driver and RSS) and count their delays with tau_counting.
@@ -64,7 +64,7 @@
 
 namespace fsmh {
 
-/// When the CC driver and Reg157 perceive a risk (docs/models.md "The regulation's reference models").
+/// When the CC driver and Reg157 perceive a risk (docs/models.md "The regulation's other reference models").
 enum class RiskRule : std::uint8_t {
     cut_in = 0,     ///< the reference's cut-in checks (lateral gap, then TTC), used in its cut-in scenarios
     immediate = 1,  ///< every reported target is a risk: the reference's plain checks (cut-out, car-following)

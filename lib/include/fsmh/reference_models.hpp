@@ -1,5 +1,5 @@
 // fsmh — the regulation's other reference models, as the public JRC reference
-// implements them (docs/models.md "The regulation's reference models"):
+// implements them (docs/models.md "The regulation's other reference models"):
 //
 //   cc_driver  UN R157 Annex 3 competent and careful human driver
 //   rss        Responsibility-Sensitive Safety, longitudinal safe distance (+ lateral part)

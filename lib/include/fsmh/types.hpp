@@ -119,7 +119,7 @@ enum class RuleQuantity : std::uint8_t {
 };
 
 /// What the check of cc_driver, rss or reg157 compared this tick and how it
-/// decided (docs/models.md "The regulation's reference models"). The check is
+/// decided (docs/models.md "The regulation's other reference models"). The check is
 /// unsafe exactly when branch == Branch::unsafe.
 struct RuleCheck {
     real_t value;           ///< the quantity compared, in the unit RuleQuantity names
