@@ -11,7 +11,6 @@ add_library(fsmh_sim STATIC
   src/sweep.cpp
   src/outputs.cpp
   src/trace.cpp
-  src/geometry.cpp
   src/bus_transport.cpp)
 target_include_directories(fsmh_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fsmh_sim PUBLIC fsmh::lib fsmh::can fsmh::ecu_core fsmh_port_os Threads::Threads PRIVATE fsmh_warnings)

@@ -74,6 +74,8 @@ const char* kSweepHelp =
     "  --log FILE           write every frame of the run as a can-utils candump log (bus transports)\n"
     "  --fast-forward       stop exchanging with the reference once a case is inert (same results, faster)\n"
     "  --also-codec         also run the codec transport and print crashes per model, ideal vs codec\n"
+    "  --exhaustive         ideal transport: simulate every tick of every case (the reference path; the\n"
+    "                       default ends a case once its outcome is proven settled; same bytes, faster)\n"
     "  --quiet              no progress line on stderr\n";
 
 const char* kCaseHelp =
@@ -338,6 +340,7 @@ int cmd_sweep(int argc, char** argv) {
     bool quiet = false;
     bool fast_forward = false;
     bool also_codec = false;
+    bool exhaustive = false;
     CommonOptions common;
     OptionTable t;
     add_common(t, common);
@@ -367,6 +370,7 @@ int cmd_sweep(int argc, char** argv) {
     t.flag("--quiet", [&quiet]() { quiet = true; });
     t.flag("--fast-forward", [&fast_forward]() { fast_forward = true; });
     t.flag("--also-codec", [&also_codec]() { also_codec = true; });
+    t.flag("--exhaustive", [&exhaustive]() { exhaustive = true; });
     {
         const std::string err = t.parse(argc, argv, 2, "sweep");
         if (err == "help") {
@@ -430,6 +434,8 @@ int cmd_sweep(int argc, char** argv) {
     req.threads = static_cast<std::int32_t>(threads);
     req.progress = !quiet;
     req.base.fast_forward = fast_forward;
+    // In-process runs take the fast path unless --exhaustive asks for the tick-by-tick reference.
+    req.fast = (meta.transport == "ideal") && !exhaustive;
     {
         std::string err;
         if (!make_dir(out_dir, err)) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "fsmh/kinematics.hpp"
 #include "fsmh_sim/geometry.hpp"
 #include "fsmh_sim/scenario.hpp"
 
@@ -103,8 +104,15 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     config_ = config;
     trace_ = trace;
     rate_ = static_cast<double>(config.rate_hz);
-    jerk_step_ = static_cast<double>(params_for(config).lat_jerk_mps3) / rate_;
+    (void)fsmh::prepare(params_for(config), setup_);
+    jerk_step_ = static_cast<double>(setup_.params.lat_jerk_mps3) / rate_;
     r_ = CaseResult{};
+    r_.min_ttc = std::numeric_limits<double>::quiet_NaN();
+    ttc_next_ = 0U;
+    settled_ = false;
+    skipped_ = 0U;
+    skipped_ttc_bound_ = 0.0;
+    skipped_ttc_capped_ = false;
     r_.has_min_ttc = rules_->has_min_ttc();
     w_.frozen.fill(false);
     w_.recorded_first_call = false;
@@ -136,7 +144,9 @@ void CaseRunner::run_to_next_call() {
             return;
         }
         // No control call at i: the ego keeps its precomputed sample i+1 and no overlap is tested.
-        record(i_, -1, false, kNoCall, false);
+        if (trace_ != nullptr) {
+            record(i_, -1, false, kNoCall, false);
+        }
         r_.end_step = static_cast<std::int32_t>(i_);
         if (!rules_->after_tick(i_, -1, w_, kNoCall, r_)) {
             done_ = true;
@@ -173,9 +183,6 @@ void CaseRunner::make_perception(std::size_t target) {
 }
 
 void CaseRunner::record(std::size_t i, std::int32_t target, bool called, const fsmh::Command& cmd, bool overlap) {
-    if (trace_ == nullptr) {
-        return;
-    }
     const Track& e = w_.ego;
     const Track& o = w_.others[(target >= 0) ? static_cast<std::size_t>(target) : 0U];
     TraceRow row{};
@@ -286,7 +293,12 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
         r.impact_speed_ego = e.vx[i];
         r.impact_speed_rel = e.vx[i] - o.vx[i];
     }
-    record(i, target_, true, cmd, overlap);
+    if (r.has_min_ttc) {
+        accumulate_ttc(i);  // sample i is final: the ego's was written at i-1, the others' are open loop
+    }
+    if (trace_ != nullptr) {
+        record(i, target_, true, cmd, overlap);
+    }
     last_cmd_ = cmd;
     has_last_ = true;
     ++calls_;
@@ -354,24 +366,213 @@ void CaseRunner::fast_forward() {
     }
 }
 
+void CaseRunner::accumulate_ttc(std::size_t k) {
+    // min_ttc over all samples in index order (docs/reference-simulation.md "Outputs per case"):
+    // np.nanmin of the per-sample TTC.
+    const Track& e = w_.ego;
+    const Track& o = w_.others[0];
+    const double t = ttc_sample(o.x[k], e.x[k], o.y[k], e.y[k], e.vx[k], o.vx[k], o.vy[k], e.length_m, e.width_m);
+    if (!std::isnan(t) && (std::isnan(r_.min_ttc) || t < r_.min_ttc)) {
+        r_.min_ttc = t;
+    }
+    ttc_next_ = k + 1U;
+}
+
 CaseResult CaseRunner::finish() {
     CaseResult& r = r_;
     r.pfs_only = (r.react_step >= 0) && !r.steered && !r.crash;
+    const bool skipped_clear = skipped_ttc_capped_ ? (r.min_ttc <= 4.0)
+                                                   : (r.min_ttc <= skipped_ttc_bound_ * (1.0 - 1e-12));
+    if (r.has_min_ttc && skipped_ > 0U && (std::isnan(r.min_ttc) || !skipped_clear)) {
+        // The skipped prefix's bound does not clear the minimum: take its samples exactly (the
+        // minimum does not depend on the order of the samples).
+        const std::size_t resume = ttc_next_;
+        for (std::size_t k = 0; k < skipped_; ++k) {
+            accumulate_ttc(k);
+        }
+        ttc_next_ = resume;
+    }
     if (r.has_min_ttc) {
-        // min_ttc over all samples (docs/reference-simulation.md "Outputs per case"): np.nanmin.
-        const Track& e = w_.ego;
-        const Track& o = w_.others[0];
-        double min_ttc = std::numeric_limits<double>::quiet_NaN();
-        for (std::size_t k = 0; k < w_.n_samples; ++k) {
-            const double t = ttc_sample(o.x[k], e.x[k], o.y[k], e.y[k], e.vx[k], o.vx[k], o.vy[k], e.length_m,
-                                        e.width_m);
-            if (!std::isnan(t) && (std::isnan(min_ttc) || t < min_ttc)) {
-                min_ttc = t;
+        // The samples the loop did not reach: after the last control call, or after an early end
+        // (their values are the precomputed profile's). A settled case skips them: its proof
+        // bounds their TTC from below by the minimum already found.
+        if (!settled_) {
+            for (std::size_t k = ttc_next_; k < w_.n_samples; ++k) {
+                accumulate_ttc(k);
             }
         }
-        r.min_ttc = min_ttc;
+    } else {
+        r.min_ttc = 0.0;
     }
     return r;
+}
+
+bool CaseRunner::outcome_settled() const {
+    if (!has_last_ || done_ || config_.scenario != ScenarioKind::cut_in || target_ != 0 || trace_ != nullptr) {
+        return false;
+    }
+    const fsmh::Model model = config_.model;
+    if (model != fsmh::Model::fsm && model != fsmh::Model::fsm_lc && model != fsmh::Model::fsm_h) {
+        return false;
+    }
+    const double min_ttc = r_.min_ttc;
+    if (std::isnan(min_ttc)) {
+        return false;
+    }
+    const std::size_t i = i_;  // the next index to run: every sample before it is final and counted
+    const Track& e = w_.ego;
+    const Track& o = w_.others[0];
+    const double length = (e.length_m + o.length_m) / 2.0;  // centre distance at which the bumpers touch
+    // (A) Inert: every future command is nominal, the ego keeps its speed, and the remaining
+    // samples' TTC is 10 (ego fully ahead) or 4 (behind and not faster; docs "Outputs per case").
+    if (inert()) {
+        const bool ahead = (e.x[i] - o.x[i]) - length > 0.0;
+        return min_ttc <= (ahead ? 10.0 : 4.0);
+    }
+    // (B) A braking model that has reacted: its commanded a_x is never positive (FSM: -decel with
+    // decel >= 0; FSM-H: -PFS b_comf or 0), so the ego's speed never rises again and du <= du_now.
+    // The ego must also be laterally still: a lateral manoeuvre under way could still end in an
+    // input fault (lateral position or speed out of the range table), and faults are an output.
+    if (model == fsmh::Model::fsm_lc || r_.react_step < 0 || !is_zero(e.vy[i]) || !is_zero(w_.ego_ay[i])) {
+        return false;
+    }
+    const fsmh::Params& p = setup_.params;
+    constexpr double kEps_m = 1e-6;  // far above the rounding of any position over a case
+    const double v = e.vx[i];
+    const double u = o.vx[i];
+    const double du = v - u;
+    const double gap = (o.x[i] - e.x[i]) - length;  // bumper gap, ego behind
+    const double horizon_s = static_cast<double>(w_.n_samples - i) / rate_;
+    const double gap_min = gap - std::max(du, 0.0) * horizon_s - kEps_m;  // no future gap is smaller
+    if (!(gap_min > kEps_m)) {
+        return false;  // a crash stays possible
+    }
+    // TTC: the longitudinal part alone is at least min(gap_min / du_now, 4): exactly the cap 4
+    // when du <= 0 or gap_min / du_now >= 4 (min(., 4) of a larger value), else a bound that gets
+    // a relative margin for its rounding.
+    const double ratio = (du > 0.0) ? gap_min / du : 4.0;
+    const bool capped = !(ratio < 4.0);
+    if (capped ? !(min_ttc <= 4.0) : !(min_ttc <= ratio * (1.0 - 1e-12))) {
+        return false;
+    }
+    // PFS: S grows with the ego speed and S - U >= d_margin, so PFS <= (S(v_now) - d'_min)/d_margin.
+    const double tau = static_cast<double>(p.tau_s);
+    const double s_now = v * tau + v * v / (2.0 * static_cast<double>(p.b_comf_mps2)) -
+                         u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2)) + static_cast<double>(p.d_margin_m);
+    const double d_min = gap_min - static_cast<double>(p.pfs_gap_margin_m);
+    if (r_.max_pfs < 1.0 && s_now >= d_min) {
+        const double d_margin = static_cast<double>(p.d_margin_m);
+        if (!(d_margin > 0.0) || !((s_now - d_min) / d_margin < r_.max_pfs * (1.0 - 1e-9))) {
+            return false;
+        }
+    }
+    if (du > 0.0) {
+        double closing_bound_m = 0.0;
+        if (model == fsmh::Model::fsm) {
+            // CFS: with a_e <= 0, S <= du tau + du^2/(2 b_comf); the crisp branch's du^2/|2a| with
+            // du < tau |a| is below tau^2 |a|/2, |a| at most the deceleration cap or b_comf.
+            const double a_max = std::max(static_cast<double>(p.decel_cap_mps2), static_cast<double>(p.b_comf_mps2));
+            closing_bound_m = std::max(du * tau + du * du / (2.0 * static_cast<double>(p.b_comf_mps2)),
+                                       tau * tau * a_max / 2.0);
+            if (r_.max_cfs >= 1.0) {
+                closing_bound_m = 0.0;  // CFS cannot exceed 1: its maximum is already final
+            }
+        } else {
+            // FSM-H: CFS-LC > 0 (which alone could start steering) needs gap < du (tau + t_reach),
+            // t_reach at most the time to cover the whole clearance from rest with a_y_comf.
+            const double t_reach = static_cast<double>(
+                fsmh::time_to_cover_s(p.lat_clearance_m, fsmh::R(0.0), p.a_y_comf_mps2, p.lat_jerk_mps3));
+            closing_bound_m = du * (tau + t_reach);
+        }
+        if (!(gap_min > closing_bound_m + kEps_m)) {
+            return false;
+        }
+    }
+    return true;
+}
+
+std::size_t CaseRunner::skip_quiet_prefix() {
+    const fsmh::Model model = config_.model;
+    if (done_ || has_last_ || i_ != 0U || config_.scenario != ScenarioKind::cut_in || trace_ != nullptr ||
+        (model != fsmh::Model::fsm && model != fsmh::Model::fsm_lc && model != fsmh::Model::fsm_h)) {
+        return 0U;
+    }
+    const fsmh::Params& p = setup_.params;
+    Track& e = w_.ego;
+    const Track& o = w_.others[0];
+    const double u_e = e.vx[0];
+    const double u_c = o.vx[0];
+    const double du = u_e - u_c;
+    if (!(du > 0.0)) {
+        return 0U;  // not closing: the general loop (and inert()) handle it
+    }
+    const double tau = static_cast<double>(p.tau_s);
+    const double lead_stop_m = u_c * u_c / (2.0 * static_cast<double>(p.b_lead_max_mps2));
+    // The largest safe distance a triggering metric can have at these speeds (gap form).
+    double threshold_m = 0.0;
+    if (model == fsmh::Model::fsm || model == fsmh::Model::fsm_h) {
+        // PFS on d' = gap - margin: S = u_e tau + u_e^2/(2 b_comf) - u_c^2/(2 b_lead) + d_margin.
+        threshold_m = u_e * tau + u_e * u_e / (2.0 * static_cast<double>(p.b_comf_mps2)) - lead_stop_m +
+                      static_cast<double>(p.d_margin_m) + static_cast<double>(p.pfs_gap_margin_m);
+    }
+    if (model == fsmh::Model::fsm) {
+        // CFS at a_e = 0: u1 = u_e > u_c, S = du tau + du^2/(2 b_comf).
+        threshold_m = std::max(threshold_m, du * tau + du * du / (2.0 * static_cast<double>(p.b_comf_mps2)));
+    } else {
+        // CFS-LC positive branch of a laterally still ego: S = du (tau + t_reach(D_rem, 0, a_y_comf))
+        // with D_rem at most the clearance; FSM-LC's PFS-LC: max(u_e (tau + T_LC) - u_c^2/(2 b_lead)
+        // + d_margin, u_e/2) on the plain gap.
+        const double t_reach = static_cast<double>(
+            fsmh::time_to_cover_s(p.lat_clearance_m, fsmh::R(0.0), p.a_y_comf_mps2, p.lat_jerk_mps3));
+        threshold_m = std::max(threshold_m, du * (tau + t_reach));
+        if (model == fsmh::Model::fsm_lc) {
+            const double s_lc = std::max(u_e * (tau + static_cast<double>(setup_.t_lc_comf_s)) - lead_stop_m +
+                                             static_cast<double>(p.d_margin_m),
+                                         0.5 * u_e);
+            threshold_m = std::max(threshold_m, s_lc);
+        }
+    }
+    if (!std::isfinite(threshold_m)) {
+        return 0U;
+    }
+    // Conservative margin: metres of rounding are impossible, a centimetre is plenty.
+    constexpr double kMargin_m = 0.01;
+    const double length = (e.length_m + o.length_m) / 2.0;
+    std::size_t k = 0U;
+    // Index k is skipped only if its own gap clears the threshold; the gap shrinks by about du/rate
+    // per index, so the loop stops at the first index that does not (checked exactly, per index).
+    while (k + 1U < w_.n_loop) {
+        const double gap = (o.x[k] - e.x[k]) - length;
+        if (!(gap > threshold_m + kMargin_m)) {
+            break;
+        }
+        // The nominal step of the loop (profile speed followed: u_e; no lateral motion).
+        e.vx[k + 1] = std::max(std::min(e.vx[k + 1], u_e + 1.0 / rate_), u_e - 1.0 / rate_);
+        e.x[k + 1] = e.x[k] + e.vx[k + 1] / rate_;
+        ++k;
+    }
+    if (k == 0U) {
+        return 0U;
+    }
+    // TTC of the skipped samples: h/du decreases along the approach, so their longitudinal TTC is
+    // at least that of the last one (capped at 4: exactly 4 for all of them when the last one's
+    // h/du is not below 4), and the TTC is at least its longitudinal part (no NaN: du > 0).
+    const double h_last = (o.x[k - 1] - e.x[k - 1]) - length;
+    skipped_ttc_bound_ = h_last / du;
+    skipped_ttc_capped_ = !(skipped_ttc_bound_ < 4.0);
+    skipped_ = k;
+    ttc_next_ = k;
+    i_ = k;
+    calls_ = static_cast<std::int32_t>(k);
+    r_.first_control_step = 0;  // the first call would have been at index 0
+    run_to_next_call();
+    return k;
+}
+
+void CaseRunner::settle() {
+    settled_ = true;
+    done_ = true;
+    r_.end_step = static_cast<std::int32_t>(w_.n_loop) - 1;
 }
 
 CaseResult run_case(const CaseSpec& spec, const SimConfig& config, Transport& transport,

@@ -58,21 +58,37 @@ public:
         w.n_preroll = n_pre;
         w.n_others = 1;
 
-        // The cut-in's open-loop trajectory, pre-roll first.
+        // The cut-in's open-loop trajectory, pre-roll first. Positions are p0 + offsets whose
+        // running sums are shared by every case with the same speed and pre-roll (PositionMemo).
         Track& c = w.others[0];
         c.length_m = kVehicleLength_m;
         c.width_m = kVehicleWidth_m;
         c.vx.assign(n, u_c);
-        c.vy.assign(n, 0.0);
+        c.vy.resize(n);
+        c.x.resize(n);
+        c.y.resize(n);
+        const double p0_x = spec.long_dist_m + kVehicleLength_m;
+        const std::vector<double>& off_cx = w.memo.constant_speed(u_c, n_pre, n, rate);
+        for (std::size_t k = 0; k < n; ++k) {
+            c.x[k] = off_cx[k] + p0_x;
+        }
+        const double p0_y = 1.6 + 1.9;
+        const std::vector<double>& off_cy = w.memo.lateral_preroll(n_pre, ramp_step, rate);
         for (std::size_t k = 0; k < n_pre; ++k) {
             c.vy[k] = static_cast<double>(k) * (-ramp_step);
+            c.y[k] = p0_y + off_cy[k];
         }
         c.vy[n_pre] = -lat_w;
+        c.y[n_pre] = p0_y;
+        // Main part: the running sum of -w over the first m samples, then constant.
+        double running = 0.0;
         for (std::size_t j = 0; j < n_main; ++j) {
-            c.vy[n_pre + 1 + j] = (static_cast<double>(j) < m_lat) ? -lat_w : 0.0;
+            const std::size_t k = n_pre + 1 + j;
+            const double vy = (static_cast<double>(j) < m_lat) ? -lat_w : 0.0;
+            c.vy[k] = vy;
+            running += vy;
+            c.y[k] = running / rate + p0_y;
         }
-        preroll_positions(c.vx, n_pre, spec.long_dist_m + kVehicleLength_m, rate, c.x);
-        preroll_positions(c.vy, n_pre, 1.6 + 1.9, rate, c.y);
 
         // The ego: the same pre-roll at constant u_e, ending at x = 0 at index n_pre.
         Track& e = w.ego;
@@ -80,7 +96,11 @@ public:
         e.width_m = kVehicleWidth_m;
         e.vx.assign(n, u_e);
         e.vy.assign(n, 0.0);
-        preroll_positions(e.vx, n_pre, 0.0, rate, e.x);
+        e.x.resize(n);
+        const std::vector<double>& off_ex = w.memo.constant_speed(u_e, n_pre, n, rate);
+        for (std::size_t k = 0; k < n; ++k) {
+            e.x[k] = off_ex[k] + 0.0;
+        }
         e.y.assign(n, 0.0);
     }
 

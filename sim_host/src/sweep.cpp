@@ -112,10 +112,42 @@ SweepResult run_sweep(const SweepRequest& request) {
         }
     };
 
+    // The fast path: direct stepping, one case at a time per worker, settled cases end early.
+    auto fast_worker = [&]() {
+        const ModelSetups setups(request.base);
+        CaseRunner runner;
+        fsmh::AnyState state{};
+        for (;;) {
+            const std::size_t job = next.fetch_add(1);
+            if (job >= total) {
+                return;
+            }
+            SimConfig config = request.base;
+            config.model = request.models[job / n_cases];
+            const fsmh::Setup& setup = setups[config.model];
+            fsmh::reset(state, config.model);
+            runner.start(request.cases[job % n_cases], config, nullptr);
+            (void)runner.skip_quiet_prefix();
+            // The proof is tried every fourth index: a settled case runs at most three more.
+            for (std::uint32_t k = 1U; !runner.done(); ++k) {
+                runner.apply(fsmh::step(setup, runner.perception(), state));
+                if ((k & 3U) == 0U && runner.outcome_settled()) {
+                    runner.settle();
+                }
+            }
+            out.results[job / n_cases][job % n_cases] = runner.finish();
+            done.fetch_add(1);
+        }
+    };
+
     const std::int32_t n_threads = std::max<std::int32_t>(1, request.threads);
     std::vector<std::thread> pool;
     for (std::int32_t t = 1; t < n_threads; ++t) {
-        pool.emplace_back(worker);
+        if (request.fast) {
+            pool.emplace_back(fast_worker);
+        } else {
+            pool.emplace_back(worker);
+        }
     }
     std::thread progress_thread;
     std::atomic<bool> finished{false};
@@ -139,7 +171,11 @@ SweepResult run_sweep(const SweepRequest& request) {
             }
         });
     }
-    worker();
+    if (request.fast) {
+        fast_worker();
+    } else {
+        worker();
+    }
     for (auto& t : pool) {
         t.join();
     }

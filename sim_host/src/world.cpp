@@ -2,6 +2,7 @@
 #include "fsmh_sim/world.hpp"
 
 #include <cmath>
+#include <cstring>
 
 namespace fsmh_sim {
 
@@ -9,6 +10,42 @@ namespace {
 /// Exact zero test without -Wfloat-equal noise (the reference compares with 0 exactly).
 bool is_zero(double v) { return std::fpclassify(v) == FP_ZERO; }
 }  // namespace
+
+namespace {
+std::uint64_t bits_of(double v) {
+    std::uint64_t b = 0;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+}
+}  // namespace
+
+const std::vector<double>& PositionMemo::constant_speed(double speed, std::size_t n_pre, std::size_t n, double rate) {
+    const Key key{bits_of(speed), n_pre, n, bits_of(rate)};
+    auto it = speed_.find(key);
+    if (it == speed_.end()) {
+        std::vector<double> v(n, speed);
+        std::vector<double> offsets;
+        preroll_positions(v, n_pre, 0.0, rate, offsets);
+        // preroll_positions with p0 = 0 gives 0 + back_k and running/rate + 0: the offsets themselves.
+        it = speed_.emplace(key, std::move(offsets)).first;
+    }
+    return it->second;
+}
+
+const std::vector<double>& PositionMemo::lateral_preroll(std::size_t n_pre, double step, double rate) {
+    const Key key{bits_of(step), n_pre, 0U, bits_of(rate)};
+    auto it = lateral_.find(key);
+    if (it == lateral_.end()) {
+        std::vector<double> offsets(n_pre, 0.0);
+        double back = 0.0;
+        for (std::size_t k = n_pre; k-- > 0;) {
+            back += -(static_cast<double>(k) * (-step)) / rate;
+            offsets[k] = back;
+        }
+        it = lateral_.emplace(key, std::move(offsets)).first;
+    }
+    return it->second;
+}
 
 void Track::resize(std::size_t n) {
     x.assign(n, 0.0);

@@ -132,9 +132,28 @@ public:
     bool inert() const;
     /// Run the remaining calls with the nominal zero command (see inert()).
     void fast_forward();
+    /// The fast path's proof obligation (cut-in, FSM, FSM-LC, FSM-H; only after apply()): no
+    /// remaining index can change any output of finish(): no crash, no new reaction or steering,
+    /// no larger max_pfs or max_cfs, no smaller min_ttc. Conservative: false when in doubt.
+    /// The two arguments (docs/reference-simulation.md "How fsmh-sim runs it"): the case is
+    /// inert() (every future command nominal), or the ego of a braking model (its speed never
+    /// rises again) is behind with a gap that the remaining ticks cannot close, and every metric
+    /// and TTC bound over those ticks leaves the outputs as they are.
+    bool outcome_settled() const;
+    /// End the case now; finish() then skips the remaining samples (see outcome_settled()).
+    void settle();
+    /// The fast path, right after start() (cut-in, FSM, FSM-LC, FSM-H, reset controller): run the
+    /// leading indices at which the controller is provably inactive without stepping it. Inactive
+    /// means every metric that can trigger the model is 0 whatever its threat gate says: the gap
+    /// exceeds each metric's safe distance for the constant speeds of the approach, by a margin
+    /// far above rounding; the controller would return nominal and keep its reset state, so the
+    /// ego keeps its speed. Those samples' TTC is bounded from below and computed in finish() only
+    /// if the bound does not already exceed the case's minimum. Returns the indices skipped.
+    std::size_t skip_quiet_prefix();
     const World& world() const { return w_; }
 
 private:
+    void accumulate_ttc(std::size_t k);
     void run_to_next_call();
     void make_perception(std::size_t target);
     void record(std::size_t i, std::int32_t target, bool called, const fsmh::Command& cmd, bool overlap);
@@ -153,6 +172,12 @@ private:
     fsmh::Perception in_{};
     CaseResult r_;
     std::vector<TraceRow>* trace_ = nullptr;
+    fsmh::Setup setup_{};          ///< the configuration's parameters (outcome_settled() bounds)
+    std::size_t ttc_next_ = 0;     ///< first sample not yet in r_.min_ttc
+    bool settled_ = false;
+    std::size_t skipped_ = 0;          ///< samples 0 .. skipped_-1 skipped by skip_quiet_prefix()
+    double skipped_ttc_bound_ = 0.0;   ///< their TTC is at least this (or exactly 4, if capped)
+    bool skipped_ttc_capped_ = false;
 };
 
 /// Run one case in slot 0 of a transport. `trace`, if given, receives one row per loop index.

@@ -25,6 +25,11 @@ struct SweepRequest {
     std::int32_t threads = 1;
     bool progress = false;        ///< progress line on stderr for long runs
     TransportFactory transport = ideal_transport_factory();
+    /// In-process, no transport: each worker steps the models directly and ends a case as soon as
+    /// CaseRunner::outcome_settled() proves that the rest cannot change its outputs. The results
+    /// are byte-identical to the tick-by-tick run through the ideal transport (tested on full
+    /// grids); `transport` is then unused. False: the exhaustive, tick-by-tick reference path.
+    bool fast = false;
 };
 
 struct SweepResult {

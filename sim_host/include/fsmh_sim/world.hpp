@@ -6,6 +6,9 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <map>
+#include <tuple>
 #include <vector>
 
 namespace fsmh_sim {
@@ -23,6 +26,22 @@ struct Track {
 
 constexpr std::size_t kMaxOtherVehicles = 3U;
 
+/// Memo of the position offsets of preroll_positions() for a constant speed: position k is
+/// offsets[k] + p0, bit for bit (the same operations, with the addition of p0 last, which is
+/// commutative). Many cases share a speed and a pre-roll length; their running sums are computed
+/// once per worker. Host only.
+class PositionMemo {
+public:
+    const std::vector<double>& constant_speed(double speed, std::size_t n_pre, std::size_t n, double rate);
+    /// The cut-in's pre-roll lateral speeds k * (-step) for k < n_pre, summed backwards (offsets of p0).
+    const std::vector<double>& lateral_preroll(std::size_t n_pre, double step, double rate);
+
+private:
+    using Key = std::tuple<std::uint64_t, std::size_t, std::size_t, std::uint64_t>;
+    std::map<Key, std::vector<double>> speed_;
+    std::map<Key, std::vector<double>> lateral_;
+};
+
 struct World {
     std::size_t n_samples = 0U;  ///< length of every track
     std::size_t n_loop = 0U;     ///< loop indices 0 .. n_loop - 1 (the last sample is never a loop index)
@@ -33,6 +52,7 @@ struct World {
     std::size_t n_others = 0U;
     std::array<bool, kMaxOtherVehicles> frozen{};  ///< cut-out: the vehicle crashed and stands still
     bool recorded_first_call = false;             ///< cut-out: the reference's PFS/CFS of the first call are kept
+    PositionMemo memo;                            ///< kept across cases
 };
 
 /// Python's float floor division (a // b) for b > 0 (the reference's profile lengths).
