@@ -104,7 +104,12 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     config_ = config;
     trace_ = trace;
     rate_ = static_cast<double>(config.rate_hz);
-    (void)fsmh::prepare(params_for(config), setup_);
+    // The Setup depends on these four fields only: prepare once for a run of cases that share them.
+    if (setup_.valid == 0U || prepared_.param_set != config.param_set || prepared_.rate_hz != config.rate_hz ||
+        prepared_.model != config.model || prepared_.scenario != config.scenario) {
+        (void)fsmh::prepare(params_for(config), setup_);
+        prepared_ = config;
+    }
     jerk_step_ = static_cast<double>(setup_.params.lat_jerk_mps3) / rate_;
     r_ = CaseResult{};
     r_.min_ttc = std::numeric_limits<double>::quiet_NaN();
@@ -127,7 +132,27 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     done_ = false;
     ego_reacted_ = false;
     has_last_ = false;
-    last_cmd_ = fsmh::Command{};
+    last_nominal_zero_ = false;
+    // Telemetry of the metrics (max_pfs / max_cfs per model, see README); the regulation's
+    // rule-based models have none (the reference writes PFS/CFS for the FSM only).
+    switch (config.model) {
+        case fsmh::Model::fsm:
+            pfs_metric_ = &fsmh::Explanation::pfs;
+            cfs_metric_ = &fsmh::Explanation::cfs;
+            break;
+        case fsmh::Model::fsm_lc:
+            pfs_metric_ = &fsmh::Explanation::pfs_lc;
+            cfs_metric_ = &fsmh::Explanation::cfs_lc;
+            break;
+        case fsmh::Model::fsm_h:
+            pfs_metric_ = &fsmh::Explanation::pfs;
+            cfs_metric_ = &fsmh::Explanation::cfs_lc;
+            break;
+        default:
+            pfs_metric_ = nullptr;
+            cfs_metric_ = nullptr;
+            break;
+    }
     if (trace_ != nullptr) {
         trace_->clear();
         trace_->reserve(w_.n_loop);
@@ -226,23 +251,9 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
         r.react_step = idx;
     }
 
-    // Telemetry of the metrics (max_pfs / max_cfs per model, see README); the
-    // regulation's rule-based models have none (the reference writes PFS/CFS for the FSM only).
-    switch (config_.model) {
-        case fsmh::Model::fsm:
-            r.max_pfs = std::max(r.max_pfs, static_cast<double>(cmd.why.pfs.value));
-            r.max_cfs = std::max(r.max_cfs, static_cast<double>(cmd.why.cfs.value));
-            break;
-        case fsmh::Model::fsm_lc:
-            r.max_pfs = std::max(r.max_pfs, static_cast<double>(cmd.why.pfs_lc.value));
-            r.max_cfs = std::max(r.max_cfs, static_cast<double>(cmd.why.cfs_lc.value));
-            break;
-        case fsmh::Model::fsm_h:
-            r.max_pfs = std::max(r.max_pfs, static_cast<double>(cmd.why.pfs.value));
-            r.max_cfs = std::max(r.max_cfs, static_cast<double>(cmd.why.cfs_lc.value));
-            break;
-        default:
-            break;
+    if (pfs_metric_ != nullptr) {
+        r.max_pfs = std::max(r.max_pfs, static_cast<double>((cmd.why.*pfs_metric_).value));
+        r.max_cfs = std::max(r.max_cfs, static_cast<double>((cmd.why.*cfs_metric_).value));
     }
     r.min_brake_ax = std::min(r.min_brake_ax, static_cast<double>(cmd.ax_mps2));
     if (cmd.phase == fsmh::Phase::evasive && cmd.why.cfs_lc.value > fsmh::R(0.0)) {
@@ -299,8 +310,9 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     if (trace_ != nullptr) {
         record(i, target_, true, cmd, overlap);
     }
-    last_cmd_ = cmd;
     has_last_ = true;
+    last_nominal_zero_ = (cmd.phase == fsmh::Phase::nominal) && (cmd.faults == 0U) && is_zero(cmd.ax_mps2) &&
+                         is_zero(cmd.ay_mps2);
     ++calls_;
     r.end_step = idx;
     if (!rules_->after_tick(i, target_, w_, cmd, r)) {
@@ -312,22 +324,18 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
 }
 
 bool CaseRunner::inert() const {
-    if (!has_last_ || done_ || config_.scenario != ScenarioKind::cut_in || target_ != 0) {
+    if (!has_last_ || done_ || config_.scenario != ScenarioKind::cut_in || target_ != 0 || !last_nominal_zero_) {
         return false;
     }
-    const fsmh::Command& c = last_cmd_;
-    const bool zero = (c.phase == fsmh::Phase::nominal) && (c.faults == 0U) &&
-                      !(c.ax_mps2 < fsmh::R(0.0)) && !(c.ax_mps2 > fsmh::R(0.0)) &&
-                      !(c.ay_mps2 < fsmh::R(0.0)) && !(c.ay_mps2 > fsmh::R(0.0));
     const std::size_t i = i_;
     const Track& e = w_.ego;
     const Track& o = w_.others[0];
-    const bool still = is_zero(e.vy[i]) && is_zero(w_.ego_ay[i]);
-    if (!zero || !still) {
+    if (!is_zero(e.vy[i]) || !is_zero(w_.ego_ay[i])) {
         return false;
     }
-    const double ahead_gap = (e.x[i] - o.x[i]) - e.length_m;   // > 0: ego fully ahead
-    const double behind_gap = (o.x[i] - e.x[i]) - e.length_m;  // > 0: ego fully behind
+    const double length = (e.length_m + o.length_m) / 2.0;
+    const double ahead_gap = (e.x[i] - o.x[i]) - length;   // > 0: ego fully ahead
+    const double behind_gap = (o.x[i] - e.x[i]) - length;  // > 0: ego fully behind
     const double v = e.vx[i];
     const double u = o.vx[i];
     // (a) Ahead and not slower: the gate's "ego ahead" early-out holds for ever,
@@ -335,27 +343,28 @@ bool CaseRunner::inert() const {
     if (ahead_gap > 0.0 && v >= u) {
         return true;
     }
-    // (b) Behind, not faster: the gap never shrinks, CFS/CFS-LC are 0 (du <= 0),
-    // and PFS/PFS-LC stay 0 if they are 0 now with a margin (S is constant: both
-    // speeds are constant while nominal). Only the fuzzy models are covered.
-    const bool fuzzy = (config_.model == fsmh::Model::fsm) || (config_.model == fsmh::Model::fsm_lc) ||
-                       (config_.model == fsmh::Model::fsm_h);
-    if (fuzzy && behind_gap > 0.0 && v <= u) {
-        // Distances from the world (the wire does not carry Metric::dist_m); a
-        // 2 cm margin covers the wire's 0.01 m resolution of S.
-        constexpr double kMargin_m = 0.02;
-        const double pfs_gap_margin = static_cast<double>(fsmh::Params{}.pfs_gap_margin_m);
-        auto safe = [&](const fsmh::Metric& m, double dist) {
-            return m.branch == fsmh::Branch::not_evaluated ||
-                   (m.branch == fsmh::Branch::safe && dist - static_cast<double>(m.safe_dist_m) > kMargin_m);
-        };
-        auto zero_metric = [](const fsmh::Metric& m) {
-            return !(m.value > fsmh::R(0.0)) && !(m.value < fsmh::R(0.0));
-        };
-        return safe(c.why.pfs, behind_gap - pfs_gap_margin) && safe(c.why.pfs_lc, behind_gap) &&
-               zero_metric(c.why.cfs) && zero_metric(c.why.cfs_lc);
+    // (b) Behind, not faster: the gap never shrinks, CFS/CFS-LC are 0 (du <= 0), and PFS/PFS-LC
+    // stay 0 if the gap exceeds their safe distance now (both speeds stay constant while the
+    // commands are nominal, so the safe distance does), with a margin of 2 cm that covers the
+    // wire's quantisation of what the controller sees. Only the fuzzy models are covered.
+    const fsmh::Model model = config_.model;
+    if (!(behind_gap > 0.0 && v <= u) ||
+        (model != fsmh::Model::fsm && model != fsmh::Model::fsm_lc && model != fsmh::Model::fsm_h)) {
+        return false;
     }
-    return false;
+    constexpr double kMargin_m = 0.02;
+    const fsmh::Params& p = setup_.params;
+    const double tau = static_cast<double>(p.tau_s);
+    const double lead_stop_m = u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2));
+    if (model == fsmh::Model::fsm_lc) {
+        const double s_lc = std::max(
+            v * (tau + static_cast<double>(setup_.t_lc_comf_s)) - lead_stop_m + static_cast<double>(p.d_margin_m),
+            0.5 * v);
+        return behind_gap > s_lc + kMargin_m;
+    }
+    const double s_pfs = v * tau + v * v / (2.0 * static_cast<double>(p.b_comf_mps2)) - lead_stop_m +
+                         static_cast<double>(p.d_margin_m);
+    return behind_gap - static_cast<double>(p.pfs_gap_margin_m) > s_pfs + kMargin_m;
 }
 
 void CaseRunner::fast_forward() {
@@ -371,11 +380,33 @@ void CaseRunner::accumulate_ttc(std::size_t k) {
     // np.nanmin of the per-sample TTC.
     const Track& e = w_.ego;
     const Track& o = w_.others[0];
+    ttc_next_ = k + 1U;
+    if (!std::isnan(r_.min_ttc)) {
+        // The sample's TTC is at least its longitudinal part, max(lon, lat) >= lon: when that part
+        // alone is not below the minimum, the sample cannot lower it and its divisions are skipped.
+        // Same rules as ttc_sample(): 4 where du < 0, 10 where h < -2L, 0 where -2L < h <= 0,
+        // else min(h/du, 4), which is exactly 4 when h >= 4 du (with margin for the product's rounding).
+        const double length = e.length_m;
+        const double h = (o.x[k] - e.x[k]) - (length + length) / 2.0;
+        const double du = e.vx[k] - o.vx[k];
+        double lon_lower = -1.0;  // unknown
+        if (h < -2.0 * length) {
+            lon_lower = 10.0;
+        } else if (h <= 0.0) {
+            lon_lower = 0.0;
+        } else if (!(du > 0.0) || h >= 4.0 * du * (1.0 + 1e-12)) {
+            lon_lower = 4.0;
+        } else {
+            // needs the division
+        }
+        if (lon_lower >= r_.min_ttc) {
+            return;
+        }
+    }
     const double t = ttc_sample(o.x[k], e.x[k], o.y[k], e.y[k], e.vx[k], o.vx[k], o.vy[k], e.length_m, e.width_m);
     if (!std::isnan(t) && (std::isnan(r_.min_ttc) || t < r_.min_ttc)) {
         r_.min_ttc = t;
     }
-    ttc_next_ = k + 1U;
 }
 
 CaseResult CaseRunner::finish() {

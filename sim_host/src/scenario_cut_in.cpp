@@ -80,14 +80,21 @@ public:
         }
         c.vy[n_pre] = -lat_w;
         c.y[n_pre] = p0_y;
-        // Main part: the running sum of -w over the first m samples, then constant.
+        // Main part: the running sum of -w over the first m samples, then constant (adding 0 to
+        // the running sum leaves it, so the position stays that of the last moving sample).
         double running = 0.0;
-        for (std::size_t j = 0; j < n_main; ++j) {
+        std::size_t j = 0;
+        for (; j < n_main && static_cast<double>(j) < m_lat; ++j) {
             const std::size_t k = n_pre + 1 + j;
-            const double vy = (static_cast<double>(j) < m_lat) ? -lat_w : 0.0;
-            c.vy[k] = vy;
-            running += vy;
+            c.vy[k] = -lat_w;
+            running += -lat_w;
             c.y[k] = running / rate + p0_y;
+        }
+        const double y_rest = running / rate + p0_y;
+        for (; j < n_main; ++j) {
+            const std::size_t k = n_pre + 1 + j;
+            c.vy[k] = 0.0;
+            c.y[k] = y_rest;
         }
 
         // The ego: the same pre-roll at constant u_e, ending at x = 0 at index n_pre.

@@ -167,12 +167,16 @@ private:
     bool done_ = true;
     World w_;
     bool ego_reacted_ = false;
-    fsmh::Command last_cmd_{};
     bool has_last_ = false;
+    bool last_nominal_zero_ = false;  ///< the last command: phase nominal, no fault, a_x = a_y = 0
+    /// Which explanation metrics are the model's max_pfs / max_cfs (nullptr: none, the rule models).
+    fsmh::Metric fsmh::Explanation::*pfs_metric_ = nullptr;
+    fsmh::Metric fsmh::Explanation::*cfs_metric_ = nullptr;
     fsmh::Perception in_{};
     CaseResult r_;
     std::vector<TraceRow>* trace_ = nullptr;
     fsmh::Setup setup_{};          ///< the configuration's parameters (outcome_settled() bounds)
+    SimConfig prepared_{};         ///< the configuration setup_ was prepared for
     std::size_t ttc_next_ = 0;     ///< first sample not yet in r_.min_ttc
     bool settled_ = false;
     std::size_t skipped_ = 0;          ///< samples 0 .. skipped_-1 skipped by skip_quiet_prefix()
