@@ -249,6 +249,64 @@ void update_steering(const Params& p, const Explanation& why, const LateralView&
     }
 }
 
+/// The part of a tick that FSM-LC and FSM-H share before their reactions: the
+/// lateral view and metrics (why.pfs must already be filled: FSM-H's PFS, or
+/// not evaluated for FSM-LC), the trigger (PFS for FSM-H or PFS-LC for FSM-LC
+/// positive, or CFS-LC non-zero), the delay stages with the escape side latched
+/// at the trigger, and the phase of the delay stages (nominal when idle or reacting).
+template <typename LateralState>
+LateralView begin_lateral_tick(const Setup& s, const Perception& in, bool with_pfs_lc, LateralState& state,
+                               Command& c) noexcept {
+    const LateralView lat = lateral_view(s.params, in, state.escape_sign);
+    lateral_metrics(s, in, lat, state.steering != kSteerNone, with_pfs_lc, c.why);
+    const bool active =
+        (c.why.pfs.value > R(0.0)) || (c.why.pfs_lc.value > R(0.0)) || nonzero(c.why.cfs_lc.value);
+    const std::uint8_t stage_before = state.stage;
+    advance_stage(s, active, state.stage, state.stage_ticks);
+    if ((stage_before == kStageIdle) && (state.stage != kStageIdle)) {
+        state.escape_sign = lat.escape_sign;  // latch the side at the trigger
+    }
+    c.why.ticks_left = ticks_left_in_stage(s, state.stage, state.stage_ticks);
+    c.ax_mps2 = R(0.0);
+    c.ay_mps2 = R(0.0);
+    c.phase = Phase::nominal;
+    if (state.stage == kStageTau) {
+        c.phase = Phase::perceiving;
+    } else if (state.stage == kStageLaneCheck) {
+        c.phase = Phase::lane_check;
+    } else {
+        // idle or reacting: the caller decides
+    }
+    return lat;
+}
+
+/// The steering of a reacting tick, shared by FSM-LC and FSM-H: update the
+/// steering sub-state, start a manoeuvre when the demand is positive and the
+/// escape lane is free, and return the lateral demand in the escape direction
+/// (0 when no manoeuvre is under way). FSM-H passes pfs_lc = 0, so only CFS-LC
+/// starts its manoeuvres.
+real_t steer_escape(const Params& p, const Explanation& why, real_t pfs_lc_value, const LateralView& lat,
+                    std::uint8_t& steering) noexcept {
+    update_steering(p, why, lat, steering);
+    real_t a_escape = R(0.0);
+    if ((steering != kSteerNone) || !lat.blocked) {
+        a_escape = lateral_demand_escape(p, why, pfs_lc_value, lat);
+    }
+    if ((steering == kSteerNone) && (a_escape > R(0.0))) {
+        steering = kSteerMoving;
+    }
+    return a_escape;
+}
+
+/// Close a tick of FSM-LC or FSM-H: count the tick in its stage.
+template <typename LateralState>
+void end_lateral_tick(LateralState& state, Command& c) noexcept {
+    if (state.stage != kStageIdle) {
+        state.stage_ticks = saturating_increment(state.stage_ticks);
+    }
+    c.why.reacted = state.reacted;
+}
+
 /// JRC ramp: min(prev + rise, cap, demand).
 real_t ramped_decel(const Setup& s, real_t previous, real_t demand) noexcept {
     return min_r(min_r(previous + s.decel_rise_per_tick_mps2, s.params.decel_cap_mps2), demand);
@@ -311,49 +369,19 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
     if (faults != 0U) {
         return failsafe_command(setup, faults);
     }
-    const Params& p = setup.params;
     Command c{};
     c.why.pfs = unused_metric(Branch::not_evaluated);
     c.why.cfs = unused_metric(Branch::not_evaluated);
-    const LateralView lat = lateral_view(p, in, state.escape_sign);
-    lateral_metrics(setup, in, lat, state.steering != kSteerNone, true, c.why);
-    const bool active = (c.why.pfs_lc.value > R(0.0)) || nonzero(c.why.cfs_lc.value);
-
-    const std::uint8_t stage_before = state.stage;
-    advance_stage(setup, active, state.stage, state.stage_ticks);
-    if ((stage_before == kStageIdle) && (state.stage != kStageIdle)) {
-        state.escape_sign = lat.escape_sign;  // latch the side at the trigger
-    }
-    c.why.ticks_left = ticks_left_in_stage(setup, state.stage, state.stage_ticks);
-    c.ax_mps2 = R(0.0);  // FSM-LC never brakes
-    c.ay_mps2 = R(0.0);
-    c.phase = Phase::nominal;
-    if (state.stage == kStageTau) {
-        c.phase = Phase::perceiving;
-    } else if (state.stage == kStageLaneCheck) {
-        c.phase = Phase::lane_check;
-    } else if (state.stage == kStageReacting) {
-        update_steering(p, c.why, lat, state.steering);
-        const bool may_start = !lat.blocked;
-        real_t a_escape = R(0.0);
-        if ((state.steering != kSteerNone) || may_start) {
-            a_escape = lateral_demand_escape(p, c.why, c.why.pfs_lc.value, lat);
-        }
-        if ((state.steering == kSteerNone) && (a_escape > R(0.0))) {
-            state.steering = kSteerMoving;
-        }
+    const LateralView lat = begin_lateral_tick(setup, in, true, state, c);  // FSM-LC never brakes: a_x stays 0
+    if (state.stage == kStageReacting) {
+        const real_t a_escape = steer_escape(setup.params, c.why, c.why.pfs_lc.value, lat, state.steering);
         if (state.steering != kSteerNone) {
             c.phase = Phase::evasive;
             state.reacted = 1U;
         }
         c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
-    } else {
-        // idle: nominal
     }
-    if (state.stage != kStageIdle) {
-        state.stage_ticks = saturating_increment(state.stage_ticks);
-    }
-    c.why.reacted = state.reacted;
+    end_lateral_tick(state, c);
     return c;
 }
 
@@ -373,38 +401,20 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
     const Params& p = setup.params;
     Command c{};
     longitudinal_metrics(p, in, false, c.why);
-    const LateralView lat = lateral_view(p, in, state.escape_sign);
-    lateral_metrics(setup, in, lat, state.steering != kSteerNone, false, c.why);
+    const LateralView lat = begin_lateral_tick(setup, in, false, state, c);
     const real_t pfs = c.why.pfs.value;
-    const bool active = (pfs > R(0.0)) || nonzero(c.why.cfs_lc.value);
-
-    const std::uint8_t stage_before = state.stage;
-    advance_stage(setup, active, state.stage, state.stage_ticks);
-    if ((stage_before == kStageIdle) && (state.stage != kStageIdle)) {
-        state.escape_sign = lat.escape_sign;
-    }
-    c.why.ticks_left = ticks_left_in_stage(setup, state.stage, state.stage_ticks);
 
     // Eq. 7: a_x = -PFS b_comf (optionally with the JRC ramp and cap).
     const real_t demand = pfs * p.b_comf_mps2;
     c.why.brake_demand_mps2 = demand;
-    bool brake = false;
-    c.ax_mps2 = R(0.0);
-    c.ay_mps2 = R(0.0);
-    c.phase = Phase::nominal;
-    if (state.stage == kStageTau) {
-        c.phase = Phase::perceiving;
-    } else if (state.stage == kStageLaneCheck) {
-        c.phase = Phase::lane_check;  // brake while checking the adjacent lane (Fig. 3)
-        brake = true;
-    } else if (state.stage == kStageReacting) {
-        update_steering(p, c.why, lat, state.steering);
-        if ((state.steering == kSteerNone) && (c.why.cfs_lc.value > R(0.0)) && !lat.blocked) {
-            state.steering = kSteerMoving;  // CFS-LC fired: steer, braking removed at once
-        }
+    // Brake while checking the adjacent lane (Fig. 3).
+    bool brake = (state.stage == kStageLaneCheck);
+    if (state.stage == kStageReacting) {
+        // CFS-LC fired: steer, braking removed at once (PFS-LC does not steer FSM-H).
+        const real_t a_escape = steer_escape(p, c.why, R(0.0), lat, state.steering);
         if (state.steering != kSteerNone) {
             c.phase = Phase::evasive;
-            c.ay_mps2 = lateral_demand_escape(p, c.why, R(0.0), lat) * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
+            c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
             state.decel_mps2 = R(0.0);
         } else if (pfs > R(0.0)) {
             c.phase = Phase::braking;
@@ -412,8 +422,6 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
         } else {
             // threat gone: nominal, no re-acceleration is commanded
         }
-    } else {
-        // idle: nominal
     }
     if (brake) {
         state.reacted = 1U;
@@ -427,10 +435,7 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
     if (c.phase == Phase::evasive) {
         state.reacted = 1U;
     }
-    if (state.stage != kStageIdle) {
-        state.stage_ticks = saturating_increment(state.stage_ticks);
-    }
-    c.why.reacted = state.reacted;
+    end_lateral_tick(state, c);
     return c;
 }
 
