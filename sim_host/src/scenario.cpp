@@ -140,6 +140,7 @@ CaseRunner::CaseRunner(const CaseSpec& spec, const SimConfig& config, std::vecto
     r_.n_preroll = static_cast<std::int32_t>(n_pre_);
     r_.n_samples = static_cast<std::int32_t>(n_);
     jerk_step_ = static_cast<double>(params.lat_jerk_mps3) / rate_;
+    lat_stop_speed_mps_ = static_cast<double>(params.lat_stop_speed_mps);
     if (trace_ != nullptr) {
         trace_->clear();
         trace_->reserve(n_);
@@ -203,6 +204,23 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
         const double gap = (std::fabs(cut_x_[i] - ego_x_[i]) - half_len) - half_len;
         const double du = ego_vx_[i] - cut_vx_[i];
         r.switch_ttc = (du > 0.0) ? gap / du : std::numeric_limits<double>::infinity();
+    }
+
+    // Lateral chatter (issue 13): sign changes of the commanded a_y within one manoeuvre.
+    const double vy_now = ego_vy_[i];
+    const bool lateral_rest =
+        (std::fabs(vy_now) <= lat_stop_speed_mps_) || ((i > 0) && (vy_now * ego_vy_[i - 1] < 0.0));
+    if ((cmd.phase != fsmh::Phase::evasive) || lateral_rest) {
+        manoeuvre_ay_sign_ = 0;
+        manoeuvre_ay_changes_ = 0;
+    }
+    if (cmd.phase == fsmh::Phase::evasive) {
+        const std::int32_t sign = (cmd.ay_mps2 > fsmh::R(0.0)) ? 1 : ((cmd.ay_mps2 < fsmh::R(0.0)) ? -1 : 0);
+        if ((sign != 0) && (manoeuvre_ay_sign_ != 0) && (sign != manoeuvre_ay_sign_)) {
+            ++manoeuvre_ay_changes_;
+            r.ay_sign_changes_max = std::max(r.ay_sign_changes_max, manoeuvre_ay_changes_);
+        }
+        manoeuvre_ay_sign_ = (sign != 0) ? sign : manoeuvre_ay_sign_;
     }
 
     // Ego speed for i+1 (step 2).

@@ -342,6 +342,7 @@ struct ModelStats {
     int pfs_only = 0;
     int reacted = 0;
     int faulted = 0;
+    int ay_reversing = 0;  ///< cases whose a_y changes sign more than once within a manoeuvre
     std::vector<double> impact_rel;
     std::vector<double> switch_ttc;
 };
@@ -359,6 +360,7 @@ ModelStats stats_for(const std::vector<CaseSpec>& cases, const std::vector<CaseR
         s.pfs_only += r.pfs_only ? 1 : 0;
         s.reacted += (r.react_step >= 0) ? 1 : 0;
         s.faulted += (r.faults_seen != 0U) ? 1 : 0;
+        s.ay_reversing += (r.ay_sign_changes_max > 1) ? 1 : 0;
         if (r.crash) {
             s.impact_rel.push_back(r.impact_speed_rel);
         }
@@ -454,7 +456,10 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
     j << "  \"transport\": \"" << meta.transport << "\",\n";
     j << "  \"definitions\": {\"impact_speed\": \"relative speed du at the first overlap\", "
          "\"switch_ttc\": \"bumper gap / du at the first evasive tick\", "
-         "\"pfs_only\": \"reacted, never steered, no crash\", \"quantiles\": \"linear interpolation\"},\n";
+         "\"pfs_only\": \"reacted, never steered, no crash\", "
+         "\"ay_sign_changes_over_1\": \"cases whose commanded a_y changes sign more than once within one lateral "
+         "manoeuvre (evasive ticks between instants of zero lateral speed)\", "
+         "\"quantiles\": \"linear interpolation\"},\n";
     j << "  \"models\": {\n";
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         const fsmh::Model model = request.models[m];
@@ -467,6 +472,7 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
         j << "      \"cfs_lc_steered\": " << s.cfs_lc_steered << ",\n";
         j << "      \"pfs_only\": " << s.pfs_only << ",\n";
         j << "      \"faulted\": " << s.faulted << ",\n";
+        j << "      \"ay_sign_changes_over_1\": " << s.ay_reversing << ",\n";
         j << "      \"by_ego_kmh\": [";
         bool first = true;
         for (const auto& kv : s.cases_by_ego) {

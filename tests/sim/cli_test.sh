@@ -53,6 +53,7 @@ for m in models:
         assert (r["crash_type"] != "0") == crash
     if m == "fsm":
         assert all(r["steered"] == "" and r["switch_step"] == "" for r in mr)
+        assert st["ay_sign_changes_over_1"] == 0    # FSM never steers
     else:
         steered = sum(r["steered"] == "True" for r in mr)
         assert st["steered"] == steered
@@ -63,6 +64,7 @@ for m in models:
                 assert r["steered"] == "False" and r["crash"] == "False" and int(r["react_step"]) >= 0
             assert (r["switch_step"] != "") == (r["steered"] == "True")
         assert st["switch_ttc"]["count"] <= steered
+        assert 0 <= st["ay_sign_changes_over_1"] <= steered   # only a case that steers can reverse a_y
 # FSM-LC never steers less than FSM-H needs to? No model claim; only: the lateral models crash less than FSM here.
 assert s["models"]["fsm-h"]["crashes"] < s["models"]["fsm"]["crashes"]
 print("reduced sweep consistent:", {m: s["models"][m]["crashes"] for m in models})

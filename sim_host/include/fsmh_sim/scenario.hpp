@@ -110,6 +110,10 @@ struct CaseResult {
     std::int32_t switch_step = -1;  ///< first evasive tick
     double switch_ttc = 0.0;        ///< gap/du at switch_step (valid when switch_step >= 0)
     double min_brake_ax = 0.0;      ///< most negative commanded a_x
+    /// Most sign changes of the commanded a_y within one lateral manoeuvre (a run of
+    /// evasive ticks; a tick where the ego's lateral speed is back to 0, |v_y| <=
+    /// lat_stop_speed_mps, or has changed sign starts a new one; a_y = 0 ticks are skipped).
+    std::int32_t ay_sign_changes_max = 0;
     std::int32_t n_preroll = 0;
     std::int32_t n_samples = 0;
     std::uint16_t faults_seen = 0;
@@ -149,6 +153,9 @@ private:
     std::vector<double> cut_x_, cut_y_, cut_vx_, cut_vy_;
     std::vector<double> ego_x_, ego_y_, ego_vx_, ego_vy_, ego_ay_;
     bool ego_reacted_ = false;
+    double lat_stop_speed_mps_ = 0.0;        ///< the model's end of a manoeuvre, for ay_sign_changes_max
+    std::int32_t manoeuvre_ay_sign_ = 0;     ///< sign of the last non-zero a_y of the current manoeuvre
+    std::int32_t manoeuvre_ay_changes_ = 0;  ///< its sign changes so far
     fsmh::Command last_cmd_{};
     bool has_last_ = false;
     fsmh::Perception in_{};
