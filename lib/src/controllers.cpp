@@ -57,13 +57,18 @@ Metric unused_metric(Branch branch) noexcept {
     return m;
 }
 
-Command failsafe_command(const Setup& setup, std::uint16_t faults) noexcept {
-    Command c{};
+/// The fail-safe command, written into a zero-initialised Command.
+void set_failsafe(const Setup& setup, std::uint16_t faults, Command& c) noexcept {
     const real_t decel = (setup.valid != 0U) ? setup.params.failsafe_decel_mps2 : kFallbackFailsafeDecel;
     c.ax_mps2 = -decel;
     c.ay_mps2 = R(0.0);
     c.phase = Phase::fault;
     c.faults = faults;
+}
+
+Command failsafe_command(const Setup& setup, std::uint16_t faults) noexcept {
+    Command c{};
+    set_failsafe(setup, faults, c);
     return c;
 }
 
@@ -365,23 +370,26 @@ namespace fsm_lc {
 void reset(State& state) noexcept { state = State{}; }
 
 Command step(const Setup& setup, const Perception& in, State& state) noexcept {
+    // One named result, returned once: built in the caller's return slot (no 200-byte
+    // Command copy in this frame, which the AnyState dispatcher would otherwise stack).
+    Command c{};
     const std::uint16_t faults = tick_faults(setup, in);
     if (faults != 0U) {
-        return failsafe_command(setup, faults);
-    }
-    Command c{};
-    c.why.pfs = unused_metric(Branch::not_evaluated);
-    c.why.cfs = unused_metric(Branch::not_evaluated);
-    const LateralView lat = begin_lateral_tick(setup, in, true, state, c);  // FSM-LC never brakes: a_x stays 0
-    if (state.stage == kStageReacting) {
-        const real_t a_escape = steer_escape(setup.params, c.why, c.why.pfs_lc.value, lat, state.steering);
-        if (state.steering != kSteerNone) {
-            c.phase = Phase::evasive;
-            state.reacted = 1U;
+        set_failsafe(setup, faults, c);
+    } else {
+        c.why.pfs = unused_metric(Branch::not_evaluated);
+        c.why.cfs = unused_metric(Branch::not_evaluated);
+        const LateralView lat = begin_lateral_tick(setup, in, true, state, c);  // FSM-LC never brakes: a_x stays 0
+        if (state.stage == kStageReacting) {
+            const real_t a_escape = steer_escape(setup.params, c.why, c.why.pfs_lc.value, lat, state.steering);
+            if (state.steering != kSteerNone) {
+                c.phase = Phase::evasive;
+                state.reacted = 1U;
+            }
+            c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
         }
-        c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
+        end_lateral_tick(state, c);
     }
-    end_lateral_tick(state, c);
     return c;
 }
 
@@ -394,48 +402,51 @@ namespace fsm_h {
 void reset(State& state) noexcept { state = State{}; }
 
 Command step(const Setup& setup, const Perception& in, State& state) noexcept {
+    // One named result, returned once: built in the caller's return slot (no 200-byte
+    // Command copy in this frame, which the AnyState dispatcher would otherwise stack).
+    Command c{};
     const std::uint16_t faults = tick_faults(setup, in);
     if (faults != 0U) {
-        return failsafe_command(setup, faults);
-    }
-    const Params& p = setup.params;
-    Command c{};
-    longitudinal_metrics(p, in, false, c.why);
-    const LateralView lat = begin_lateral_tick(setup, in, false, state, c);
-    const real_t pfs = c.why.pfs.value;
+        set_failsafe(setup, faults, c);
+    } else {
+        const Params& p = setup.params;
+        longitudinal_metrics(p, in, false, c.why);
+        const LateralView lat = begin_lateral_tick(setup, in, false, state, c);
+        const real_t pfs = c.why.pfs.value;
 
-    // Eq. 7: a_x = -PFS b_comf (optionally with the JRC ramp and cap).
-    const real_t demand = pfs * p.b_comf_mps2;
-    c.why.brake_demand_mps2 = demand;
-    // Brake while checking the adjacent lane (Fig. 3).
-    bool brake = (state.stage == kStageLaneCheck);
-    if (state.stage == kStageReacting) {
-        // CFS-LC fired: steer, braking removed at once (PFS-LC does not steer FSM-H).
-        const real_t a_escape = steer_escape(p, c.why, R(0.0), lat, state.steering);
-        if (state.steering != kSteerNone) {
-            c.phase = Phase::evasive;
-            c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
-            state.decel_mps2 = R(0.0);
-        } else if (pfs > R(0.0)) {
-            c.phase = Phase::braking;
-            brake = true;
-        } else {
-            // threat gone: nominal, no re-acceleration is commanded
+        // Eq. 7: a_x = -PFS b_comf (optionally with the JRC ramp and cap).
+        const real_t demand = pfs * p.b_comf_mps2;
+        c.why.brake_demand_mps2 = demand;
+        // Brake while checking the adjacent lane (Fig. 3).
+        bool brake = (state.stage == kStageLaneCheck);
+        if (state.stage == kStageReacting) {
+            // CFS-LC fired: steer, braking removed at once (PFS-LC does not steer FSM-H).
+            const real_t a_escape = steer_escape(p, c.why, R(0.0), lat, state.steering);
+            if (state.steering != kSteerNone) {
+                c.phase = Phase::evasive;
+                c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
+                state.decel_mps2 = R(0.0);
+            } else if (pfs > R(0.0)) {
+                c.phase = Phase::braking;
+                brake = true;
+            } else {
+                // threat gone: nominal, no re-acceleration is commanded
+            }
         }
-    }
-    if (brake) {
-        state.reacted = 1U;
-        if (p.fsm_h_brake_rise_limited != 0U) {
-            state.decel_mps2 = ramped_decel(setup, state.decel_mps2, demand);
-            c.ax_mps2 = -state.decel_mps2;
-        } else {
-            c.ax_mps2 = -demand;
+        if (brake) {
+            state.reacted = 1U;
+            if (p.fsm_h_brake_rise_limited != 0U) {
+                state.decel_mps2 = ramped_decel(setup, state.decel_mps2, demand);
+                c.ax_mps2 = -state.decel_mps2;
+            } else {
+                c.ax_mps2 = -demand;
+            }
         }
+        if (c.phase == Phase::evasive) {
+            state.reacted = 1U;
+        }
+        end_lateral_tick(state, c);
     }
-    if (c.phase == Phase::evasive) {
-        state.reacted = 1U;
-    }
-    end_lateral_tick(state, c);
     return c;
 }
 
