@@ -110,6 +110,17 @@ void longitudinal_metrics(const Params& p, const Perception& in, bool with_cfs, 
 
 // -------------------------------------------------------- lateral metrics --
 
+// Steering sub-states of a lateral manoeuvre, shared by FSM-LC and FSM-H:
+// moving towards the clearance target, then completing (v_y back to 0).
+constexpr std::uint8_t kSteerNone = 0U;
+constexpr std::uint8_t kSteerMoving = 1U;
+constexpr std::uint8_t kSteerCompleting = 2U;
+
+/// The latched completion (Params::lat_completion_latched) is in force for this manoeuvre.
+bool completion_latched(const Params& p, std::uint8_t steering) noexcept {
+    return (p.lat_completion_latched != 0U) && (steering == kSteerCompleting);
+}
+
 struct LateralView {
     std::int8_t escape_sign;   ///< +1 left, -1 right
     real_t speed_escape_mps;   ///< ego lateral speed in the escape direction
@@ -143,8 +154,9 @@ LateralView lateral_view(const Params& p, const Perception& in, std::int8_t latc
 }
 
 /// PFS-LC (optional), CFS-LC positive, and the completion branch while steering.
-/// The negative (completion) branch takes precedence (docs/models.md FSM-LC).
-void lateral_metrics(const Setup& s, const Perception& in, const LateralView& lat, bool steering,
+/// The negative (completion) branch takes precedence (docs/models.md FSM-LC); once a
+/// latched completion is under way it is the CFS-LC reported, whatever its value.
+void lateral_metrics(const Setup& s, const Perception& in, const LateralView& lat, std::uint8_t steering,
                      bool with_pfs_lc, Explanation& why) noexcept {
     const Params& p = s.params;
     why.lat_remaining_m = lat.remaining_m;
@@ -175,25 +187,46 @@ void lateral_metrics(const Setup& s, const Perception& in, const LateralView& la
     } else {
         // no target and no PFS-LC: nothing more to fill
     }
-    if (steering) {
+    if (steering != kSteerNone) {
         why.lat_stop_comf_m = lateral_stop_distance_m(lat.speed_escape_mps, p.a_y_comf_mps2, p.lat_jerk_mps3);
         why.lat_stop_evasive_m = lateral_stop_distance_m(lat.speed_escape_mps, p.a_y_evasive_mps2, p.lat_jerk_mps3);
         const Metric completion = cfs_lc_completion_metric(p, lat.remaining_m, lat.speed_escape_mps);
-        if (completion.value < R(0.0)) {
+        if (completion_latched(p, steering)) {
             why.cfs_lc = completion;
+            why.cfs_lc.branch = Branch::completion;
+        } else if (completion.value < R(0.0)) {
+            why.cfs_lc = completion;
+        } else {
+            // completion not (yet) needed: CFS-LC stays the positive branch
         }
     }
+}
+
+/// The latched completion's deceleration [decision, docs/models.md "Completion"]: the
+/// constant b that brings the escape-direction speed v to 0 exactly at the clearance
+/// target when applied tick by tick (v <- v - b dt, then y <- y + v dt: the ego covers
+/// v^2/(2b) - v dt/2 before it stops), b = v^2 / (2 D_rem + v dt). Recomputed every tick,
+/// it stays constant while the ego follows it. At most a_y_evasive, and never more than
+/// v/dt, so that v_y is not reversed (b <= v/dt holds already but for rounding).
+/// Called only while completing, where v > lat_stop_speed_mps > 0.
+real_t completion_decel(const Params& p, const LateralView& lat) noexcept {
+    const real_t v = lat.speed_escape_mps;
+    const real_t b = (v * v) / ((R(2.0) * lat.remaining_m) + (v * p.dt_s));
+    return min_r(min_r(b, p.a_y_evasive_mps2), v / p.dt_s);
 }
 
 /// Eq. 6 / eq. 8: a_y = CFS_LC (a_ev - a_comf) + sign(CFS_LC) a_comf if CFS_LC != 0,
 /// else PFS_LC a_comf (FSM-H passes pfs_lc = 0). In the escape direction.
 /// PFS-LC steering stops once nothing is left to clear [decision], and the
-/// completion never reverses the lateral speed within one tick [decision].
-real_t lateral_demand_escape(const Params& p, const Explanation& why, real_t pfs_lc_value,
-                             const LateralView& lat) noexcept {
+/// completion never reverses the lateral speed within one tick [decision]. A latched
+/// completion commands completion_decel() instead, whatever CFS-LC says.
+real_t lateral_demand_escape(const Params& p, const Explanation& why, real_t pfs_lc_value, const LateralView& lat,
+                             std::uint8_t steering) noexcept {
     const real_t cfs_lc = why.cfs_lc.value;
     real_t a = R(0.0);
-    if (cfs_lc > R(0.0)) {
+    if (completion_latched(p, steering)) {
+        a = -completion_decel(p, lat);
+    } else if (cfs_lc > R(0.0)) {
         a = cfs_lc * (p.a_y_evasive_mps2 - p.a_y_comf_mps2) + p.a_y_comf_mps2;
     } else if (cfs_lc < R(0.0)) {
         a = cfs_lc * (p.a_y_evasive_mps2 - p.a_y_comf_mps2) - p.a_y_comf_mps2;
@@ -205,11 +238,6 @@ real_t lateral_demand_escape(const Params& p, const Explanation& why, real_t pfs
     }
     return a;
 }
-
-// Steering sub-states, shared by FSM-LC and FSM-H.
-constexpr std::uint8_t kSteerNone = 0U;
-constexpr std::uint8_t kSteerMoving = 1U;
-constexpr std::uint8_t kSteerCompleting = 2U;
 
 // Reaction stages, shared by FSM-LC and FSM-H.
 constexpr std::uint8_t kStageIdle = 0U;
@@ -244,7 +272,8 @@ std::int32_t ticks_left_in_stage(const Setup& s, std::uint8_t stage, std::int32_
     return 0;
 }
 
-/// Update the steering sub-state from this tick's CFS-LC and return whether steering continues.
+/// Update the steering sub-state from this tick's CFS-LC: the completion branch starts
+/// the completion, which ends once v_y is back to (almost) 0.
 void update_steering(const Params& p, const Explanation& why, const LateralView& lat, std::uint8_t& steering) noexcept {
     if (why.cfs_lc.branch == Branch::completion) {
         steering = kSteerCompleting;
@@ -263,7 +292,10 @@ template <typename LateralState>
 LateralView begin_lateral_tick(const Setup& s, const Perception& in, bool with_pfs_lc, LateralState& state,
                                Command& c) noexcept {
     const LateralView lat = lateral_view(s.params, in, state.escape_sign);
-    lateral_metrics(s, in, lat, state.steering != kSteerNone, with_pfs_lc, c.why);
+    if (completion_latched(s.params, state.steering) && (lat.speed_escape_mps <= s.params.lat_stop_speed_mps)) {
+        state.steering = kSteerNone;  // the latched completion has brought v_y back to (almost) 0
+    }
+    lateral_metrics(s, in, lat, state.steering, with_pfs_lc, c.why);
     const bool active =
         (c.why.pfs.value > R(0.0)) || (c.why.pfs_lc.value > R(0.0)) || nonzero(c.why.cfs_lc.value);
     const std::uint8_t stage_before = state.stage;
@@ -289,16 +321,24 @@ LateralView begin_lateral_tick(const Setup& s, const Perception& in, bool with_p
 /// steering sub-state, start a manoeuvre when the demand is positive and the
 /// escape lane is free, and return the lateral demand in the escape direction
 /// (0 when no manoeuvre is under way). FSM-H passes pfs_lc = 0, so only CFS-LC
-/// starts its manoeuvres.
+/// starts its manoeuvres. With the latched completion a manoeuvre starts only
+/// while the ego is short of the clearance target by more than one tick at the
+/// stop speed (lat_stop_speed_mps dt): a completion that has brought the ego to
+/// the target, up to rounding, is not followed by a new escape of a few ulps.
 real_t steer_escape(const Params& p, const Explanation& why, real_t pfs_lc_value, const LateralView& lat,
                     std::uint8_t& steering) noexcept {
     update_steering(p, why, lat, steering);
+    const bool short_of_target =
+        (p.lat_completion_latched == 0U) || (lat.remaining_m > (p.lat_stop_speed_mps * p.dt_s));
     real_t a_escape = R(0.0);
-    if ((steering != kSteerNone) || !lat.blocked) {
-        a_escape = lateral_demand_escape(p, why, pfs_lc_value, lat);
+    if ((steering != kSteerNone) || (!lat.blocked && short_of_target)) {
+        a_escape = lateral_demand_escape(p, why, pfs_lc_value, lat, steering);
     }
     if ((steering == kSteerNone) && (a_escape > R(0.0))) {
         steering = kSteerMoving;
+    }
+    if ((steering == kSteerNone) && (p.lat_completion_latched != 0U)) {
+        a_escape = R(0.0);  // no manoeuvre under way: no lateral command
     }
     return a_escape;
 }

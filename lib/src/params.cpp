@@ -98,6 +98,9 @@ ValidationResult validate(const Params& p) noexcept {
     if (p.fsm_h_brake_rise_limited > 1U) {
         return {Status::out_of_range, "fsm_h_brake_rise_limited"};
     }
+    if (p.lat_completion_latched > 1U) {
+        return {Status::out_of_range, "lat_completion_latched"};
+    }
     if ((p.escape_side_if_centred != 1) && (p.escape_side_if_centred != -1)) {
         return {Status::out_of_range, "escape_side_if_centred"};
     }

@@ -309,6 +309,8 @@ def case_command(sim, model, trace_path, summary):
            "--trace", trace_path, "--dt", repr(float(summary["dt_s"])), "--param-set", summary["param_set"]]
     if isinstance(summary.get("lat_actuation"), str):
         cmd += ["--lat-actuation", summary["lat_actuation"]]
+    if isinstance(summary.get("lat_completion"), str):
+        cmd += ["--lat-completion", summary["lat_completion"]]
     return cmd
 
 
@@ -347,6 +349,8 @@ def sweep_description(s, short=False):
     if not short:
         if "lat_actuation" in s:
             parts.append("lateral actuation %s" % s["lat_actuation"])
+        if "lat_completion" in s:
+            parts.append("lateral completion %s" % s["lat_completion"])
         if "transport" in s:
             parts.append("transport %s" % s["transport"])
     return ", ".join(parts)

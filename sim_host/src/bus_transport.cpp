@@ -42,7 +42,7 @@ bool parse_transport(const std::string& text, TransportKind& kind) {
 
 CodecTransport::CodecTransport(const SimConfig& config, std::size_t slots) : states_(slots) {
     for (int m = 0; m < 3; ++m) {
-        (void)fsmh::prepare(params_for(config.param_set, config.rate_hz, static_cast<fsmh::Model>(m)), setups_[m]);
+        (void)fsmh::prepare(params_for(config, static_cast<fsmh::Model>(m)), setups_[m]);
     }
     for (auto& st : states_) {
         fsmh::reset(st, fsmh::Model::fsm);
@@ -210,8 +210,7 @@ constexpr std::size_t kLoopbackCapacity = 4096U;
 
 fsmh_port::EcuConfig ecu_config_for(const SimConfig& config, std::size_t slots) {
     fsmh_port::EcuConfig ec;
-    ec.params = (config.param_set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
-    ec.params.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(config.rate_hz));
+    ec.params = params_for_set(config);
     ec.slots = static_cast<std::uint8_t>(slots);
     ec.mode = fsmh_port::EcuMode::lockstep;
     return ec;

@@ -61,6 +61,8 @@ const char* kSweepHelp =
     "  --every K            run every K-th case only (reduced sweeps; default 1)\n"
     "  --param-set NAME     paper (default) or jrc\n"
     "  --lat-actuation M    unlimited (default with paper) or limited (J_y rate limit; default with jrc)\n"
+    "  --lat-completion C   latched (default: one completion to the clearance target) or reevaluated\n"
+    "                       (eq. 6 every tick, fsmh before issue 13: the a_y chatter; not over socketcan)\n"
     "  --transport T        ideal (default), codec, loopback or socketcan (see README: data path)\n"
     "  --bus IFACE          SocketCAN interface for --transport socketcan (fsmh-ecu --lockstep runs there)\n"
     "  --slots N            cases run side by side on the bus, 1..16 (default 16 for bus transports)\n"
@@ -78,7 +80,8 @@ const char* kCaseHelp =
     "  --lat MPS            cut-in lateral speed, m/s (0: no cut-in)\n"
     "  --model NAME         fsm, fsm-lc or fsm-h\n"
     "  --trace FILE         write a per-tick CSV with every signal\n"
-    "  --dt S, --param-set NAME, --lat-actuation M, --transport T, --bus IFACE, --log FILE   as for sweep\n";
+    "  --dt S, --param-set NAME, --lat-actuation M, --lat-completion C, --transport T, --bus IFACE,\n"
+    "  --log FILE           as for sweep\n";
 
 bool parse_double(const std::string& text, double& out) {
     if (text.empty()) {
@@ -118,6 +121,7 @@ struct CommonOptions {
     double dt_s = 0.1;
     std::string param_set = "paper";
     std::string lat_actuation;  // empty: the param set's default
+    std::string lat_completion = "latched";
     std::string transport = "ideal";
     std::string bus;            // socketcan interface
     long long slots = 0;        // 0: default per transport
@@ -148,6 +152,13 @@ std::string apply_common(const CommonOptions& o, SimConfig& config) {
     } else {
         return "--lat-actuation must be limited or unlimited, not '" + o.lat_actuation + "'";
     }
+    if (o.lat_completion == "latched") {
+        config.lat_completion_latched = 1U;
+    } else if (o.lat_completion == "reevaluated") {
+        config.lat_completion_latched = 0U;
+    } else {
+        return "--lat-completion must be latched or reevaluated, not '" + o.lat_completion + "'";
+    }
     return "";
 }
 
@@ -160,6 +171,10 @@ std::string transport_from(const CommonOptions& o, fsmh_sim::TransportFactory& f
     }
     if (kind == fsmh_sim::TransportKind::socketcan && o.bus.empty()) {
         return "--transport socketcan needs --bus IFACE (an fsmh-ecu --lockstep must run on it)";
+    }
+    if (kind == fsmh_sim::TransportKind::socketcan && o.lat_completion != "latched") {
+        // The external fsmh-ecu runs its parameter set's defaults; nothing on the wire configures it.
+        return "--lat-completion " + o.lat_completion + " is not available over socketcan (fsmh-ecu runs latched)";
     }
     if (kind != fsmh_sim::TransportKind::socketcan && !o.bus.empty()) {
         return "--bus is only for --transport socketcan";
@@ -177,8 +192,8 @@ std::string transport_from(const CommonOptions& o, fsmh_sim::TransportFactory& f
 /// Consume a common option at argv[i]; returns 1 if consumed (i advanced), 0 if not, -1 on error.
 int take_common(int argc, char** argv, int& i, CommonOptions& o, std::string& err) {
     const std::string a = argv[i];
-    if (a != "--dt" && a != "--param-set" && a != "--lat-actuation" && a != "--transport" && a != "--bus" &&
-        a != "--slots" && a != "--log") {
+    if (a != "--dt" && a != "--param-set" && a != "--lat-actuation" && a != "--lat-completion" &&
+        a != "--transport" && a != "--bus" && a != "--slots" && a != "--log") {
         return 0;
     }
     if (i + 1 >= argc) {
@@ -204,6 +219,8 @@ int take_common(int argc, char** argv, int& i, CommonOptions& o, std::string& er
         }
     } else if (a == "--log") {
         o.log_path = v;
+    } else if (a == "--lat-completion") {
+        o.lat_completion = v;
     } else {
         o.lat_actuation = v;
     }
@@ -525,13 +542,13 @@ int cmd_case(int argc, char** argv) {
     }
     const double rate = static_cast<double>(config.rate_hz);
     std::printf("case: ego %s km/h, cut-in %s km/h, gap %s m, lateral %s m/s; model %s, param set %s, dt %s s, "
-                "lateral actuation %s, transport %s\n",
+                "lateral actuation %s, lateral completion %s, transport %s\n",
                 fsmh_sim::format_double(spec.ego_kmh).c_str(), fsmh_sim::format_double(spec.cutin_kmh).c_str(),
                 fsmh_sim::format_double(spec.long_dist_m).c_str(), fsmh_sim::format_double(spec.lat_vel_mps).c_str(),
                 fsmh::model_name(config.model), fsmh_sim::param_set_name(config.param_set),
                 fsmh_sim::format_double(1.0 / rate).c_str(),
                 config.lat_actuation == fsmh_sim::LatActuation::limited ? "limited" : "unlimited",
-                transport_name.c_str());
+                fsmh_sim::lat_completion_name(config), transport_name.c_str());
     std::printf("cut-in starts at tick %d (t = %.2f s)\n", r.n_preroll, r.n_preroll / rate);
     if (r.crash) {
         std::printf("outcome: COLLISION at tick %d (t = %.2f s, %.2f s after the cut-in start), type %d, "

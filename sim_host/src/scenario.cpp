@@ -48,19 +48,26 @@ void fill_positions(const std::vector<double>& v, std::size_t n_pre, double p0, 
 
 const char* param_set_name(ParamSet set) { return (set == ParamSet::jrc) ? "jrc" : "paper"; }
 
-fsmh::Params params_for(ParamSet set, std::int32_t rate_hz, fsmh::Model model) {
-    fsmh::Params p = (set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
-    p.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(rate_hz));
-    return fsmh::params_for_model(p, model);
+const char* lat_completion_name(const SimConfig& config) {
+    return (config.lat_completion_latched != 0U) ? "latched" : "reevaluated";
 }
 
-fsmh::Params params_for(const SimConfig& config) {
-    return params_for(config.param_set, config.rate_hz, config.model);
+fsmh::Params params_for_set(const SimConfig& config) {
+    fsmh::Params p = (config.param_set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
+    p.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(config.rate_hz));
+    p.lat_completion_latched = config.lat_completion_latched;
+    return p;
 }
+
+fsmh::Params params_for(const SimConfig& config, fsmh::Model model) {
+    return fsmh::params_for_model(params_for_set(config), model);
+}
+
+fsmh::Params params_for(const SimConfig& config) { return params_for(config, config.model); }
 
 IdealTransport::IdealTransport(const SimConfig& config, std::size_t slots) : states_(slots) {
     for (int m = 0; m < 3; ++m) {
-        (void)fsmh::prepare(params_for(config.param_set, config.rate_hz, static_cast<fsmh::Model>(m)), setups_[m]);
+        (void)fsmh::prepare(params_for(config, static_cast<fsmh::Model>(m)), setups_[m]);
     }
     for (auto& st : states_) {
         fsmh::reset(st, fsmh::Model::fsm);

@@ -453,6 +453,7 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
     j << "  \"rate_hz\": " << request.base.rate_hz << ",\n";
     j << "  \"lat_actuation\": \""
       << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited") << "\",\n";
+    j << "  \"lat_completion\": \"" << lat_completion_name(request.base) << "\",\n";
     j << "  \"transport\": \"" << meta.transport << "\",\n";
     j << "  \"definitions\": {\"impact_speed\": \"relative speed du at the first overlap\", "
          "\"switch_ttc\": \"bumper gap / du at the first evasive tick\", "
@@ -518,7 +519,8 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
     }
     o << ", " << request.cases.size() << " cases, param set " << param_set_name(request.base.param_set) << ", dt "
       << format_double(1.0 / static_cast<double>(request.base.rate_hz)) << " s, lateral actuation "
-      << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited") << ", transport "
+      << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited")
+      << ", lateral completion " << lat_completion_name(request.base) << ", transport "
       << meta.transport << "\n";
     if (!paper) {
         o << "(paper columns are shown for reference only: they belong to the full 75,600-case paper grid)\n";

@@ -5,7 +5,7 @@
 // enum are exercised); byte 1 selects the parameters (bit 0 jrc instead of
 // paper, bit 1 dt = 0.01 s, bit 2 lat_gate_relative, bit 3
 // fsm_h_brake_rise_limited, bit 4 escape right when centred, bit 5 leave the
-// Setup unprepared); then up to 64 ticks of sizeof(Perception) raw bytes each,
+// Setup unprepared, bit 6 the re-evaluated (not latched) lateral completion); then up to 64 ticks of sizeof(Perception) raw bytes each,
 // copied into a Perception as they are: NaN, inf, negative zero, denormals,
 // flag bytes other than 0/1 and non-zero reserved fields all occur.
 // Every answer must satisfy fuzz_check.hpp, and a second controller instance
@@ -28,6 +28,7 @@ fsmh::Setup make_setup(std::uint8_t sel) {
     p.lat_gate_relative = ((sel & 4U) != 0U) ? 1U : 0U;
     p.fsm_h_brake_rise_limited = ((sel & 8U) != 0U) ? 1U : 0U;
     p.escape_side_if_centred = ((sel & 16U) != 0U) ? -1 : 1;
+    p.lat_completion_latched = ((sel & 64U) != 0U) ? 0U : 1U;
     fsmh::Setup s{};
     if ((sel & 32U) == 0U) {
         fsmh_fuzz::require(fsmh::prepare(p, s).status == fsmh::Status::ok);

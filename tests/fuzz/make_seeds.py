@@ -41,6 +41,21 @@ def cut_in(fmt, ticks=24, left=1, right=1):
     return out
 
 
+def escape(fmt, ticks=40):
+    """A target 30 m ahead in the ego lane at 10 m/s; after the 13 delay ticks the ego
+    escapes left at 5 m/s^2 for 6 ticks, then brakes laterally at 3.5 m/s^2 to rest
+    (integrated v <- v + a dt, y <- y + v dt): the completion is exercised."""
+    out = b""
+    y, vy = 0.0, 0.0
+    for t in range(ticks):
+        out += perception(fmt, 30.0, 0.0, y, vy, 34.3, -y, 10.0, 0.0)
+        if t >= 13:
+            a = 5.0 if t < 19 else (-min(3.5, vy / 0.1) if vy > 0.0 else 0.0)
+            vy += a * 0.1
+            y += vy * 0.1
+    return out
+
+
 def slow_lead(fmt, ticks=24):
     return b"".join(perception(fmt, 25.0, 0.0, 0.0, 0.0, 40.0 - 1.0 * t, 0.0, 15.0, 0.0, left=0, right=0)
                     for t in range(ticks))
@@ -59,6 +74,8 @@ def main():
         for model, label in ((0, "fsm"), (1, "fsm_lc"), (2, "fsm_h"), (5, "any_fsm_h"), (9, "any_badtag")):
             write(step, "%s_%s_cutin" % (sc, label), bytes([model, 0]) + cut_in(fmt))
         write(step, "%s_fsm_h_slowlead_jrc" % sc, bytes([2, 1]) + slow_lead(fmt))
+        write(step, "%s_fsm_h_escape" % sc, bytes([2, 0]) + escape(fmt))
+        write(step, "%s_fsm_lc_escape_reevaluated" % sc, bytes([1, 64]) + escape(fmt))
         write(step, "%s_fsm_lc_cutin_100hz" % sc, bytes([1, 2]) + cut_in(fmt, 40))
         write(step, "%s_fsm_h_cutin_blocked" % sc, bytes([2, 8]) + cut_in(fmt, left=0, right=0))
         write(step, "%s_nonfinite" % sc, bytes([2, 0]) + cut_in(fmt, 4)

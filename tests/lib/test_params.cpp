@@ -139,6 +139,7 @@ TEST_CASE("params/defaults are the table's and validate ok", "[params]") {
     CHECK(D(p.lane_width_m) == near(3.5));
     CHECK(D(p.lat_clearance_m) == near(2.2));
     CHECK(D(p.lat_stop_speed_mps) == near(0.001));
+    CHECK(p.lat_completion_latched == 1U);
     CHECK(D(p.ego_length_m) == near(4.3));
     CHECK(D(p.ego_width_m) == near(1.9));
     CHECK(D(p.gate_time_margin_s) == near(0.1));
@@ -170,6 +171,9 @@ TEST_CASE("params/params_jrc and params_paper", "[params]") {
     CHECK(D(paper.b_max_mps2) == near(6.0));  // the PFS/CFS thresholds keep 6
     CHECK(D(paper.b_comf_mps2) == near(4.0));
     CHECK(D(paper.decel_cap_mps2) == near(0.774 * 9.81));
+    // Both sets use the latched lateral completion (docs/models.md "Completion").
+    CHECK(jrc.lat_completion_latched == 1U);
+    CHECK(paper.lat_completion_latched == 1U);
 }
 
 // ====================================================== range table ==
@@ -278,6 +282,17 @@ TEST_CASE("params/validate: enum and flag fields", "[params][flags]") {
         p.lat_gate_relative = 255U;
         check_result(fsmh::validate(p), Status::out_of_range, "lat_gate_relative");
         p.lat_gate_relative = 1U;
+        check_ok(p);
+    }
+    {
+        Params p{};
+        p.lat_completion_latched = 2U;
+        check_result(fsmh::validate(p), Status::out_of_range, "lat_completion_latched");
+        p.lat_completion_latched = 255U;
+        check_result(fsmh::validate(p), Status::out_of_range, "lat_completion_latched");
+        p.lat_completion_latched = 0U;
+        check_ok(p);
+        p.lat_completion_latched = 1U;
         check_ok(p);
     }
     {

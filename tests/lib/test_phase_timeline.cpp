@@ -275,3 +275,229 @@ TEST_CASE("FSM-H does not steer into a lane that is not free: it keeps braking",
     CHECK(r.cmds[13].ax_mps2 == Approx(-4.0).margin(kTol));
     CHECK(r.cmds[13].ay_mps2 == Approx(0.0).margin(kTol));
 }
+
+// ------------------------------------------------ the lateral completion --
+//
+// A closed loop with the simulator's lateral integration (v <- v + a_y dt, then
+// y <- y + v dt): ego at 30 m/s, a target at 10 m/s centred in the ego lane (world
+// y = 0) with a fixed bumper gap, nothing else moving. dt = 0.1 s, tau 8 ticks, lane
+// check 5: the first evasive tick is 13. Escape to the left (centred target).
+//
+// Gap 20 m keeps CFS-LC's positive branch at 1 during the escape (du = 20; the unsafe
+// side U = 20*0.75 + 20*t_ev(D_rem, v) stays above 20: at the last escape tick, v = 2.5,
+// D_rem = 1.45, t_ev = 0.498 s, U = 24.95), so the escape is a_y = +5 for 6 ticks:
+// v = 0.5 .. 3.0, y = 0.05, 0.15, 0.30, 0.50, 0.75, 1.05.
+// Tick 18 (v 2.5, D_rem 1.45): comfortable stop 2.5^2/6 + 2.5*3/20 = 1.4167 < 1.45, no completion.
+// Tick 19 (v 3.0, D_rem 1.15): stop_comf = 9/6 + 9/20 = 1.95, stop_ev = 9/10 + 15/20 = 1.65 > 1.15:
+// completion branch at -1: the completion starts.
+namespace {
+
+#if defined(FSMH_SCALAR_FLOAT)
+constexpr double kTolLat = 1e-4;
+#else
+constexpr double kTolLat = 1e-9;
+#endif
+
+Perception escape_world(double gap_m, double ego_y_m, double ego_vy_mps) {
+    Perception in = critical_perception();
+    in.target_rel_x_m = static_cast<real_t>(gap_m + 4.3);
+    in.ego_lat_pos_m = static_cast<real_t>(ego_y_m);
+    in.ego_lat_speed_mps = static_cast<real_t>(ego_vy_mps);
+    in.target_rel_y_m = static_cast<real_t>(-ego_y_m);
+    return in;
+}
+
+fsmh::Setup prepared_completion(std::uint8_t latched) {
+    fsmh::Params p{};
+    p.lat_completion_latched = latched;
+    fsmh::Setup s{};
+    REQUIRE(fsmh::prepare(p, s).status == fsmh::Status::ok);
+    return s;
+}
+
+/// Steps `ticks` ticks of the closed loop from rest; y, v carry the plant's state on.
+template <typename State, typename StepFn>
+std::vector<Command> run_escape_world(const fsmh::Setup& s, State& st, int ticks, double gap_m, double& y,
+                                      double& v, StepFn step_fn) {
+    std::vector<Command> cmds;
+    for (int k = 0; k < ticks; ++k) {
+        const Command c = step_fn(s, escape_world(gap_m, y, v), st);
+        cmds.push_back(c);
+        v += static_cast<double>(c.ay_mps2) * 0.1;
+        y += v * 0.1;
+    }
+    return cmds;
+}
+
+/// Latched completion, hand-derived: from tick 19 the constant b = v^2/(2 D_rem + v dt)
+/// = 9/(2.3 + 0.3) = 45/13 = 3.4615 m/s^2 for 8 ticks (v_k = 3 - k*4.5/13, down to
+/// 3/13); the ego then is 15/13 m further, at y = 1.05 + 1.153846 = 2.203846, 3.8 mm past
+/// dy_clear (<= b dt^2/8, the most a constant b can overshoot); tick 27 has D_rem = 0 and
+/// stops with b = v/dt = 30/13 = 2.3077; tick 28 has v_y = 0: the manoeuvre is over,
+/// a_y = 0, and the target, laterally clear with nothing closing, is gated: nominal.
+template <typename State, typename StepFn>
+void check_latched_completion(StepFn step_fn) {
+    const fsmh::Setup s = prepared_completion(1U);
+    State st{};
+    double y = 0.0;
+    double v = 0.0;
+    const std::vector<Command> c = run_escape_world(s, st, 36, 20.0, y, v, step_fn);
+    for (int k = 0; k < 13; ++k) {
+        CHECK(c[static_cast<std::size_t>(k)].ay_mps2 == Approx(0.0).margin(kTol));
+    }
+    for (int k = 13; k < 19; ++k) {
+        const Command& e = c[static_cast<std::size_t>(k)];
+        CHECK(e.phase == Phase::evasive);
+        CHECK(e.why.cfs_lc.value == Approx(1.0).margin(kTol));
+        CHECK(e.ay_mps2 == Approx(5.0).margin(kTolLat));
+    }
+    CHECK(c[19].why.cfs_lc.branch == fsmh::Branch::completion);
+    CHECK(c[19].why.cfs_lc.value == Approx(-1.0).margin(kTol));
+    for (int k = 19; k < 27; ++k) {
+        const Command& e = c[static_cast<std::size_t>(k)];
+        CHECK(e.phase == Phase::evasive);
+        CHECK(e.why.cfs_lc.branch == fsmh::Branch::completion);
+        CHECK(e.ay_mps2 == Approx(-45.0 / 13.0).margin(kTolLat));
+    }
+    CHECK(c[27].phase == Phase::evasive);
+    CHECK(c[27].why.lat_remaining_m == Approx(0.0).margin(kTol));
+    CHECK(c[27].ay_mps2 == Approx(-30.0 / 13.0).margin(kTolLat));
+    for (std::size_t k = 28; k < c.size(); ++k) {
+        CHECK(c[k].phase == Phase::nominal);
+        CHECK(c[k].ay_mps2 == Approx(0.0).margin(kTol));
+    }
+    CHECK(y == Approx(2.2 + 0.05 / 13.0).margin(kTolLat));  // 2.203846: at dy_clear, 3.8 mm past it
+    CHECK(v == Approx(0.0).margin(kTolLat));
+    // One reversal of a_y in the whole manoeuvre.
+    int changes = 0;
+    int last = 0;
+    for (const Command& e : c) {
+        const int sign = (e.ay_mps2 > R(0.0)) ? 1 : ((e.ay_mps2 < R(0.0)) ? -1 : 0);
+        changes += ((sign != 0) && (last != 0) && (sign != last)) ? 1 : 0;
+        last = (sign != 0) ? sign : last;
+    }
+    CHECK(changes == 1);
+}
+
+}  // namespace
+
+TEST_CASE("FSM-H latched completion: +5 x6, -45/13 x8, -30/13, then 0 at the clearance target",
+          "[timeline][fsm_h][completion]") {
+    check_latched_completion<fsmh::fsm_h::State>(fsmh::fsm_h::step);
+}
+
+TEST_CASE("FSM-LC latched completion: +5 x6, -45/13 x8, -30/13, then 0 at the clearance target",
+          "[timeline][fsm_lc][completion]") {
+    check_latched_completion<fsmh::fsm_lc::State>(fsmh::fsm_lc::step);
+}
+
+TEST_CASE("FSM-H re-evaluated completion (lat_completion_latched = 0): eq. 6 each tick, the escape re-fires",
+          "[timeline][fsm_h][completion]") {
+    // Same world. Tick 19 completion at -1: a_y = -5. Ticks 20-22 (v 2.5, 2.0, 1.5;
+    // D_rem 0.9, 0.7, 0.55) stay below the evasive stopping distance (1.25, 0.9, 0.581):
+    // -5 each. Tick 23: v = 1.0, y = 1.75, D_rem = 0.45 > stop_comf(1.0) = 1/6 + 0.15 =
+    // 0.3167: completion 0, so the positive branch is back: t_ev(0.45, 1.0) = 0.367 s,
+    // U = 15 + 7.35 = 22.35 > 20: CFS-LC = 1, a_y = +5 again. Tick 24: v = 1.5, D_rem = 0.30
+    // < 0.581: completion -1, a_y = -5. Three sign changes by tick 24.
+    const fsmh::Setup s = prepared_completion(0U);
+    fsmh::fsm_h::State st{};
+    double y = 0.0;
+    double v = 0.0;
+    const std::vector<Command> c = run_escape_world(s, st, 25, 20.0, y, v, fsmh::fsm_h::step);
+    const double expected[] = {5, 5, 5, 5, 5, 5, -5, -5, -5, -5, 5, -5};
+    for (std::size_t k = 0; k < 12; ++k) {
+        CHECK(c[13 + k].phase == Phase::evasive);
+        CHECK(c[13 + k].ay_mps2 == Approx(expected[k]).margin(kTolLat));
+    }
+    CHECK(c[23].why.cfs_lc.branch == fsmh::Branch::unsafe);
+    CHECK(c[23].why.cfs_lc.value == Approx(1.0).margin(kTol));
+}
+
+TEST_CASE("Latched completion: a positive CFS-LC does not restart the escape; the deceleration aims at dy_clear",
+          "[timeline][fsm_h][completion]") {
+    // Escape until the completion has started (tick 19), then show the controller the
+    // state where the re-evaluated rule re-fired (tick 23 above): v = 1.0, D_rem = 0.45,
+    // the gap down to 5.9 m (CFS-LC's positive branch 1: S = 15 + 20*0.368 = 22.4 > 5.9).
+    for (const std::uint8_t latched : {std::uint8_t{1U}, std::uint8_t{0U}}) {
+        const fsmh::Setup s = prepared_completion(latched);
+        fsmh::fsm_h::State st{};
+        double y = 0.0;
+        double v = 0.0;
+        const std::vector<Command> c = run_escape_world(s, st, 20, 20.0, y, v, fsmh::fsm_h::step);
+        REQUIRE(c[19].why.cfs_lc.branch == fsmh::Branch::completion);
+        SECTION(latched != 0U ? "latched" : "re-evaluated") {
+            const Command e = fsmh::fsm_h::step(s, escape_world(5.9, 1.75, 1.0), st);
+            CHECK(e.phase == Phase::evasive);
+            if (latched != 0U) {
+                // b = 1/(0.9 + 0.1) = 1.0: completion, reported as such (the stop is comfortable: value 0).
+                CHECK(e.why.cfs_lc.branch == fsmh::Branch::completion);
+                CHECK(e.why.cfs_lc.value == Approx(0.0).margin(kTol));
+                CHECK(e.ay_mps2 == Approx(-1.0).margin(kTolLat));
+            } else {
+                CHECK(e.why.cfs_lc.value == Approx(1.0).margin(kTol));
+                CHECK(e.ay_mps2 == Approx(5.0).margin(kTolLat));
+            }
+        }
+    }
+}
+
+TEST_CASE("Latched completion past the target: at most a_y_evasive, at most v/dt", "[timeline][fsm_lc][completion]") {
+    const fsmh::Setup s = prepared_completion(1U);
+    fsmh::fsm_lc::State st{};
+    double y = 0.0;
+    double v = 0.0;
+    (void)run_escape_world(s, st, 20, 20.0, y, v, fsmh::fsm_lc::step);  // completing from tick 19
+    // v = 3.0 at y = 2.3 (D_rem = 0): b = min(9/0.3 = 30, a_y_evasive = 5) = 5.
+    Command e = fsmh::fsm_lc::step(s, escape_world(20.0, 2.3, 3.0), st);
+    CHECK(e.why.lat_remaining_m == Approx(0.0).margin(kTol));
+    CHECK(e.ay_mps2 == Approx(-5.0).margin(kTolLat));
+    // v = 0.2 at y = 2.3: b = min(0.04/0.02 = 2, 5, v/dt = 2) = 2: v_y reaches 0, not beyond.
+    e = fsmh::fsm_lc::step(s, escape_world(20.0, 2.3, 0.2), st);
+    CHECK(e.ay_mps2 == Approx(-2.0).margin(kTolLat));
+    // v = 0.001 = lat_stop_speed_mps: the manoeuvre is over, no command, nominal.
+    e = fsmh::fsm_lc::step(s, escape_world(20.0, 2.3, 0.001), st);
+    CHECK(e.phase == Phase::nominal);
+    CHECK(e.ay_mps2 == Approx(0.0).margin(kTol));
+}
+
+TEST_CASE("Latched completion: a manoeuvre starts only when D_rem > lat_stop_speed_mps * dt = 1e-4 m",
+          "[timeline][fsm_h][fsm_lc][completion]") {
+    // Ego at rest laterally at y = 2.2 - delta, a target 10 m ahead (gap 10 < du*tau = 15:
+    // CFS-LC's positive branch 1 for any small D_rem) centred in the ego lane and
+    // moving towards the ego at 1 m/s (lateral gap 0.3 - delta, 0.3 s to close < pass
+    // time 18.6/20 + 0.1 = 1.03 s: not gated). After the 13 delay ticks:
+    //   delta = 1.1e-4 > 1e-4: a manoeuvre starts (a_y = +5);
+    //   delta = 0.9e-4: the target counts as reached: FSM-H brakes (PFS = 1: -4), FSM-LC waits;
+    //   re-evaluated completion: the 1e-4 rule does not apply, the escape starts.
+    auto perception = [](double delta) {
+        Perception in = critical_perception();
+        in.target_rel_x_m = R(14.3);
+        in.ego_lat_pos_m = static_cast<real_t>(2.2 - delta);
+        in.target_rel_y_m = static_cast<real_t>(-(2.2 - delta));
+        in.target_lat_speed_mps = R(1.0);
+        return in;
+    };
+    struct Expect {
+        double delta;
+        std::uint8_t latched;
+        bool steers;
+    };
+    for (const Expect x : {Expect{1.1e-4, 1U, true}, Expect{0.9e-4, 1U, false}, Expect{0.9e-4, 0U, true}}) {
+        const fsmh::Setup s = prepared_completion(x.latched);
+        const Run h = run<fsmh::fsm_h::State>(s, perception(x.delta), 14, fsmh::fsm_h::step);
+        const Run lc = run<fsmh::fsm_lc::State>(s, perception(x.delta), 14, fsmh::fsm_lc::step);
+        CHECK(h.cmds[13].why.cfs_lc.value == Approx(1.0).margin(kTol));
+        if (x.steers) {
+            CHECK(h.cmds[13].phase == Phase::evasive);
+            CHECK(h.cmds[13].ay_mps2 == Approx(5.0).margin(kTolLat));
+            CHECK(lc.cmds[13].phase == Phase::evasive);
+            CHECK(lc.cmds[13].ay_mps2 == Approx(5.0).margin(kTolLat));
+        } else {
+            CHECK(h.cmds[13].phase == Phase::braking);
+            CHECK(h.cmds[13].ax_mps2 == Approx(-4.0).margin(kTol));
+            CHECK(h.cmds[13].ay_mps2 == Approx(0.0).margin(kTol));
+            CHECK(lc.cmds[13].phase == Phase::nominal);
+            CHECK(lc.cmds[13].ay_mps2 == Approx(0.0).margin(kTol));
+        }
+    }
+}

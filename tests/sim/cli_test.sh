@@ -31,6 +31,7 @@ s = json.load(open(d + "/summary.json"))
 n = s["cases"]
 assert n == 1512, n                      # ceil(75600 / 50)
 assert s["grid"] == "paper" and s["seed"] == 157 and s["every"] == 50
+assert s["lat_completion"] == "latched"
 models = ["fsm", "fsm-lc", "fsm-h"]
 assert list(s["models"]) == models
 ids = collections.defaultdict(set)
@@ -65,6 +66,7 @@ for m in models:
             assert (r["switch_step"] != "") == (r["steered"] == "True")
         assert st["switch_ttc"]["count"] <= steered
         assert 0 <= st["ay_sign_changes_over_1"] <= steered   # only a case that steers can reverse a_y
+        assert st["ay_sign_changes_over_1"] == 0, st           # latched completion: at most one reversal
 # FSM-LC never steers less than FSM-H needs to? No model claim; only: the lateral models crash less than FSM here.
 assert s["models"]["fsm-h"]["crashes"] < s["models"]["fsm"]["crashes"]
 print("reduced sweep consistent:", {m: s["models"][m]["crashes"] for m in models})
@@ -118,6 +120,21 @@ print("trace ok:", len(rows), "ticks")
 PY
   "$sim" case --ego 130 --cutin 50 --dist 50 --lat 1 --model fsm >"$work/fsm.txt" || fail "case fsm failed"
   grep -q 'outcome: COLLISION at tick 42' "$work/fsm.txt" || fail "FSM should collide at tick 42"
+  # The lateral completion is selectable and printed (issue 13: latched by default).
+  grep -q 'lateral completion latched' "$work/case.txt" || fail "case header lacks the lateral completion"
+  "$sim" case --ego 130 --cutin 50 --dist 50 --lat 1 --model fsm-h --lat-completion reevaluated \
+    --trace "$work/trace_re.csv" >"$work/case_re.txt" || fail "case --lat-completion reevaluated failed"
+  grep -q 'lateral completion reevaluated' "$work/case_re.txt" || fail "reevaluated not printed"
+  "$py" - "$work/trace.csv" "$work/trace_re.csv" <<'PY' || exit 1
+import csv, sys
+def reversals(path):
+    signs = [(float(r["cmd_ay_mps2"]) > 0) - (float(r["cmd_ay_mps2"]) < 0) for r in csv.DictReader(open(path))]
+    nz = [s for s in signs if s != 0]
+    return sum(1 for a, b in zip(nz, nz[1:]) if a != b)
+assert reversals(sys.argv[1]) == 1, reversals(sys.argv[1])   # latched: one escape, one completion
+assert reversals(sys.argv[2]) == 3, reversals(sys.argv[2])   # issue 13's chatter
+print("a_y reversals: latched 1, reevaluated 3")
+PY
   ;;
 errors)
   expect_error 2 "$sim"
@@ -130,6 +147,8 @@ errors)
   expect_error 2 "$sim" sweep --grid paper --threads 0 --out "$work/e"
   expect_error 2 "$sim" sweep --grid paper --dt 0.03 --out "$work/e"
   expect_error 2 "$sim" sweep --grid paper --param-set best --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --lat-completion sometimes --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --lat-completion reevaluated --transport socketcan --bus vcan0 --out "$work/e"
   expect_error 2 "$sim" sweep --grid paper --out
   expect_error 2 "$sim" case --ego 130 --cutin 50 --dist 50 --model fsm
   expect_error 2 "$sim" case --ego fast --cutin 50 --dist 50 --lat 1 --model fsm

@@ -33,6 +33,7 @@
 // | ego_width_m              | 1.9      | (0, 5]        | m      | JRC        |
 // | gate_time_margin_s       | 0.1      | [0, 10]       | s      | JRC        |
 // | lat_gate_relative        | 0        | 0 or 1        | -      | decision   |
+// | lat_completion_latched   | 1 (on)   | 0 or 1        | -      | decision   |
 // | failsafe_decel_mps2      | 4.0      | [0, 20]       | m/s^2  | decision   |
 // | escape_side_if_centred   | +1 left  | -1 or +1      | -      | decision   |
 //
@@ -82,6 +83,12 @@ struct Params {
     /// Lateral gate speed [decision]: 0 = target towards the ego plus ego away
     /// from it (docs/models.md wording, default); 1 = physical closing rate.
     std::uint8_t lat_gate_relative = 0U;
+    /// Completion of a lateral manoeuvre [decision, docs/models.md "Completion"]:
+    /// 1 = latched (default): once CFS-LC's completion branch has fired, the manoeuvre
+    /// stops at the clearance target with the deceleration that reaches it, and no
+    /// escape restarts until v_y is back to 0; 0 = eq. 6 re-evaluated every tick
+    /// (fsmh before issue 13: the positive branch may re-fire and a_y chatter).
+    std::uint8_t lat_completion_latched = 1U;
 
     real_t failsafe_decel_mps2 = R(4.0);  ///< fault command: a_x = -this, a_y = 0
     std::int8_t escape_side_if_centred = 1;  ///< +1 left, -1 right, when the target is laterally centred

@@ -37,6 +37,9 @@ struct SimConfig {
     std::int32_t rate_hz = 10;                   ///< 10 (JRC) or 100; dt = 1/rate_hz
     LatActuation lat_actuation = LatActuation::unlimited;
     double sensor_range_m = 500.0;               ///< targets farther than this (|dx|) are not perceived
+    /// fsmh::Params::lat_completion_latched for FSM-LC and FSM-H: 1 latched (default), 0 eq. 6
+    /// re-evaluated every tick (fsmh before issue 13; `fsmh-sim --lat-completion reevaluated`).
+    std::uint8_t lat_completion_latched = 1U;
     /// End the exchange with the reference once the rest of the case is inert
     /// (CaseRunner::inert()): the remaining ticks are run with the nominal
     /// command the reference would give. Outcomes are unchanged (tested on the
@@ -44,10 +47,16 @@ struct SimConfig {
     bool fast_forward = false;
 };
 
-/// The parameters a configuration runs with: param set, dt = 1/rate, and the
-/// per-model delay counting of fsmh::params_for_model.
+/// "latched" or "reevaluated" (SimConfig::lat_completion_latched; fsmh-sim --lat-completion).
+const char* lat_completion_name(const SimConfig& config);
+
+/// The parameters a configuration runs with: param set, dt = 1/rate, the lateral
+/// completion, and the per-model delay counting of fsmh::params_for_model.
 fsmh::Params params_for(const SimConfig& config);
-fsmh::Params params_for(ParamSet set, std::int32_t rate_hz, fsmh::Model model);
+fsmh::Params params_for(const SimConfig& config, fsmh::Model model);
+/// The parameter set with dt = 1/rate and the configuration's lateral completion, before
+/// the per-model delay counting (what an ECU is configured with).
+fsmh::Params params_for_set(const SimConfig& config);
 
 /// Interface between the world loop and the reference. A transport serves
 /// `slots()` cases side by side in lockstep (bus transports multiplex them on
