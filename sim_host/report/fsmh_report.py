@@ -5,8 +5,9 @@ usage: fsmh-report DIR [--sim FSMH_SIM] [--trace MODEL=CSV ...]
 
 Reads DIR/cases.csv and DIR/summary.json (written by `fsmh-sim sweep --out DIR`), runs
 `fsmh-sim case ... --trace` for the paper's illustrative hard cut-in (130 vs 50 km/h, 50 m, 1 m/s)
-for FSM, FSM-LC and FSM-H with the sweep's parameter set, dt and lateral actuation (or takes the
-traces given with --trace), and writes DIR/report/: report.md and the figures it embeds.
+for FSM, FSM-LC and FSM-H with the sweep's parameter set, dt, lateral actuation and lateral
+completion (or takes the traces given with --trace), and writes DIR/report/: report.md and the
+figures it embeds.
 
 Everything is built in DIR/.report.tmp.PID and renamed to DIR/report only when complete; an old
 DIR/report is renamed away first and deleted after. Any bad input gives one line on stderr
@@ -1236,8 +1237,8 @@ def write_markdown(path, summary, data, traces, events, case_info, sim_cmds, cap
         L.append("- Definitions (from summary.json): " + "; ".join("%s = %s" % (k, v) for k, v in defs.items()) + ".")
     if sim_cmds:
         shown = case_command("fsmh-sim", "MODEL", "TRACE.csv", s)
-        L.append("- Illustrative case: `%s` for MODEL = fsm, fsm-lc, fsm-h (the sweep's parameter set, dt and "
-                 "lateral actuation), run with %s." % (" ".join(shown), sim_cmds[0][0]))
+        L.append("- Illustrative case: `%s` for MODEL = fsm, fsm-lc, fsm-h (the sweep's parameter set, dt, "
+                 "lateral actuation and lateral completion), run with %s." % (" ".join(shown), sim_cmds[0][0]))
     else:
         L.append("- Illustrative case: traces given with --trace: %s." %
                  ", ".join("%s = `%s`" % (LABEL[m], traces[m]["path"]) for m in MODELS if m in traces))
@@ -1431,9 +1432,10 @@ def build(args, staging, summary, data):
     mlist = ", ".join(LABEL[m] for m in models_run(summary))
     case_txt = ("ego %.0f km/h, cut-in %.0f km/h, gap %.0f m, lateral %.2f m/s" %
                 (case_info["ego"], case_info["cutin"], case_info["dist"], case_info["lat"]))
-    case_src = ("fsmh-sim case for FSM, FSM-LC and FSM-H with param set %s, dt %s s%s (the sweep's settings)" %
+    case_src = ("fsmh-sim case for FSM, FSM-LC and FSM-H with param set %s, dt %s s%s%s (the sweep's settings)" %
                 (summary["param_set"], fmt_num(summary["dt_s"]),
-                 ", lateral actuation %s" % summary["lat_actuation"] if "lat_actuation" in summary else "")
+                 ", lateral actuation %s" % summary["lat_actuation"] if "lat_actuation" in summary else "",
+                 ", lateral completion %s" % summary["lat_completion"] if "lat_completion" in summary else "")
                 if sim_cmds else "traces given with --trace")
     captions = {
         "timeseries": "Illustrative hard cut-in (%s): %s. Columns: models; rows: longitudinal and lateral "
