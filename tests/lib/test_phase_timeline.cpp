@@ -20,8 +20,10 @@ namespace {
 
 #if defined(FSMH_SCALAR_FLOAT)
 constexpr double kTol = 1e-5;
+constexpr double kTolLat = 1e-4;  ///< lateral closed loops: float rounding accumulates over the ticks
 #else
 constexpr double kTol = 1e-12;
+constexpr double kTolLat = 1e-9;
 #endif
 
 /// Ego at 30 m/s, a target at 10 m/s straight ahead in the ego lane with a 30 m
@@ -291,12 +293,6 @@ TEST_CASE("FSM-H does not steer into a lane that is not free: it keeps braking",
 // Tick 19 (v 3.0, D_rem 1.15): stop_comf = 9/6 + 9/20 = 1.95, stop_ev = 9/10 + 15/20 = 1.65 > 1.15:
 // completion branch at -1: the completion starts.
 namespace {
-
-#if defined(FSMH_SCALAR_FLOAT)
-constexpr double kTolLat = 1e-4;
-#else
-constexpr double kTolLat = 1e-9;
-#endif
 
 Perception escape_world(double gap_m, double ego_y_m, double ego_vy_mps) {
     Perception in = critical_perception();
