@@ -11,6 +11,7 @@ namespace {
 using detail::failsafe_command;
 using detail::ramped_decel;
 using detail::saturating_increment;
+using detail::set_failsafe;
 using detail::tick_faults;
 using detail::unused_metric;
 
@@ -41,6 +42,17 @@ void longitudinal_metrics(const Params& p, const Perception& in, bool with_cfs, 
 }
 
 // -------------------------------------------------------- lateral metrics --
+
+// Steering sub-states of a lateral manoeuvre, shared by FSM-LC and FSM-H:
+// moving towards the clearance target, then completing (v_y back to 0).
+constexpr std::uint8_t kSteerNone = 0U;
+constexpr std::uint8_t kSteerMoving = 1U;
+constexpr std::uint8_t kSteerCompleting = 2U;
+
+/// The latched completion (Params::lat_completion_latched) is in force for this manoeuvre.
+bool completion_latched(const Params& p, std::uint8_t steering) noexcept {
+    return (p.lat_completion_latched != 0U) && (steering == kSteerCompleting);
+}
 
 struct LateralView {
     std::int8_t escape_sign;   ///< +1 left, -1 right
@@ -75,8 +87,9 @@ LateralView lateral_view(const Params& p, const Perception& in, std::int8_t latc
 }
 
 /// PFS-LC (optional), CFS-LC positive, and the completion branch while steering.
-/// The negative (completion) branch takes precedence (docs/models.md FSM-LC).
-void lateral_metrics(const Setup& s, const Perception& in, const LateralView& lat, bool steering,
+/// The negative (completion) branch takes precedence (docs/models.md FSM-LC); once a
+/// latched completion is under way it is the CFS-LC reported, whatever its value.
+void lateral_metrics(const Setup& s, const Perception& in, const LateralView& lat, std::uint8_t steering,
                      bool with_pfs_lc, Explanation& why) noexcept {
     const Params& p = s.params;
     why.lat_remaining_m = lat.remaining_m;
@@ -107,25 +120,46 @@ void lateral_metrics(const Setup& s, const Perception& in, const LateralView& la
     } else {
         // no target and no PFS-LC: nothing more to fill
     }
-    if (steering) {
+    if (steering != kSteerNone) {
         why.lat_stop_comf_m = lateral_stop_distance_m(lat.speed_escape_mps, p.a_y_comf_mps2, p.lat_jerk_mps3);
         why.lat_stop_evasive_m = lateral_stop_distance_m(lat.speed_escape_mps, p.a_y_evasive_mps2, p.lat_jerk_mps3);
         const Metric completion = cfs_lc_completion_metric(p, lat.remaining_m, lat.speed_escape_mps);
-        if (completion.value < R(0.0)) {
+        if (completion_latched(p, steering)) {
             why.cfs_lc = completion;
+            why.cfs_lc.branch = Branch::completion;
+        } else if (completion.value < R(0.0)) {
+            why.cfs_lc = completion;
+        } else {
+            // completion not (yet) needed: CFS-LC stays the positive branch
         }
     }
+}
+
+/// The latched completion's deceleration [decision, docs/models.md "Completion"]: the
+/// constant b that brings the escape-direction speed v to 0 exactly at the clearance
+/// target when applied tick by tick (v <- v - b dt, then y <- y + v dt: the ego covers
+/// v^2/(2b) - v dt/2 before it stops), b = v^2 / (2 D_rem + v dt). Recomputed every tick,
+/// it stays constant while the ego follows it. At most a_y_evasive, and never more than
+/// v/dt, so that v_y is not reversed (b <= v/dt holds already but for rounding).
+/// Called only while completing, where v > lat_stop_speed_mps > 0.
+real_t completion_decel(const Params& p, const LateralView& lat) noexcept {
+    const real_t v = lat.speed_escape_mps;
+    const real_t b = (v * v) / ((R(2.0) * lat.remaining_m) + (v * p.dt_s));
+    return min_r(min_r(b, p.a_y_evasive_mps2), v / p.dt_s);
 }
 
 /// Eq. 6 / eq. 8: a_y = CFS_LC (a_ev - a_comf) + sign(CFS_LC) a_comf if CFS_LC != 0,
 /// else PFS_LC a_comf (FSM-H passes pfs_lc = 0). In the escape direction.
 /// PFS-LC steering stops once nothing is left to clear [decision], and the
-/// completion never reverses the lateral speed within one tick [decision].
-real_t lateral_demand_escape(const Params& p, const Explanation& why, real_t pfs_lc_value,
-                             const LateralView& lat) noexcept {
+/// completion never reverses the lateral speed within one tick [decision]. A latched
+/// completion commands completion_decel() instead, whatever CFS-LC says.
+real_t lateral_demand_escape(const Params& p, const Explanation& why, real_t pfs_lc_value, const LateralView& lat,
+                             std::uint8_t steering) noexcept {
     const real_t cfs_lc = why.cfs_lc.value;
     real_t a = R(0.0);
-    if (cfs_lc > R(0.0)) {
+    if (completion_latched(p, steering)) {
+        a = -completion_decel(p, lat);
+    } else if (cfs_lc > R(0.0)) {
         a = cfs_lc * (p.a_y_evasive_mps2 - p.a_y_comf_mps2) + p.a_y_comf_mps2;
     } else if (cfs_lc < R(0.0)) {
         a = cfs_lc * (p.a_y_evasive_mps2 - p.a_y_comf_mps2) - p.a_y_comf_mps2;
@@ -137,11 +171,6 @@ real_t lateral_demand_escape(const Params& p, const Explanation& why, real_t pfs
     }
     return a;
 }
-
-// Steering sub-states, shared by FSM-LC and FSM-H.
-constexpr std::uint8_t kSteerNone = 0U;
-constexpr std::uint8_t kSteerMoving = 1U;
-constexpr std::uint8_t kSteerCompleting = 2U;
 
 // Reaction stages, shared by FSM-LC and FSM-H.
 constexpr std::uint8_t kStageIdle = 0U;
@@ -176,7 +205,8 @@ std::int32_t ticks_left_in_stage(const Setup& s, std::uint8_t stage, std::int32_
     return 0;
 }
 
-/// Update the steering sub-state from this tick's CFS-LC and return whether steering continues.
+/// Update the steering sub-state from this tick's CFS-LC: the completion branch starts
+/// the completion, which ends once v_y is back to (almost) 0.
 void update_steering(const Params& p, const Explanation& why, const LateralView& lat, std::uint8_t& steering) noexcept {
     if (why.cfs_lc.branch == Branch::completion) {
         steering = kSteerCompleting;
@@ -184,6 +214,75 @@ void update_steering(const Params& p, const Explanation& why, const LateralView&
     if ((steering == kSteerCompleting) && (lat.speed_escape_mps <= p.lat_stop_speed_mps)) {
         steering = kSteerNone;  // aligned again: v_y back to (almost) 0
     }
+}
+
+/// The part of a tick that FSM-LC and FSM-H share before their reactions: the
+/// lateral view and metrics (why.pfs must already be filled: FSM-H's PFS, or
+/// not evaluated for FSM-LC), the trigger (PFS for FSM-H or PFS-LC for FSM-LC
+/// positive, or CFS-LC non-zero), the delay stages with the escape side latched
+/// at the trigger, and the phase of the delay stages (nominal when idle or reacting).
+template <typename LateralState>
+LateralView begin_lateral_tick(const Setup& s, const Perception& in, bool with_pfs_lc, LateralState& state,
+                               Command& c) noexcept {
+    const LateralView lat = lateral_view(s.params, in, state.escape_sign);
+    if (completion_latched(s.params, state.steering) && (lat.speed_escape_mps <= s.params.lat_stop_speed_mps)) {
+        state.steering = kSteerNone;  // the latched completion has brought v_y back to (almost) 0
+    }
+    lateral_metrics(s, in, lat, state.steering, with_pfs_lc, c.why);
+    const bool active =
+        (c.why.pfs.value > R(0.0)) || (c.why.pfs_lc.value > R(0.0)) || nonzero(c.why.cfs_lc.value);
+    const std::uint8_t stage_before = state.stage;
+    advance_stage(s, active, state.stage, state.stage_ticks);
+    if ((stage_before == kStageIdle) && (state.stage != kStageIdle)) {
+        state.escape_sign = lat.escape_sign;  // latch the side at the trigger
+    }
+    c.why.ticks_left = ticks_left_in_stage(s, state.stage, state.stage_ticks);
+    c.ax_mps2 = R(0.0);
+    c.ay_mps2 = R(0.0);
+    c.phase = Phase::nominal;
+    if (state.stage == kStageTau) {
+        c.phase = Phase::perceiving;
+    } else if (state.stage == kStageLaneCheck) {
+        c.phase = Phase::lane_check;
+    } else {
+        // idle or reacting: the caller decides
+    }
+    return lat;
+}
+
+/// The steering of a reacting tick, shared by FSM-LC and FSM-H: update the
+/// steering sub-state, start a manoeuvre when the demand is positive and the
+/// escape lane is free, and return the lateral demand in the escape direction
+/// (0 when no manoeuvre is under way). FSM-H passes pfs_lc = 0, so only CFS-LC
+/// starts its manoeuvres. With the latched completion a manoeuvre starts only
+/// while the ego is short of the clearance target by more than one tick at the
+/// stop speed (lat_stop_speed_mps dt): a completion that has brought the ego to
+/// the target, up to rounding, is not followed by a new escape of a few ulps.
+real_t steer_escape(const Params& p, const Explanation& why, real_t pfs_lc_value, const LateralView& lat,
+                    std::uint8_t& steering) noexcept {
+    update_steering(p, why, lat, steering);
+    const bool short_of_target =
+        (p.lat_completion_latched == 0U) || (lat.remaining_m > (p.lat_stop_speed_mps * p.dt_s));
+    real_t a_escape = R(0.0);
+    if ((steering != kSteerNone) || (!lat.blocked && short_of_target)) {
+        a_escape = lateral_demand_escape(p, why, pfs_lc_value, lat, steering);
+    }
+    if ((steering == kSteerNone) && (a_escape > R(0.0))) {
+        steering = kSteerMoving;
+    }
+    if ((steering == kSteerNone) && (p.lat_completion_latched != 0U)) {
+        a_escape = R(0.0);  // no manoeuvre under way: no lateral command
+    }
+    return a_escape;
+}
+
+/// Close a tick of FSM-LC or FSM-H: count the tick in its stage.
+template <typename LateralState>
+void end_lateral_tick(LateralState& state, Command& c) noexcept {
+    if (state.stage != kStageIdle) {
+        state.stage_ticks = saturating_increment(state.stage_ticks);
+    }
+    c.why.reacted = state.reacted;
 }
 
 }  // namespace
@@ -239,53 +338,26 @@ namespace fsm_lc {
 void reset(State& state) noexcept { state = State{}; }
 
 Command step(const Setup& setup, const Perception& in, State& state) noexcept {
+    // One named result, returned once: built in the caller's return slot (no 200-byte
+    // Command copy in this frame, which the AnyState dispatcher would otherwise stack).
+    Command c{};
     const std::uint16_t faults = tick_faults(setup, in);
     if (faults != 0U) {
-        return failsafe_command(setup, faults);
-    }
-    const Params& p = setup.params;
-    Command c{};
-    c.why.pfs = unused_metric(Branch::not_evaluated);
-    c.why.cfs = unused_metric(Branch::not_evaluated);
-    const LateralView lat = lateral_view(p, in, state.escape_sign);
-    lateral_metrics(setup, in, lat, state.steering != kSteerNone, true, c.why);
-    const bool active = (c.why.pfs_lc.value > R(0.0)) || nonzero(c.why.cfs_lc.value);
-
-    const std::uint8_t stage_before = state.stage;
-    advance_stage(setup, active, state.stage, state.stage_ticks);
-    if ((stage_before == kStageIdle) && (state.stage != kStageIdle)) {
-        state.escape_sign = lat.escape_sign;  // latch the side at the trigger
-    }
-    c.why.ticks_left = ticks_left_in_stage(setup, state.stage, state.stage_ticks);
-    c.ax_mps2 = R(0.0);  // FSM-LC never brakes
-    c.ay_mps2 = R(0.0);
-    c.phase = Phase::nominal;
-    if (state.stage == kStageTau) {
-        c.phase = Phase::perceiving;
-    } else if (state.stage == kStageLaneCheck) {
-        c.phase = Phase::lane_check;
-    } else if (state.stage == kStageReacting) {
-        update_steering(p, c.why, lat, state.steering);
-        const bool may_start = !lat.blocked;
-        real_t a_escape = R(0.0);
-        if ((state.steering != kSteerNone) || may_start) {
-            a_escape = lateral_demand_escape(p, c.why, c.why.pfs_lc.value, lat);
-        }
-        if ((state.steering == kSteerNone) && (a_escape > R(0.0))) {
-            state.steering = kSteerMoving;
-        }
-        if (state.steering != kSteerNone) {
-            c.phase = Phase::evasive;
-            state.reacted = 1U;
-        }
-        c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
+        set_failsafe(setup, faults, c);
     } else {
-        // idle: nominal
+        c.why.pfs = unused_metric(Branch::not_evaluated);
+        c.why.cfs = unused_metric(Branch::not_evaluated);
+        const LateralView lat = begin_lateral_tick(setup, in, true, state, c);  // FSM-LC never brakes: a_x stays 0
+        if (state.stage == kStageReacting) {
+            const real_t a_escape = steer_escape(setup.params, c.why, c.why.pfs_lc.value, lat, state.steering);
+            if (state.steering != kSteerNone) {
+                c.phase = Phase::evasive;
+                state.reacted = 1U;
+            }
+            c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
+        }
+        end_lateral_tick(state, c);
     }
-    if (state.stage != kStageIdle) {
-        state.stage_ticks = saturating_increment(state.stage_ticks);
-    }
-    c.why.reacted = state.reacted;
     return c;
 }
 
@@ -298,71 +370,51 @@ namespace fsm_h {
 void reset(State& state) noexcept { state = State{}; }
 
 Command step(const Setup& setup, const Perception& in, State& state) noexcept {
+    // One named result, returned once: built in the caller's return slot (no 200-byte
+    // Command copy in this frame, which the AnyState dispatcher would otherwise stack).
+    Command c{};
     const std::uint16_t faults = tick_faults(setup, in);
     if (faults != 0U) {
-        return failsafe_command(setup, faults);
-    }
-    const Params& p = setup.params;
-    Command c{};
-    longitudinal_metrics(p, in, false, c.why);
-    const LateralView lat = lateral_view(p, in, state.escape_sign);
-    lateral_metrics(setup, in, lat, state.steering != kSteerNone, false, c.why);
-    const real_t pfs = c.why.pfs.value;
-    const bool active = (pfs > R(0.0)) || nonzero(c.why.cfs_lc.value);
-
-    const std::uint8_t stage_before = state.stage;
-    advance_stage(setup, active, state.stage, state.stage_ticks);
-    if ((stage_before == kStageIdle) && (state.stage != kStageIdle)) {
-        state.escape_sign = lat.escape_sign;
-    }
-    c.why.ticks_left = ticks_left_in_stage(setup, state.stage, state.stage_ticks);
-
-    // Eq. 7: a_x = -PFS b_comf (optionally with the JRC ramp and cap).
-    const real_t demand = pfs * p.b_comf_mps2;
-    c.why.brake_demand_mps2 = demand;
-    bool brake = false;
-    c.ax_mps2 = R(0.0);
-    c.ay_mps2 = R(0.0);
-    c.phase = Phase::nominal;
-    if (state.stage == kStageTau) {
-        c.phase = Phase::perceiving;
-    } else if (state.stage == kStageLaneCheck) {
-        c.phase = Phase::lane_check;  // brake while checking the adjacent lane (Fig. 3)
-        brake = true;
-    } else if (state.stage == kStageReacting) {
-        update_steering(p, c.why, lat, state.steering);
-        if ((state.steering == kSteerNone) && (c.why.cfs_lc.value > R(0.0)) && !lat.blocked) {
-            state.steering = kSteerMoving;  // CFS-LC fired: steer, braking removed at once
-        }
-        if (state.steering != kSteerNone) {
-            c.phase = Phase::evasive;
-            c.ay_mps2 = lateral_demand_escape(p, c.why, R(0.0), lat) * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
-            state.decel_mps2 = R(0.0);
-        } else if (pfs > R(0.0)) {
-            c.phase = Phase::braking;
-            brake = true;
-        } else {
-            // threat gone: nominal, no re-acceleration is commanded
-        }
+        set_failsafe(setup, faults, c);
     } else {
-        // idle: nominal
-    }
-    if (brake) {
-        state.reacted = 1U;
-        if (p.fsm_h_brake_rise_limited != 0U) {
-            state.decel_mps2 = ramped_decel(setup, state.decel_mps2, demand);
-            c.ax_mps2 = -state.decel_mps2;
-        } else {
-            c.ax_mps2 = -demand;
+        const Params& p = setup.params;
+        longitudinal_metrics(p, in, false, c.why);
+        const LateralView lat = begin_lateral_tick(setup, in, false, state, c);
+        const real_t pfs = c.why.pfs.value;
+
+        // Eq. 7: a_x = -PFS b_comf (optionally with the JRC ramp and cap).
+        const real_t demand = pfs * p.b_comf_mps2;
+        c.why.brake_demand_mps2 = demand;
+        // Brake while checking the adjacent lane (Fig. 3).
+        bool brake = (state.stage == kStageLaneCheck);
+        if (state.stage == kStageReacting) {
+            // CFS-LC fired: steer, braking removed at once (PFS-LC does not steer FSM-H).
+            const real_t a_escape = steer_escape(p, c.why, R(0.0), lat, state.steering);
+            if (state.steering != kSteerNone) {
+                c.phase = Phase::evasive;
+                c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
+                state.decel_mps2 = R(0.0);
+            } else if (pfs > R(0.0)) {
+                c.phase = Phase::braking;
+                brake = true;
+            } else {
+                // threat gone: nominal, no re-acceleration is commanded
+            }
         }
+        if (brake) {
+            state.reacted = 1U;
+            if (p.fsm_h_brake_rise_limited != 0U) {
+                state.decel_mps2 = ramped_decel(setup, state.decel_mps2, demand);
+                c.ax_mps2 = -state.decel_mps2;
+            } else {
+                c.ax_mps2 = -demand;
+            }
+        }
+        if (c.phase == Phase::evasive) {
+            state.reacted = 1U;
+        }
+        end_lateral_tick(state, c);
     }
-    if (c.phase == Phase::evasive) {
-        state.reacted = 1U;
-    }
-    if (state.stage != kStageIdle) {
-        state.stage_ticks = saturating_increment(state.stage_ticks);
-    }
-    c.why.reacted = state.reacted;
     return c;
 }
 

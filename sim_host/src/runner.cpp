@@ -39,23 +39,29 @@ bool parse_scenario(const std::string& text, ScenarioKind& kind) {
 
 const char* param_set_name(ParamSet set) { return (set == ParamSet::jrc) ? "jrc" : "paper"; }
 
-fsmh::Params params_for(ParamSet set, std::int32_t rate_hz, fsmh::Model model, ScenarioKind scenario) {
-    fsmh::Params p = (set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
-    p.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(rate_hz));
-    // The reference runs the CC driver and Reg157 with their cut-in checks in the cut-in and
-    // with their plain checks (every reported target is a risk) in the other scenarios.
-    p.risk_rule = (scenario == ScenarioKind::cut_in) ? fsmh::RiskRule::cut_in : fsmh::RiskRule::immediate;
-    return fsmh::params_for_model(p, model);
+const char* lat_completion_name(const SimConfig& config) {
+    return (config.lat_completion_latched != 0U) ? "latched" : "reevaluated";
 }
 
-fsmh::Params params_for(const SimConfig& config) {
-    return params_for(config.param_set, config.rate_hz, config.model, config.scenario);
+fsmh::Params params_for_set(const SimConfig& config) {
+    fsmh::Params p = (config.param_set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
+    p.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(config.rate_hz));
+    p.lat_completion_latched = config.lat_completion_latched;
+    // The reference runs the CC driver and Reg157 with their cut-in checks in the cut-in and
+    // with their plain checks (every reported target is a risk) in the other scenarios.
+    p.risk_rule = (config.scenario == ScenarioKind::cut_in) ? fsmh::RiskRule::cut_in : fsmh::RiskRule::immediate;
+    return p;
 }
+
+fsmh::Params params_for(const SimConfig& config, fsmh::Model model) {
+    return fsmh::params_for_model(params_for_set(config), model);
+}
+
+fsmh::Params params_for(const SimConfig& config) { return params_for(config, config.model); }
 
 ModelSetups::ModelSetups(const SimConfig& config) {
     for (std::uint8_t m = 0; m < fsmh::kModelCount; ++m) {
-        (void)fsmh::prepare(params_for(config.param_set, config.rate_hz, static_cast<fsmh::Model>(m), config.scenario),
-                            setups[m]);
+        (void)fsmh::prepare(params_for(config, static_cast<fsmh::Model>(m)), setups[m]);
     }
 }
 
@@ -106,11 +112,15 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     rate_ = static_cast<double>(config.rate_hz);
     // The Setup depends on these four fields only: prepare once for a run of cases that share them.
     if (setup_.valid == 0U || prepared_.param_set != config.param_set || prepared_.rate_hz != config.rate_hz ||
-        prepared_.model != config.model || prepared_.scenario != config.scenario) {
+        prepared_.model != config.model || prepared_.scenario != config.scenario ||
+        prepared_.lat_completion_latched != config.lat_completion_latched) {
         (void)fsmh::prepare(params_for(config), setup_);
         prepared_ = config;
     }
     jerk_step_ = static_cast<double>(setup_.params.lat_jerk_mps3) / rate_;
+    lat_stop_speed_mps_ = static_cast<double>(setup_.params.lat_stop_speed_mps);
+    manoeuvre_ay_sign_ = 0;
+    manoeuvre_ay_changes_ = 0;
     r_ = CaseResult{};
     r_.min_ttc = std::numeric_limits<double>::quiet_NaN();
     ttc_next_ = 0U;
@@ -265,6 +275,22 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
         const double gap = (std::fabs(o.x[i] - e.x[i]) - e.length_m / 2.0) - o.length_m / 2.0;
         const double du = e.vx[i] - o.vx[i];
         r.switch_ttc = (du > 0.0) ? gap / du : std::numeric_limits<double>::infinity();
+    }
+
+    // Lateral chatter (issue 13): sign changes of the commanded a_y within one manoeuvre.
+    const double vy_now = e.vy[i];
+    const bool lateral_rest = (std::fabs(vy_now) <= lat_stop_speed_mps_) || ((i > 0) && (vy_now * e.vy[i - 1] < 0.0));
+    if ((cmd.phase != fsmh::Phase::evasive) || lateral_rest) {
+        manoeuvre_ay_sign_ = 0;
+        manoeuvre_ay_changes_ = 0;
+    }
+    if (cmd.phase == fsmh::Phase::evasive) {
+        const std::int32_t sign = (cmd.ay_mps2 > fsmh::R(0.0)) ? 1 : ((cmd.ay_mps2 < fsmh::R(0.0)) ? -1 : 0);
+        if ((sign != 0) && (manoeuvre_ay_sign_ != 0) && (sign != manoeuvre_ay_sign_)) {
+            ++manoeuvre_ay_changes_;
+            r.ay_sign_changes_max = std::max(r.ay_sign_changes_max, manoeuvre_ay_changes_);
+        }
+        manoeuvre_ay_sign_ = (sign != 0) ? sign : manoeuvre_ay_sign_;
     }
 
     // Ego speed for i+1 (docs/reference-simulation.md "The closed loop", step 2).
