@@ -8,6 +8,7 @@ packages=(
   catch2                    # unit tests (Catch2 v2.13)
   python3                   # CSV/JSON checks in the end-to-end tests (/usr/bin/python3)
   python3-canmatrix         # independent DBC decoding in tests/can (Debian canmatrix 0.9.5)
+  python3-can               # the bench-client test over SocketCAN (tests/bench, python-can 4.1)
   clang-tidy-14 cppcheck    # the static-analysis gate (tests/gate, misra_notes/)
   clang-14 libclang-rt-14-dev  # libFuzzer + ASan/UBSan fuzz targets (tests/fuzz)
   valgrind                  # callgrind instruction budgets, valgrind/callgrind.h (tests/budget)

@@ -1,4 +1,4 @@
-// fsmh — the ECU core (reactions documented in ecu_core.hpp and port/README.md).
+// fsmh — the ECU core (reactions documented in ecu_core.hpp and the README's "Bench users" section).
 #include "fsmh_port/ecu_core.hpp"
 
 #include "fsmh_can/mapping.hpp"
@@ -21,7 +21,46 @@ std::uint16_t wire_fault_for(DecodeStatus s) noexcept {
     return 0U;
 }
 
-std::uint8_t saturate8(std::uint32_t v) noexcept { return (v > 255U) ? std::uint8_t{255U} : static_cast<std::uint8_t>(v); }
+constexpr bool same_name(const char* a, const char* b) noexcept {
+    while ((*a != '\0') && (*a == *b)) {
+        ++a;
+        ++b;
+    }
+    return *a == *b;
+}
+
+/// The largest raw value of an FSMH_EcuStatus signal, from the DBC (generated
+/// table): every counter of the status frame saturates there.
+constexpr std::uint32_t status_signal_max(const char* signal) noexcept {
+    const fsmh_can::MessageInfo& m = fsmh_can::kMessages[fsmh_can::msg::EcuStatus::kIndex];
+    for (std::size_t k = m.first_signal; k < static_cast<std::size_t>(m.first_signal) + m.signal_count; ++k) {
+        if (same_name(fsmh_can::kSignals[k].name, signal)) {
+            return static_cast<std::uint32_t>(fsmh_can::kSignals[k].raw_max);
+        }
+    }
+    return 0U;
+}
+
+std::uint8_t saturate(std::uint32_t v, std::uint32_t max) noexcept {
+    return static_cast<std::uint8_t>((v > max) ? max : v);
+}
+
+constexpr std::uint32_t kMaxCrc = status_signal_max("RxCrcErrors");
+constexpr std::uint32_t kMaxCounter = status_signal_max("RxCounterErrors");
+constexpr std::uint32_t kMaxDlc = status_signal_max("RxDlcErrors");
+constexpr std::uint32_t kMaxTimeouts = status_signal_max("RxTimeouts");
+constexpr std::uint32_t kMaxOverruns = status_signal_max("Overruns");
+constexpr std::uint32_t kMaxUnknown = status_signal_max("RxUnknownIds");
+constexpr std::uint32_t kMaxWrongDirection = status_signal_max("RxWrongDirection");
+static_assert((kMaxCrc > 0U) && (kMaxCounter > 0U) && (kMaxDlc > 0U) && (kMaxTimeouts > 0U) &&
+                  (kMaxOverruns > 0U) && (kMaxUnknown > 0U) && (kMaxWrongDirection > 0U),
+              "every FSMH_EcuStatus counter must be in the DBC");
+static_assert((kMaxCrc <= 255U) && (kMaxCounter <= 255U) && (kMaxDlc <= 255U) && (kMaxTimeouts <= 255U) &&
+                  (kMaxOverruns <= 255U) && (kMaxUnknown <= 255U) && (kMaxWrongDirection <= 255U),
+              "the status counters are 8-bit fields");
+
+/// The heartbeat cycle of FSMH_EcuStatus (DBC GenMsgCycleTime, 100 ms).
+constexpr std::int64_t kStatusCycleNs = std::int64_t{fsmh_can::msg::EcuStatus::kCycleMs} * 1000000;
 
 }  // namespace
 
@@ -50,8 +89,17 @@ bool EcuCore::init(const EcuConfig& config, const char*& bad_field) noexcept {
         slots_[k] = Slot{};
         fsmh::reset(slots_[k].state, config.default_model);
     }
+    // Lockstep heartbeat: every max(1, round(100 ms / dt)) ECU ticks (10 Hz: every tick; 100 Hz: every 10th).
+    const double dt_ms = static_cast<double>(config.params.dt_s) * 1000.0;
+    const auto every = static_cast<std::int32_t>(static_cast<double>(fsmh_can::msg::EcuStatus::kCycleMs) / dt_ms + 0.5);
+    status_every_ticks_ = (every < 1) ? 1 : every;
+    ecu_tick_ = -1;
+    next_status_ns_ = 0;
+    tick_slots_ = 0U;
+    status_wire_faults_ = 0U;
+    status_failsafe_ = 0U;
+    stepped_ = 0U;
     status_counter_ = 0U;
-    failsafe_active_ = 0U;
     initialised_ = 1U;
     return true;
 }
@@ -60,6 +108,8 @@ void EcuCore::reject(std::size_t slot, std::uint16_t wire_fault) noexcept {
     if (slot < kMaxSlots) {
         slots_[slot].pending_wire_faults = static_cast<std::uint16_t>(slots_[slot].pending_wire_faults | wire_fault);
     }
+    // Reported in the next status frame even if this slot never steps again.
+    status_wire_faults_ = static_cast<std::uint16_t>(status_wire_faults_ | wire_fault);
 }
 
 std::int64_t EcuCore::stale_after(DataMsg msg) const noexcept {
@@ -85,6 +135,10 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     const MessageKind kind = fsmh_can::identify(frame.id, slot);
     if (kind == MessageKind::unknown) {
         ++counters_.rx_unknown_id;
+        return 0U;
+    }
+    if (fsmh_can::message_info(kind).from_sim == 0U) {
+        ++counters_.rx_wrong_direction;  // an ECU->SIM message (any slot) sent by another node
         return 0U;
     }
     if (slot >= config_.slots) {
@@ -124,7 +178,7 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
             data = kTargetMotion;
             break;
         default:
-            ++counters_.rx_wrong_direction;
+            ++counters_.rx_wrong_direction;  // not reached: ECU->SIM kinds returned above
             return 0U;
     }
     if (status != DecodeStatus::ok) {
@@ -141,7 +195,8 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     if (data != kDataMsgs) {
         counter_state = &s.rx[data].counter;
     }
-    const fsmh_can::CounterResult cr = fsmh_can::check_counter(*counter_state, counter);
+    std::uint8_t lost = 0U;
+    const fsmh_can::CounterResult cr = fsmh_can::check_counter(*counter_state, counter, lost);
     if (cr == fsmh_can::CounterResult::repeated) {
         ++counters_.rx_counter_repeated;
         reject(slot, fsmh_can::wire_fault::kCounter);
@@ -149,6 +204,7 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     }
     if (cr == fsmh_can::CounterResult::skipped) {
         ++counters_.rx_counter_skipped;
+        counters_.rx_counter_lost += lost;
         reject(slot, fsmh_can::wire_fault::kCounter);  // frames were lost: flag this step, keep the data
     }
     if (data != kDataMsgs) {
@@ -169,6 +225,7 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
         }
         rx.last_rx = now;
         rx.received = 1U;
+        rx.stale = 0U;  // the outage (if any) is over: a later one is a new timeout event
         switch (data) {
             case kEgoLong:
                 s.ego_long = ego_long;
@@ -207,10 +264,21 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     if (config_.mode != EcuMode::lockstep) {
         return 0U;  // real time steps on its own clock; the sync only selects the model
     }
+    // ECU tick: begins with the first sync ever and with each sync of a slot
+    // that has already stepped in the current one. Slots stepped side by side
+    // share a tick, so the heartbeat follows simulated time whichever slots run.
+    const auto bit = static_cast<std::uint16_t>(1U << slot);
+    bool tick_begins = false;
+    if ((ecu_tick_ < 0) || ((tick_slots_ & bit) != 0U)) {
+        ++ecu_tick_;
+        tick_slots_ = 0U;
+        tick_begins = true;
+    }
+    tick_slots_ = static_cast<std::uint16_t>(tick_slots_ | bit);
     std::size_t n = step_slot(slot, sync.Tick, s.sync_ticks, out, capacity);
     ++s.sync_ticks;
-    if (slot == 0U) {
-        n += emit_status(out + n, capacity - n);
+    if (tick_begins && ((ecu_tick_ % status_every_ticks_) == 0)) {
+        n += emit_status(out + n, capacity - n);  // after this sync's Command
     }
     return n;
 }
@@ -232,7 +300,18 @@ std::size_t EcuCore::on_cycle(std::int64_t now_ns, Frame* out, std::size_t capac
         n += step_slot(k, s.last_tick, now_ns, out + n, capacity - n);
         s.last_tick = s.last_tick + 1U;
     }
-    n += emit_status(out + n, capacity - n);
+    // Heartbeat on the caller's clock: the first cycle, then the first cycle at
+    // or after each further 100 ms (missed marks are skipped, never sent in a burst).
+    if ((counters_.status_frames == 0U) || (now_ns >= next_status_ns_)) {
+        const std::size_t sent = emit_status(out + n, capacity - n);
+        if (sent > 0U) {
+            next_status_ns_ = (counters_.status_frames == 1U) ? (now_ns + kStatusCycleNs) : (next_status_ns_ + kStatusCycleNs);
+            if (next_status_ns_ <= now_ns) {
+                next_status_ns_ += ((now_ns - next_status_ns_) / kStatusCycleNs + 1) * kStatusCycleNs;
+            }
+        }
+        n += sent;
+    }
     return n;
 }
 
@@ -244,16 +323,23 @@ std::size_t EcuCore::step_slot(std::size_t slot, std::uint32_t tick, std::int64_
     s.pending_wire_faults = 0U;
     bool stale = false;
     for (std::uint8_t m = 0U; m < kDataMsgs; ++m) {
-        const RxMessage& rx = s.rx[m];
+        RxMessage& rx = s.rx[m];
         if ((rx.received == 0U) || ((now - rx.last_rx) > stale_after(static_cast<DataMsg>(m)))) {
             stale = true;
+            if (rx.stale == 0U) {
+                // One timeout event per message and outage; the counter check starts afresh
+                // (frames lost in the outage are the timeout, not counter errors).
+                rx.stale = 1U;
+                ++counters_.timeouts;
+                fsmh_can::reset_counter(rx.counter);
+            }
         }
     }
     if (stale) {
-        ++counters_.timeouts;
         wire = static_cast<std::uint16_t>(wire | fsmh_can::wire_fault::kTimeout);
     }
-    s.last_wire_faults = wire;
+    status_wire_faults_ = static_cast<std::uint16_t>(status_wire_faults_ | wire);
+    stepped_ = 1U;
     fsmh::Command cmd{};
     const fsmh::Model model = s.state.model;
     const fsmh::Setup& setup = setups_[static_cast<std::uint8_t>(model) % 3U];
@@ -264,12 +350,13 @@ std::size_t EcuCore::step_slot(std::size_t slot, std::uint32_t tick, std::int64_
         cmd.ay_mps2 = fsmh::R(0.0);
         cmd.phase = fsmh::Phase::fault;
         cmd.faults = wire;
-        failsafe_active_ = 1U;
     } else {
         const fsmh::Perception in =
             fsmh_can::perception_from_messages(s.ego_long, s.ego_lat, s.target_pos, s.target_motion);
         cmd = fsmh::step(setup, in, s.state);
-        failsafe_active_ = (cmd.phase == fsmh::Phase::fault) ? 1U : 0U;
+    }
+    if (cmd.phase == fsmh::Phase::fault) {
+        status_failsafe_ = 1U;  // wire fault or a library fault bit: EcuState failsafe in the next status
     }
 
     // Frames: explanations on change (or at least every 1000 ms), then the command, always, last.
@@ -314,22 +401,31 @@ std::size_t EcuCore::emit_status(Frame* out, std::size_t capacity) noexcept {
     if (capacity == 0U) {
         return 0U;
     }
-    fsmh_can::msg::EcuStatus st{};
-    st.EcuState = failsafe_active_ != 0U ? fsmh_can::msg::EcuStatus::kEcuState_failsafe
-                                         : fsmh_can::msg::EcuStatus::kEcuState_running;
-    st.Mode = (config_.mode == EcuMode::lockstep) ? 0U : 1U;
-    std::uint16_t wire = 0U;
-    for (std::size_t k = 0U; k < config_.slots; ++k) {
-        wire = static_cast<std::uint16_t>(wire | slots_[k].last_wire_faults | slots_[k].pending_wire_faults);
+    using St = fsmh_can::msg::EcuStatus;
+    St st{};
+    // EcuState and WireFaults cover the interval since the previous status frame.
+    if (stepped_ == 0U) {
+        st.EcuState = St::kEcuState_init;
+    } else {
+        st.EcuState = (status_failsafe_ != 0U) ? St::kEcuState_failsafe : St::kEcuState_running;
     }
-    st.WireFaults = static_cast<std::uint8_t>((wire >> 8U) & 0xFFU);
-    st.RxCrcErrors = saturate8(counters_.rx_crc_errors);
-    st.RxCounterErrors = saturate8(counters_.rx_counter_repeated + counters_.rx_counter_skipped);
-    st.RxDlcErrors = saturate8(counters_.rx_dlc_errors);
-    st.RxTimeouts = saturate8(counters_.timeouts);
-    st.Overruns = saturate8(counters_.overruns);
+    st.Mode = (config_.mode == EcuMode::lockstep) ? St::kMode_lockstep : St::kMode_realtime;
+    st.WireFaults = static_cast<std::uint8_t>((status_wire_faults_ & fsmh_can::wire_fault::kMask) >> 8U);
+    // Totals since init(), each saturating at its signal's maximum.
+    st.RxCrcErrors = saturate(counters_.rx_crc_errors, kMaxCrc);
+    const std::uint32_t counter_errors = counters_.rx_counter_repeated + counters_.rx_counter_lost;
+    const bool wrapped = counter_errors < counters_.rx_counter_repeated;
+    st.RxCounterErrors = wrapped ? static_cast<std::uint8_t>(kMaxCounter) : saturate(counter_errors, kMaxCounter);
+    st.RxDlcErrors = saturate(counters_.rx_dlc_errors, kMaxDlc);
+    st.RxTimeouts = saturate(counters_.timeouts, kMaxTimeouts);
+    st.Overruns = saturate(counters_.overruns, kMaxOverruns);
+    st.RxUnknownIds = saturate(counters_.rx_unknown_id, kMaxUnknown);
+    st.RxWrongDirection = saturate(counters_.rx_wrong_direction, kMaxWrongDirection);
     (void)fsmh_can::encode(st, status_counter_, 0U, out[0]);
-    status_counter_ = static_cast<std::uint8_t>((status_counter_ + 1U) & 0x0FU);
+    status_counter_ = fsmh_can::next_counter(status_counter_);
+    status_wire_faults_ = 0U;
+    status_failsafe_ = 0U;
+    ++counters_.status_frames;
     return 1U;
 }
 

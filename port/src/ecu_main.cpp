@@ -63,12 +63,13 @@ bool parse_double(const char* text, double& out) {
 
 void print_counters(const fsmh_port::EcuCounters& c, std::uint64_t sent) {
     std::fprintf(stderr,
-                 "fsmh-ecu: rx %u frames, tx %llu frames, steps %u; rejected: crc %u, dlc %u, counter repeated %u; "
-                 "counter skipped %u, unknown id %u, wrong direction %u, sync out of sequence %u; early %u, late %u; "
-                 "timeouts %u, fail-safe steps %u, overruns %u\n",
-                 c.rx_frames, static_cast<unsigned long long>(sent), c.steps, c.rx_crc_errors, c.rx_dlc_errors,
-                 c.rx_counter_repeated, c.rx_counter_skipped, c.rx_unknown_id, c.rx_wrong_direction,
-                 c.sync_out_of_sequence, c.rx_early, c.rx_late, c.timeouts, c.failsafe_steps, c.overruns);
+                 "fsmh-ecu: rx %u frames, tx %llu frames, steps %u, status %u; rejected: crc %u, dlc %u, counter repeated %u; "
+                 "counter skipped %u (frames lost %u), unknown id %u, wrong direction %u, sync out of sequence %u; "
+                 "early %u, late %u; timeouts %u, fail-safe steps %u, overruns %u\n",
+                 c.rx_frames, static_cast<unsigned long long>(sent), c.steps, c.status_frames, c.rx_crc_errors,
+                 c.rx_dlc_errors, c.rx_counter_repeated, c.rx_counter_skipped, c.rx_counter_lost, c.rx_unknown_id,
+                 c.rx_wrong_direction, c.sync_out_of_sequence, c.rx_early, c.rx_late, c.timeouts, c.failsafe_steps,
+                 c.overruns);
 }
 
 }  // namespace
@@ -170,12 +171,13 @@ int main(int argc, char** argv) {
         return usage_error(std::string("invalid configuration: ") + bad_field);
     }
 
-    // Receive the SIM -> ECU range 0x100..0x1FF (the five message bases with
-    // their 16 slots, plus unknown ids there, which are counted).
-    const fsmh_port::SocketCanBus::Filter filters[1] = {{0x100U, 0x700U}};
+    // Receive every standard frame: the SIM -> ECU messages, and everything
+    // else so that unknown ids and ECU -> SIM ids sent by another node are
+    // counted (FSMH_EcuStatus RxUnknownIds, RxWrongDirection). Own frames are
+    // not received (CAN_RAW_RECV_OWN_MSGS 0).
     fsmh_port::SocketCanBus bus;
     std::string error;
-    if (!bus.open(iface.c_str(), filters, 1U, error)) {
+    if (!bus.open(iface.c_str(), nullptr, 0U, error)) {
         std::fprintf(stderr, "fsmh-ecu: %s\n", error.c_str());
         return 1;
     }

@@ -98,7 +98,8 @@ inline std::vector<Field<msg::EcuStatus>> fields<msg::EcuStatus>() {
     using M = msg::EcuStatus;
     return {FSMH_FIELD(M, EcuState),    FSMH_FIELD(M, Mode),          FSMH_FIELD(M, WireFaults),
             FSMH_FIELD(M, RxCrcErrors), FSMH_FIELD(M, RxCounterErrors), FSMH_FIELD(M, RxDlcErrors),
-            FSMH_FIELD(M, RxTimeouts),  FSMH_FIELD(M, Overruns)};
+            FSMH_FIELD(M, RxTimeouts),  FSMH_FIELD(M, Overruns),      FSMH_FIELD(M, RxUnknownIds),
+            FSMH_FIELD(M, RxWrongDirection)};
 }
 
 /// The metadata row of signal `name` of message M (nullptr if absent).

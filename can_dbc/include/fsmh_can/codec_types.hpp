@@ -40,11 +40,12 @@ constexpr EncodeStatus worst(EncodeStatus a, EncodeStatus b) noexcept {
 
 /// Fault bits on the wire (FSMH_Command.Faults, 12 bits). The low byte is the
 /// library's fsmh::fault::k* bits; bits 8..11 are set by the ECU port for wire
-/// faults. FSMH_EcuStatus.WireFaults carries (faults >> 8) & 0xFF.
+/// faults. FSMH_EcuStatus.WireFaults carries (faults >> 8) & 0x0F, ORed over the
+/// interval since the previous status frame.
 namespace wire_fault {
-constexpr std::uint16_t kTimeout = 0x0100U;  ///< sync or a perception message stopped arriving
+constexpr std::uint16_t kTimeout = 0x0100U;  ///< a perception message stopped arriving (stale)
 constexpr std::uint16_t kCrc = 0x0200U;      ///< a frame was rejected for its CRC
-constexpr std::uint16_t kCounter = 0x0400U;  ///< a frame was rejected for a repeated counter
+constexpr std::uint16_t kCounter = 0x0400U;  ///< alive counter repeated (frame rejected) or skipped (frames lost)
 constexpr std::uint16_t kDlc = 0x0800U;      ///< a frame was rejected for its DLC
 constexpr std::uint16_t kMask = 0x0F00U;     ///< all wire fault bits
 constexpr std::uint16_t kOnWire = 0x0FFFU;   ///< bits that FSMH_Command.Faults can carry

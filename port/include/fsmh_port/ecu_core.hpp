@@ -4,18 +4,32 @@
 // compile time (kMaxSlots); nothing here allocates, throws or reads a clock
 // (times are handed in by the caller).
 //
-// Reactions (documented in port/README.md):
+// Reactions (the README's "Bench users" section and can_dbc/fsmh.dbc's
+// FSMH_EcuStatus comments say the same):
 // - A frame with a wrong DLC, a bad CRC or a repeated alive counter is rejected
-//   and counted; a skipped counter (frames lost) is accepted and counted. Any of
-//   these makes the next step of that slot command the fail-safe, with the wire
-//   fault bit set (fsmh_can::wire_fault), and the status frame says so.
+//   and counted; a skipped counter (frames lost) is accepted and its lost
+//   frames counted. Any of these makes the next step of that slot command the
+//   fail-safe, with the wire fault bit set (fsmh_can::wire_fault). A rejected
+//   frame leaves a gap in its message's counter, so the next frame of that
+//   message counts one lost frame (and flags the counter bit) as well.
 // - A perception message not received for more than timeout_cycles of its
 //   cycle time is stale: the slot commands the fail-safe (kTimeout) until it
 //   arrives again. Lockstep counts cycles as syncs of the slot (10 Hz: one sync
-//   = 100 ms); real time counts CLOCK_MONOTONIC nanoseconds.
-// - Unknown ids are counted and ignored.
+//   = 100 ms); real time counts CLOCK_MONOTONIC nanoseconds. Becoming stale is
+//   one timeout event (counted once per message and outage) and resets that
+//   message's alive-counter check (the next frame is "first").
+// - Unknown ids (not in the DBC, or a slot >= slots) and ECU->SIM ids on the
+//   input are counted apart and ignored.
 // - Fail-safe = the library's fail-safe command (a_x = -failsafe_decel, a_y = 0,
 //   phase fault); the controller is not stepped on such a tick.
+// - FSMH_EcuStatus is a heartbeat every GenMsgCycleTime (100 ms): in lockstep
+//   every status_every_ticks() ECU ticks (an ECU tick begins with a sync of a
+//   slot that has already stepped in the current one, so any set of slots
+//   gives one tick per simulated dt), after that sync's Command; in real time
+//   at the first cycle at or after each 100 ms of the caller's clock, after the
+//   cycle's frames. Its WireFaults and EcuState cover the interval since the
+//   previous status frame; its counters are totals since init(), saturating
+//   at their signal's maximum.
 #pragma once
 
 #include <cstddef>
@@ -49,17 +63,19 @@ struct EcuCounters {
     std::uint32_t rx_frames;
     std::uint32_t rx_crc_errors;
     std::uint32_t rx_dlc_errors;
-    std::uint32_t rx_counter_repeated;
-    std::uint32_t rx_counter_skipped;
-    std::uint32_t rx_unknown_id;
-    std::uint32_t rx_wrong_direction;  ///< ECU->SIM ids seen on the ECU's input
+    std::uint32_t rx_counter_repeated; ///< frames rejected for a repeated counter
+    std::uint32_t rx_counter_skipped;  ///< frames accepted after a counter jump of 2..15 (events)
+    std::uint32_t rx_counter_lost;     ///< frames lost according to those jumps (sum of delta - 1)
+    std::uint32_t rx_unknown_id;       ///< ids not in the DBC, or SIM->ECU ids of a slot not served
+    std::uint32_t rx_wrong_direction;  ///< ECU->SIM ids (any slot, EcuStatus too) seen on the ECU's input
     std::uint32_t rx_early;            ///< real time: arrived < 0.5 cycle after the previous one
     std::uint32_t rx_late;             ///< real time: arrived > 1.5 cycles after the previous one
-    std::uint32_t timeouts;            ///< steps commanded fail-safe for a stale message
+    std::uint32_t timeouts;            ///< timeout events: a perception message of a slot became stale
     std::uint32_t failsafe_steps;      ///< steps commanded fail-safe for any reason
     std::uint32_t steps;
     std::uint32_t sync_out_of_sequence;
     std::uint32_t overruns;            ///< real time: set by the caller (the loop owns time)
+    std::uint32_t status_frames;       ///< FSMH_EcuStatus frames produced
 };
 
 class EcuCore {
@@ -69,20 +85,22 @@ public:
     bool init(const EcuConfig& config, const char*& bad_field) noexcept;
 
     /// Lockstep and real time: take one received frame. In lockstep a sync
-    /// frame steps its slot and appends that step's frames (and, for slot 0,
-    /// the status frame) to `out`. Returns the number of frames appended.
+    /// frame steps its slot and appends that step's frames (and, when it
+    /// begins a heartbeat tick, the status frame after them) to `out`.
+    /// Returns the number of frames appended.
     std::size_t on_frame(const fsmh_can::Frame& frame, std::int64_t now_ns, fsmh_can::Frame* out,
                          std::size_t capacity) noexcept;
 
     /// Real time: one period. Steps every slot that has received data and
-    /// appends its frames plus the status frame.
+    /// appends its frames, then the status frame when one is due (the first
+    /// cycle, then the first cycle at or after each further 100 ms).
     std::size_t on_cycle(std::int64_t now_ns, fsmh_can::Frame* out, std::size_t capacity) noexcept;
 
     const EcuCounters& counters() const noexcept { return counters_; }
     /// Count an overrun of the real-time loop (reported in the status frame).
     void note_overrun() noexcept { ++counters_.overruns; }
-    /// Whether any slot commanded the fail-safe at its last step.
-    bool failsafe_active() const noexcept { return failsafe_active_ != 0U; }
+    /// Lockstep: the heartbeat period in ECU ticks, max(1, round(100 ms / dt)).
+    std::int32_t status_every_ticks() const noexcept { return status_every_ticks_; }
 
 private:
     enum DataMsg : std::uint8_t { kEgoLong = 0, kEgoLat = 1, kTargetPos = 2, kTargetMotion = 3, kDataMsgs = 4 };
@@ -91,7 +109,8 @@ private:
         fsmh_can::CounterState counter;
         std::int64_t last_rx;     ///< lockstep: slot tick count at reception; real time: ns
         std::uint8_t received;    ///< received since the slot started
-        std::uint8_t reserved[7];
+        std::uint8_t stale;       ///< 1 from the step that found it stale (one timeout event) until received
+        std::uint8_t reserved[6];
     };
 
     struct TxMessage {
@@ -114,7 +133,6 @@ private:
         std::int64_t sync_ticks;      ///< syncs received since the slot's case start
         std::uint32_t last_tick;
         std::uint16_t pending_wire_faults;  ///< rejected frames since the last step
-        std::uint16_t last_wire_faults;     ///< wire faults of the last step (status frame)
         std::uint8_t started;
         std::uint8_t has_tick;
     };
@@ -129,8 +147,14 @@ private:
     fsmh::Setup setups_[3]{};
     Slot slots_[kMaxSlots]{};
     EcuCounters counters_{};
+    std::int64_t ecu_tick_ = -1;            ///< lockstep: index of the current ECU tick (-1: none yet)
+    std::int64_t next_status_ns_ = 0;       ///< real time: the status frame is due at this time
+    std::int32_t status_every_ticks_ = 1;   ///< lockstep heartbeat period in ECU ticks
+    std::uint16_t tick_slots_ = 0U;         ///< lockstep: slots stepped in the current ECU tick (bit k)
+    std::uint16_t status_wire_faults_ = 0U; ///< wire faults seen since the previous status frame
+    std::uint8_t status_failsafe_ = 0U;     ///< a fail-safe Command was sent since the previous status frame
+    std::uint8_t stepped_ = 0U;             ///< any slot has stepped since init()
     std::uint8_t status_counter_ = 0U;
-    std::uint8_t failsafe_active_ = 0U;
     std::uint8_t initialised_ = 0U;
 };
 
