@@ -45,6 +45,7 @@ std::string trace_csv(const std::vector<TraceRow>& rows) {
     std::string out =
         "index,time_s,time_from_cutin_s,ego_x_m,ego_y_m,ego_vx_mps,ego_vy_mps,ego_ax_mps2,ego_ay_mps2,"
         "cut_x_m,cut_y_m,cut_vx_mps,cut_vy_mps,target_present,rel_x_m,rel_y_m,ego_accel_seen_mps2,"
+        "target_length_m,target_width_m,left_lane_free,right_lane_free,"
         "cmd_ax_mps2,cmd_ay_mps2,phase,faults,"
         "pfs,pfs_dist_m,pfs_safe_m,pfs_unsafe_m,pfs_branch,"
         "cfs,cfs_dist_m,cfs_safe_m,cfs_unsafe_m,cfs_branch,"
@@ -63,6 +64,12 @@ std::string trace_csv(const std::vector<TraceRow>& rows) {
         out += ',' + format_double(static_cast<double>(r.perception.target_rel_x_m));
         out += ',' + format_double(static_cast<double>(r.perception.target_rel_y_m));
         out += ',' + format_double(static_cast<double>(r.perception.ego_accel_mps2));
+        // The rest of what the controller was given (a bench client replaying the
+        // trace needs every perception field): target size and adjacent lanes.
+        out += ',' + format_double(static_cast<double>(r.perception.target_length_m));
+        out += ',' + format_double(static_cast<double>(r.perception.target_width_m));
+        out += ',' + std::to_string(r.perception.left_lane_free);
+        out += ',' + std::to_string(r.perception.right_lane_free);
         out += ',' + format_double(static_cast<double>(c.ax_mps2)) + ',' +
                format_double(static_cast<double>(c.ay_mps2)) + ',' + fsmh::phase_name(c.phase) + ',' +
                std::to_string(c.faults);

@@ -112,6 +112,10 @@ need = ["ego_x_m", "ego_y_m", "ego_vx_mps", "ego_vy_mps", "ego_ax_mps2", "ego_ay
 for k in need:
     assert k in rows[0], k
 assert {r["phase"] for r in rows} >= {"nominal", "perceiving", "lane_check", "evasive"}
+# Every perception field is in the trace; the simulator's target is 4.3 m x 1.9 m, both lanes free.
+for r in rows:
+    assert (r["target_length_m"], r["target_width_m"]) == ("4.3", "1.9"), r
+    assert (r["left_lane_free"], r["right_lane_free"]) == ("1", "1"), r
 print("trace ok:", len(rows), "ticks")
 PY
   "$sim" case --ego 130 --cutin 50 --dist 50 --lat 1 --model fsm >"$work/fsm.txt" || fail "case fsm failed"
