@@ -31,3 +31,11 @@ add_test(NAME "bus: codec and loopback equivalence (host)"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_equivalence.sh $<TARGET_FILE:fsmh-sim>
                  ${CMAKE_CURRENT_BINARY_DIR}/host_equivalence)
 set_tests_properties("bus: codec and loopback equivalence (host)" PROPERTIES LABELS "bus")
+
+# The bench-client test (issue 14): python-can + canmatrix against the DBC alone,
+# separately started fsmh-ecu processes on vcan0 (label vcan: release preset only).
+add_test(NAME "vcan: bench client (python-can, canmatrix, DBC only)"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_client.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
+                 ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/bench_client ${FSMH_DBC})
+set_tests_properties("vcan: bench client (python-can, canmatrix, DBC only)"
+                     PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE)

@@ -1,0 +1,709 @@
+#!/usr/bin/python3
+"""A HIL/SIL bench client of fsmh-ecu, written against can_dbc/fsmh.dbc and the
+README's "Bench users" section alone: python-can over SocketCAN (vcan0),
+canmatrix for every signal's layout and value tables, its own CRC-8 SAE J1850
+and alive counters. The project's codec is never used.
+
+usage: bench_client.py --dbc DBC --ecu FSMH_ECU --work DIR
+                       --trace10-fsmh T.csv --trace10-fsm T.csv --trace100-fsmh T.csv
+
+The traces are `fsmh-sim case ... --transport codec --trace` (commands quantised
+exactly as the wire carries them). Each scenario starts its own fsmh-ecu:
+
+  clean-fsmh, clean-fsm  lockstep, slot 0: every tick's Command and explanations
+                         equal the trace; one EcuStatus per tick, right after
+                         the Command (heartbeat 100 ms = 1 tick at 10 Hz)
+  slots-3-7              lockstep, slots 3 and 7 side by side (no slot 0): both
+                         equal their traces, one EcuStatus per tick
+  rate-100               lockstep at 100 Hz (--rate 100), slot 5: EcuStatus at
+                         ticks 0, 10, 20, ... only
+  bad-frames             lockstep: wrong DLC, bad CRC, repeated and skipped
+                         counters, stale TargetPos, unknown ids, ECU->SIM ids,
+                         a fault on an idle slot, saturation: the Commands'
+                         fault bits tick by tick and every EcuStatus field
+                         after the known sequence (hand-derived)
+  realtime-10, -40       --period-ms 10 / 40: EcuStatus about every 100 ms of
+                         the ECU's clock (counted over seconds, generous
+                         tolerance), Commands once per cycle
+  realtime-faults        --period-ms 10: two silences -> two timeout events
+                         (RxTimeouts 2), fail-safe with 0x100 and recovery, a bad
+                         CRC counted once
+Exit 0 when every check holds, 1 otherwise (every failure printed).
+"""
+
+import argparse
+import csv
+import logging
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+logging.disable(logging.CRITICAL)
+import can  # noqa: E402  (Debian python3-can)
+import canmatrix.formats  # noqa: E402  (Debian python3-canmatrix)
+
+IFACE = "vcan0"
+FAILURES = []
+
+
+def check(cond, what):
+    if not cond:
+        FAILURES.append(what)
+        print("  FAIL: " + what, flush=True)
+    return cond
+
+
+# ----------------------------------------------------------------- E2E ------
+
+def crc8_j1850(data, crc=0xFF):
+    """CRC-8 SAE J1850: poly 0x1D, init 0xFF, final XOR 0xFF, not reflected (bit by bit)."""
+    for byte in data:
+        crc ^= byte
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+    return crc ^ 0xFF
+
+
+def frame_crc(can_id, data):
+    """Over the Data ID (CAN id, low byte first) and data bytes 1..7."""
+    return crc8_j1850(bytes([can_id & 0xFF, (can_id >> 8) & 0xFF]) + bytes(data[1:8]))
+
+
+def round_half_away(x):
+    a = abs(x)
+    r = math.floor(a)
+    if a - r >= 0.5:
+        r += 1
+    return int(r) if x >= 0 else -int(r)
+
+
+# ----------------------------------------------------------------- DBC ------
+
+class Dbc:
+    """Messages of the DBC by short name (without FSMH_), with slots and raw ranges."""
+
+    def __init__(self, path):
+        self.db = canmatrix.formats.loadp_flat(path)
+        self.msgs = {}
+        for f in self.db.frames:
+            short = f.name[len("FSMH_"):]
+            self.msgs[short] = {
+                "frame": f,
+                "base": f.arbitration_id.id,
+                "slots": int(f.attribute("FsmhSlots", self.db)),
+                "cycle_ms": int(f.attribute("GenMsgCycleTime", self.db)),
+                "sender": f.transmitters[0],
+                "crc": f.name + "_CRC",
+                "counter": f.name + "_Counter",
+            }
+
+    def sig(self, msg, name):
+        return self.msgs[msg]["frame"].signal_by_name(name)
+
+    def raw(self, msg, name, phys):
+        """Physical -> raw as the DBC says: round half away from zero of phys / factor, saturated."""
+        s = self.sig(msg, name)
+        lo = int(s.min / s.factor)
+        hi = int(s.max / s.factor)
+        if s.factor == 1:
+            r = int(phys)
+        else:
+            n = 1 / s.factor
+            assert n == int(n), (msg, name)
+            r = round_half_away(float(phys) * int(n))
+        return max(lo, min(hi, r))
+
+    def encode(self, msg, slot, counter, phys):
+        m = self.msgs[msg]
+        raws = {m["crc"]: 0, m["counter"]: counter & 0x0F}
+        for s in m["frame"].signals:
+            if s.name not in raws:
+                raws[s.name] = self.raw(msg, s.name, phys.get(s.name, 0))
+        can_id = m["base"] + slot
+        data = bytearray(m["frame"].encode(raws))
+        data[0] = frame_crc(can_id, data)
+        return can_id, bytes(data)
+
+    def identify(self, can_id):
+        for short, m in self.msgs.items():
+            if m["base"] <= can_id < m["base"] + m["slots"]:
+                return short, can_id - m["base"]
+        return None, None
+
+    def decode(self, can_id, data):
+        """(msg, slot, counter, {signal: raw}) or raises ValueError on a bad frame."""
+        msg, slot = self.identify(can_id)
+        if msg is None:
+            raise ValueError("unknown id 0x%03X" % can_id)
+        m = self.msgs[msg]
+        if len(data) != m["frame"].size:
+            raise ValueError("%s: DLC %d" % (msg, len(data)))
+        if data[0] != frame_crc(can_id, data):
+            raise ValueError("%s slot %d: bad CRC" % (msg, slot))
+        d = m["frame"].decode(bytearray(data))
+        raws = {k: int(v.raw_value) for k, v in d.items()}
+        return msg, slot, raws[m["counter"]], raws
+
+
+# --------------------------------------------------------------- traces -----
+
+def load_trace(path):
+    rows = list(csv.DictReader(open(path, encoding="utf-8")))
+    assert rows, path
+    return rows
+
+
+def perception(row):
+    """The four perception messages' physical values from one trace row."""
+    f = lambda k: float(row[k])  # noqa: E731
+    return {
+        "EgoLong": {"EgoSpeed": f("ego_vx_mps"), "EgoAccel": f("ego_accel_seen_mps2")},
+        "EgoLat": {"EgoLatPos": f("ego_y_m"), "EgoLatSpeed": f("ego_vy_mps"),
+                   "LeftLaneFree": int(row["left_lane_free"]), "RightLaneFree": int(row["right_lane_free"])},
+        "TargetPos": {"TargetRelX": f("rel_x_m"), "TargetRelY": f("rel_y_m"),
+                      "TargetPresent": int(row["target_present"])},
+        "TargetMotion": {"TargetSpeed": f("cut_vx_mps"), "TargetLatSpeed": f("cut_vy_mps"),
+                         "TargetLength": f("target_length_m"), "TargetWidth": f("target_width_m")},
+    }
+
+
+METRICS = [("ExplainPfs", "pfs"), ("ExplainCfs", "cfs"), ("ExplainPfsLc", "pfs_lc"), ("ExplainCfsLc", "cfs_lc")]
+
+
+def expected_answer(dbc, row):
+    """Raw values the ECU must send for this trace row (the trace is codec-quantised)."""
+    exp = {"Command": {"Ax": dbc.raw("Command", "Ax", float(row["cmd_ax_mps2"])),
+                       "Ay": dbc.raw("Command", "Ay", float(row["cmd_ay_mps2"])),
+                       "Phase": value_of(dbc, "Command", "Phase", row["phase"]),
+                       "Faults": int(row["faults"]) & 0x0FFF}}
+    for msg, col in METRICS:
+        exp[msg] = {"Value": dbc.raw(msg, "Value", float(row[col])),
+                    "SafeDist": dbc.raw(msg, "SafeDist", float(row[col + "_safe_m"])),
+                    "UnsafeDist": dbc.raw(msg, "UnsafeDist", float(row[col + "_unsafe_m"])),
+                    "Branch": value_of(dbc, msg, "Branch", row[col + "_branch"])}
+    exp["ExplainLat"] = {"LatRemaining": dbc.raw("ExplainLat", "LatRemaining", float(row["lat_remaining_m"])),
+                         "BrakeDemand": dbc.raw("ExplainLat", "BrakeDemand", float(row["brake_demand_mps2"])),
+                         "TicksLeft": max(0, int(row["ticks_left"])),
+                         "EscapeSign": int(row["escape_sign"]),
+                         "EscapeBlocked": int(row["escape_blocked"]),
+                         "Reacted": int(row["reacted"])}
+    return exp
+
+
+def value_of(dbc, msg, sig, name):
+    for raw, n in dbc.sig(msg, sig).values.items():
+        if n == name:
+            return int(raw)
+    raise KeyError("%s.%s has no value %s" % (msg, sig, name))
+
+
+# --------------------------------------------------------------- sender -----
+
+class SlotSender:
+    """One slot of the bench: alive counters per message, on-change + refresh."""
+
+    ON_CHANGE = ("EgoLong", "EgoLat", "TargetMotion")
+
+    def __init__(self, dbc, slot, model, refresh):
+        self.dbc, self.slot, self.model = dbc, slot, model
+        self.refresh = refresh  # lockstep: ticks; real time: seconds
+        self.counter = {m: 0 for m in ("Sync", "EgoLong", "EgoLat", "TargetPos", "TargetMotion")}
+        self.last = {}
+        self.last_sent = {}
+
+    def frame(self, msg, phys, counter=None):
+        c = self.counter[msg] if counter is None else counter
+        self.counter[msg] = (self.counter[msg] + 1) & 0x0F
+        return self.dbc.encode(msg, self.slot, c, phys)
+
+    def data_frames(self, row, now, case_start):
+        """The perception frames of one tick: on-change messages that changed or are due, then TargetPos."""
+        out = []
+        p = perception(row)
+        for msg in self.ON_CHANGE:
+            payload = {k: self.dbc.raw(msg, k, v) for k, v in p[msg].items()}
+            due = msg not in self.last_sent or now - self.last_sent[msg] >= self.refresh
+            if case_start or due or payload != self.last.get(msg):
+                out.append((msg, self.frame(msg, p[msg])))
+                self.last[msg] = payload
+                self.last_sent[msg] = now
+        out.append(("TargetPos", self.frame("TargetPos", p["TargetPos"])))
+        return out
+
+    def sync(self, tick, case_start):
+        return ("Sync", self.frame("Sync", {"Tick": tick, "Model": value_of(self.dbc, "Sync", "Model", self.model),
+                                            "CaseStart": 1 if case_start else 0}))
+
+
+# ------------------------------------------------------------ receiving -----
+
+class Receiver:
+    """ECU -> SIM frames: own CRC check, alive counter per message and slot."""
+
+    def __init__(self, dbc, bus):
+        self.dbc, self.bus = dbc, bus
+        self.counters = {}
+        self.latest = {}
+        self.errors = 0
+
+    def get(self, timeout):
+        msg = self.bus.recv(timeout)
+        if msg is None:
+            return None
+        try:
+            name, slot, counter, raws = self.dbc.decode(msg.arbitration_id, bytes(msg.data))
+        except ValueError as e:
+            self.errors += 1
+            check(False, "ECU frame rejected by the bench: %s" % e)
+            return ("bad", None, None, msg.timestamp)
+        key = (name, slot)
+        if key in self.counters:
+            check(counter == (self.counters[key] + 1) & 0x0F,
+                  "%s slot %d: alive counter %d after %d" % (name, slot, counter, self.counters[key]))
+        self.counters[key] = counter
+        self.latest[key] = raws
+        return (name, slot, raws, msg.timestamp)
+
+
+def open_bus():
+    return can.Bus(interface="socketcan", channel=IFACE, receive_own_messages=False,
+                   can_filters=[{"can_id": 0x200, "can_mask": 0x600, "extended": False}])
+
+
+def send(bus, can_id, data):
+    bus.send(can.Message(arbitration_id=can_id, data=data, is_extended_id=False))
+
+
+class Ecu:
+    """A separately started fsmh-ecu (this client's own child process)."""
+
+    def __init__(self, exe, args, log_path):
+        self.log_path = log_path
+        self.log = open(log_path, "w")
+        self.p = subprocess.Popen([exe, "--bus", IFACE] + args, stderr=self.log)
+        deadline = time.monotonic() + 20.0
+        # Ready once its CAN socket exists (frames sent before that are lost).
+        while time.monotonic() < deadline:
+            try:
+                if any(os.readlink("/proc/%d/fd/%s" % (self.p.pid, fd)).startswith("socket:")
+                       for fd in os.listdir("/proc/%d/fd" % self.p.pid)):
+                    break
+            except OSError:
+                pass
+            time.sleep(0.05)
+        time.sleep(0.3)
+
+    def stop(self):
+        if self.p.poll() is None:
+            self.p.send_signal(signal.SIGINT)
+        try:
+            rc = self.p.wait(20)
+        except subprocess.TimeoutExpired:
+            self.p.kill()
+            rc = self.p.wait()
+        self.log.close()
+        return rc, open(self.log_path).read()
+
+
+def summary_count(text, label):
+    import re
+    m = re.search(label + r" (\d+)", text)
+    return int(m.group(1)) if m else None
+
+
+# ------------------------------------------------------------- lockstep -----
+
+def lockstep_run(dbc, bus, senders, traces, ticks, status_at, tamper=None, compare=True, quiet_ticks=()):
+    """Drive `ticks` lockstep ticks. senders/traces: lists in send order. Each tick:
+    per slot the data frames then the sync; then wait for every slot's Command
+    (TickEcho = tick mod 32) and, on heartbeat ticks, the EcuStatus right after
+    the first slot's Command. Returns {tick: (commands by slot, statuses)}."""
+    rx = Receiver(dbc, bus)
+    result = {}
+    for t in range(ticks):
+        for snd, trace in zip(senders, traces):
+            frames = snd.data_frames(trace[t], t, t == 0)
+            frames.append(snd.sync(t, t == 0))
+            if tamper is not None:
+                frames = tamper(t, snd, frames)
+            for _, (can_id, data) in frames:
+                send(bus, can_id, data)
+        want_status = status_at(t)
+        expected_slots = [s.slot for s in senders if t not in quiet_ticks]
+        cmds, statuses, order = {}, [], []
+        deadline = time.monotonic() + 10.0
+        while (len(cmds) < len(expected_slots) or len(statuses) < (1 if want_status else 0)) and \
+                time.monotonic() < deadline:
+            got = rx.get(max(0.0, deadline - time.monotonic()))
+            if got is None or got[0] == "bad":
+                continue
+            name, slot, raws, _ = got
+            order.append((name, slot))
+            if name == "Command":
+                check(raws["TickEcho"] == t % 32, "tick %d slot %d: TickEcho %d" % (t, slot, raws["TickEcho"]))
+                cmds[slot] = raws
+            elif name == "EcuStatus":
+                statuses.append(raws)
+        check(len(cmds) == len(expected_slots), "tick %d: Commands of slots %s, expected %s" %
+              (t, sorted(cmds), expected_slots))
+        if not want_status:
+            check(not statuses, "tick %d: EcuStatus not expected at this tick" % t)
+        else:
+            check(len(statuses) == 1, "tick %d: %d EcuStatus frames, expected 1" % (t, len(statuses)))
+            # Order: the status follows the Command of the first slot that synced in this tick.
+            first_cmd = ("Command", senders[0].slot)
+            if first_cmd in order and ("EcuStatus", 0) in order:
+                check(order.index(("EcuStatus", 0)) == order.index(first_cmd) + 1,
+                      "tick %d: EcuStatus does not follow slot %d's Command: %s" % (t, senders[0].slot, order))
+        if compare:
+            for snd, trace in zip(senders, traces):
+                exp = expected_answer(dbc, trace[t])
+                got_cmd = cmds.get(snd.slot)
+                if got_cmd is None:
+                    continue
+                for k, v in exp["Command"].items():
+                    check(got_cmd[k] == v, "tick %d slot %d: Command.%s %s, trace %s" % (t, snd.slot, k, got_cmd[k], v))
+                for msg in ("ExplainPfs", "ExplainCfs", "ExplainPfsLc", "ExplainCfsLc", "ExplainLat"):
+                    latest = rx.latest.get((msg, snd.slot))
+                    if not check(latest is not None, "tick %d slot %d: no %s yet" % (t, snd.slot, msg)):
+                        continue
+                    for k, v in exp[msg].items():
+                        check(latest[k] == v, "tick %d slot %d: %s.%s %s, trace %s" % (t, snd.slot, msg, k,
+                                                                                        latest[k], v))
+        result[t] = (cmds, statuses)
+    # Nothing else arrives afterwards (no extra status frame).
+    extra = []
+    while True:
+        got = rx.get(0.5)
+        if got is None:
+            break
+        extra.append(got[:2])
+    check(not extra, "frames after the last tick: %s" % extra[:5])
+    return result
+
+
+def scenario_clean(args, dbc, bus, trace, model, name):
+    print("%s: lockstep, slot 0, %s, %d ticks" % (name, model, len(trace)), flush=True)
+    ecu = Ecu(args.ecu, ["--lockstep"], os.path.join(args.work, name + ".ecu.log"))
+    snd = SlotSender(dbc, 0, model, 10)
+    res = lockstep_run(dbc, bus, [snd], [trace], len(trace), lambda t: True)
+    rc, log = ecu.stop()
+    check(rc == 0, "%s: fsmh-ecu exit %d" % (name, rc))
+    n_status = sum(len(s) for _, s in res.values())
+    check(n_status == len(trace), "%s: %d EcuStatus for %d ticks" % (name, n_status, len(trace)))
+    last = res[len(trace) - 1][1][0]
+    check(last["EcuState"] == value_of(dbc, "EcuStatus", "EcuState", "running"), "%s: EcuState %d" %
+          (name, last["EcuState"]))
+    for k in ("WireFaults", "RxCrcErrors", "RxCounterErrors", "RxDlcErrors", "RxTimeouts", "Overruns",
+              "RxUnknownIds", "RxWrongDirection"):
+        check(last[k] == 0, "%s: clean run, %s = %d" % (name, k, last[k]))
+    phases = sorted({res[t][0][0]["Phase"] for t in res})
+    print("  %d ticks equal to the trace (Command, 5 explanations), %d EcuStatus (one per tick, after the "
+          "Command), phases %s; %s" % (len(trace), n_status, phases, log.strip().splitlines()[-1]), flush=True)
+
+
+def scenario_slots_3_7(args, dbc, bus, trace_fsmh, trace_fsm):
+    print("slots-3-7: lockstep, slot 3 fsm and slot 7 fsm_h side by side, no slot 0", flush=True)
+    ecu = Ecu(args.ecu, ["--lockstep"], os.path.join(args.work, "slots37.ecu.log"))
+    ticks = min(len(trace_fsmh), len(trace_fsm))
+    a = SlotSender(dbc, 3, "fsm", 10)
+    b = SlotSender(dbc, 7, "fsm_h", 10)
+    res = lockstep_run(dbc, bus, [a, b], [trace_fsm, trace_fsmh], ticks, lambda t: True)
+    rc, _ = ecu.stop()
+    check(rc == 0, "slots-3-7: fsmh-ecu exit %d" % rc)
+    n_status = sum(len(s) for _, s in res.values())
+    check(n_status == ticks, "slots-3-7: %d EcuStatus for %d ticks" % (n_status, ticks))
+    print("  %d ticks, both slots equal to their traces, %d EcuStatus (one per tick)" % (ticks, n_status), flush=True)
+
+
+def scenario_rate_100(args, dbc, bus, trace100):
+    ticks = 300
+    print("rate-100: lockstep --rate 100 (dt 10 ms), slot 5, %d ticks: EcuStatus every 10th tick" % ticks, flush=True)
+    ecu = Ecu(args.ecu, ["--lockstep", "--rate", "100"], os.path.join(args.work, "rate100.ecu.log"))
+    snd = SlotSender(dbc, 5, "fsm_h", 100)
+    res = lockstep_run(dbc, bus, [snd], [trace100], ticks, lambda t: t % 10 == 0)
+    rc, _ = ecu.stop()
+    check(rc == 0, "rate-100: fsmh-ecu exit %d" % rc)
+    at = [t for t in res if res[t][1]]
+    check(at == list(range(0, ticks, 10)), "rate-100: EcuStatus at ticks %s" % at[:12])
+    print("  %d ticks equal to the 100 Hz trace; EcuStatus at %d ticks: %s ... %s" % (ticks, len(at), at[:3], at[-2:]),
+          flush=True)
+
+
+def scenario_bad_frames(args, dbc, bus, trace):
+    """The known sequence of faults on slot 0 (slots 0..3 served) and what each tick must show."""
+    print("bad-frames: lockstep --slots 4, slot 0 running fsm_h; faults at known ticks", flush=True)
+    ecu = Ecu(args.ecu, ["--lockstep", "--slots", "4"], os.path.join(args.work, "bad.ecu.log"))
+    snd = SlotSender(dbc, 0, "fsm_h", 10)
+    idle = SlotSender(dbc, 1, "fsm_h", 10)
+    pos = lambda frames: [k for k, (m, _) in enumerate(frames) if m == "TargetPos"][0]  # noqa: E731
+
+    def corrupt(frame, how):
+        m, (can_id, data) = frame
+        d = bytearray(data)
+        if how == "dlc":
+            d = d[:7]
+        else:
+            d[0] ^= 0x01
+        return (m, (can_id, bytes(d)))
+
+    def tamper(t, s, frames):
+        if t == 10:                    # wrong DLC (7) on TargetPos
+            frames[pos(frames)] = corrupt(frames[pos(frames)], "dlc")
+        elif t == 20:                  # bad CRC on TargetPos
+            frames[pos(frames)] = corrupt(frames[pos(frames)], "crc")
+        elif t == 30:                  # TargetPos twice (repeated counter)
+            frames.insert(pos(frames) + 1, frames[pos(frames)])
+        elif t == 40:                  # TargetPos counter jumps by 4: 3 frames lost
+            k = pos(frames)
+            s.counter["TargetPos"] = (s.counter["TargetPos"] + 3) & 0x0F
+            c = (s.counter["TargetPos"] - 1) & 0x0F
+            frames[k] = ("TargetPos", dbc.encode("TargetPos", 0, c, perception(trace[t])["TargetPos"]))
+        elif 50 <= t <= 55:            # TargetPos lost 6 times (its counter advances): stale at 53, 54, 55
+            del frames[pos(frames)]
+        elif t == 60:                  # unknown ids and ECU->SIM ids (no fault)
+            foreign = [(0x1A0, bytes(8)), (0x7FF, bytes(8)), (0x104, bytes(8)),  # 0x104: Sync of slot 4 > --slots
+                       dbc.encode("Command", 0, 0, {}), dbc.encode("EcuStatus", 0, 0, {})]
+            frames = [("x", f) for f in foreign] + frames
+        elif t == 70:                  # bad CRC on idle slot 1 (never steps)
+            f = idle.frame("TargetPos", perception(trace[t])["TargetPos"])
+            frames = [corrupt(("TargetPos", f), "crc")] + frames
+        elif t == 80:                  # 70 bad-CRC frames on slot 2: RxCrcErrors saturates at 63
+            bad = [corrupt(("TargetPos", dbc.encode("TargetPos", 2, k & 15, {})), "crc") for k in range(70)]
+            frames = bad + frames
+        return frames
+
+    ticks = 90
+    res = lockstep_run(dbc, bus, [snd], [trace], ticks, lambda t: True, tamper=tamper, compare=False)
+    rc, log = ecu.stop()
+    check(rc == 0, "bad-frames: fsmh-ecu exit %d" % rc)
+    fault_phase = value_of(dbc, "Command", "Phase", "fault")
+    expected_faults = {10: 0x800, 11: 0x400, 20: 0x200, 21: 0x400, 30: 0x400, 40: 0x400,
+                       53: 0x100, 54: 0x100, 55: 0x100}
+    st = lambda t: res[t][1][0]  # noqa: E731
+    for t in range(ticks):
+        cmd = res[t][0].get(0)
+        if cmd is None:
+            continue
+        want = expected_faults.get(t, 0)
+        check(cmd["Faults"] == want, "bad-frames tick %d: Faults 0x%X, expected 0x%X" % (t, cmd["Faults"], want))
+        if want:
+            check(cmd["Phase"] == fault_phase and cmd["Ax"] == -4000 and cmd["Ay"] == 0,
+                  "bad-frames tick %d: not the fail-safe (-4 m/s^2, 0, fault): %s" % (t, cmd))
+        # EcuState and WireFaults describe the interval since the previous status (one tick here).
+        want_state = "failsafe" if want else "running"
+        wf = {0: 0, 0x100: 1, 0x200: 2, 0x400: 4, 0x800: 8}[want]
+        if t == 70:
+            wf = 0x02  # slot 1's CRC error: shown once, slot 0's Command clean
+        if t == 80:
+            wf = 0x02
+        check(st(t)["EcuState"] == value_of(dbc, "EcuStatus", "EcuState", want_state),
+              "bad-frames tick %d: EcuState %d, expected %s" % (t, st(t)["EcuState"], want_state))
+        check(st(t)["WireFaults"] == wf, "bad-frames tick %d: WireFaults 0x%X, expected 0x%X" %
+              (t, st(t)["WireFaults"], wf))
+    # Counters after each step of the sequence (totals since start).
+    steps = [
+        (9, dict(RxDlcErrors=0, RxCrcErrors=0, RxCounterErrors=0, RxTimeouts=0)),
+        (10, dict(RxDlcErrors=1, RxCounterErrors=0)),
+        (11, dict(RxDlcErrors=1, RxCounterErrors=1)),     # the rejected frame's gap: 1 lost
+        (21, dict(RxCrcErrors=1, RxCounterErrors=2)),
+        (30, dict(RxCounterErrors=3)),                    # the repeated copy
+        (40, dict(RxCounterErrors=6)),                    # 3 lost
+        (52, dict(RxTimeouts=0)),
+        (53, dict(RxTimeouts=1)),
+        (56, dict(RxTimeouts=1, RxCounterErrors=6)),      # no counter error after the timeout
+        (60, dict(RxUnknownIds=3, RxWrongDirection=2)),
+        (70, dict(RxCrcErrors=2)),
+        (80, dict(RxCrcErrors=63)),                       # 72 frames, saturated
+    ]
+    for t, fields in steps:
+        for k, v in fields.items():
+            check(st(t)[k] == v, "bad-frames after tick %d: %s = %d, expected %d" % (t, k, st(t)[k], v))
+    final = st(ticks - 1)
+    want_final = dict(EcuState=value_of(dbc, "EcuStatus", "EcuState", "running"),
+                      Mode=value_of(dbc, "EcuStatus", "Mode", "lockstep"), WireFaults=0, RxCrcErrors=63,
+                      RxCounterErrors=6, RxDlcErrors=1, RxTimeouts=1, Overruns=0, RxUnknownIds=3, RxWrongDirection=2)
+    for k, v in want_final.items():
+        check(final[k] == v, "bad-frames final %s = %d, expected %d" % (k, final[k], v))
+    # The exit summary carries the unsaturated totals.
+    for label, v in (("crc", 72), ("dlc", 1), ("unknown id", 3), ("wrong direction", 2), ("timeouts", 1)):
+        check(summary_count(log, label) == v, "bad-frames exit summary: %s %s, expected %d" %
+              (label, summary_count(log, label), v))
+    print("  fault bits tick by tick as expected; final EcuStatus %s" %
+          ", ".join("%s %d" % (k, final[k]) for k in want_final), flush=True)
+
+
+# ------------------------------------------------------------ real time -----
+
+def realtime_run(dbc, bus, trace, period_ms, seconds, silences=(), extra=None):
+    """Send slot-0 perception at the ECU's period for `seconds` (none inside the
+    `silences` (start, end) windows, relative to the start); collect everything."""
+    rx = Receiver(dbc, bus)
+    snd = SlotSender(dbc, 0, "fsm_h", 1.0)
+    got = []
+    sent_target = []
+    start = time.monotonic()
+    next_send = start
+    k = 0
+    while True:
+        now = time.monotonic()
+        if now - start >= seconds:
+            break
+        if now >= next_send:
+            rel = now - start
+            if not any(a <= rel < b for a, b in silences):
+                frames = snd.data_frames(trace[min(k, len(trace) - 1)], rel, k == 0)
+                if extra is not None:
+                    frames = extra(rel, frames)
+                for m, (can_id, data) in frames:
+                    send(bus, can_id, data)
+                    if m == "TargetPos":
+                        sent_target.append(time.monotonic() - start)
+                k += 1
+            next_send += period_ms / 1000.0
+            if next_send < time.monotonic():
+                next_send = time.monotonic()
+        r = rx.get(max(0.0, min(next_send, start + seconds) - time.monotonic()))
+        if r is not None and r[0] != "bad":
+            got.append((r[0], r[1], r[2], time.monotonic() - start))
+    return got, sent_target
+
+
+def count_window(got, name, a, b):
+    return sum(1 for g in got if g[0] == name and a <= g[3] < b)
+
+
+def scenario_realtime_rate(args, dbc, bus, trace100, period_ms):
+    name = "realtime-%d" % period_ms
+    print("%s: --period-ms %d, slot 0 data every %d ms for 4 s; EcuStatus counted over 3 s" %
+          (name, period_ms, period_ms), flush=True)
+    ecu = Ecu(args.ecu, ["--period-ms", str(period_ms)], os.path.join(args.work, name + ".ecu.log"))
+    got, _ = realtime_run(dbc, bus, trace100, period_ms, 4.0)
+    rc, log = ecu.stop()
+    check(rc == 0, "%s: fsmh-ecu exit %d" % (name, rc))
+    n_status = count_window(got, "EcuStatus", 0.5, 3.5)
+    n_cmd = count_window(got, "Command", 0.5, 3.5)
+    cycles_per_status = 100.0 / period_ms
+    # 3 s of 100 ms heartbeats: 30; generous tolerance for a loaded machine / UML timers.
+    check(21 <= n_status <= 36, "%s: %d EcuStatus in 3 s, expected about 30" % (name, n_status))
+    # Commands come once per cycle: well above one per status frame.
+    check(n_cmd >= 0.6 * cycles_per_status * n_status,
+          "%s: %d Commands for %d EcuStatus (expected about %.1f per status)" %
+          (name, n_cmd, n_status, cycles_per_status))
+    modes = {g[2]["Mode"] for g in got if g[0] == "EcuStatus"}
+    check(modes == {value_of(dbc, "EcuStatus", "Mode", "realtime")}, "%s: Mode %s" % (name, modes))
+    print("  %d EcuStatus and %d Commands in 3 s (expected about 30 and %d); %s" %
+          (n_status, n_cmd, 3000 // period_ms, log.strip().splitlines()[-1]), flush=True)
+
+
+def scenario_realtime_faults(args, dbc, bus, trace100):
+    print("realtime-faults: --period-ms 10; silences 1.0-1.7 s and 2.7-3.4 s; a bad CRC at 0.5 s", flush=True)
+    ecu = Ecu(args.ecu, ["--period-ms", "10"], os.path.join(args.work, "rtfaults.ecu.log"))
+    # Before any data: the heartbeat says init.
+    rx = Receiver(dbc, bus)
+    first = None
+    deadline = time.monotonic() + 5.0
+    while first is None and time.monotonic() < deadline:
+        r = rx.get(1.0)
+        if r is not None and r[0] == "EcuStatus":
+            first = r[2]
+    check(first is not None and first["EcuState"] == value_of(dbc, "EcuStatus", "EcuState", "init"),
+          "realtime-faults: status before any data %s, expected EcuState init" % first)
+    bad_sent = []
+
+    def extra(rel, frames):
+        if rel >= 0.5 and not bad_sent:
+            bad_sent.append(rel)
+            m, (can_id, data) = frames[-1]
+            d = bytearray(data)
+            d[0] ^= 0x01
+            frames[-1] = (m, (can_id, bytes(d)))
+        return frames
+
+    got, sent = realtime_run(dbc, bus, trace100, 10, 4.0, silences=((1.0, 1.7), (2.7, 3.4)), extra=extra)
+    rc, log = ecu.stop()
+    check(rc == 0, "realtime-faults: fsmh-ecu exit %d" % rc)
+    # Timeout events expected from what this bench actually did: every gap between
+    # two TargetPos sends longer than 3 x 100 ms is one event (the silences; a bench
+    # stall longer than that would be one more, and a gap below 280 ms cannot be one).
+    gaps = [b - a for a, b in zip(sent, sent[1:])] + [4.0 - sent[-1]]
+    sure = sum(1 for g in gaps if g > 0.32)
+    maybe = sum(1 for g in gaps if g > 0.28)
+    statuses = [g for g in got if g[0] == "EcuStatus"]
+    cmds = [g for g in got if g[0] == "Command"]
+    last = statuses[-1][2]
+    # Before the first silence: a real-time slot steps from the first cycle after any of
+    # its frames arrived, so a message of the first burst not yet there at that cycle is
+    # one timeout event (never received): the baseline, at most the four messages.
+    before = [s for s in statuses if s[3] < 1.0]
+    base = before[-1][2]["RxTimeouts"] if before else 0
+    check(base <= 4, "realtime-faults: %d timeout events before the first silence" % base)
+    check(sure >= 2, "realtime-faults: the bench's own silences not seen (%s)" % sorted(gaps)[-3:])
+    check(sure <= last["RxTimeouts"] - base <= maybe,
+          "realtime-faults: RxTimeouts %d - %d at start, expected %d (gaps > 0.3 s in what was sent)" %
+          (last["RxTimeouts"], base, sure))
+    check(last["RxCrcErrors"] == 1, "realtime-faults: RxCrcErrors %d, expected 1" % last["RxCrcErrors"])
+    # Fail-safe with 0x100 inside each silence (from 0.3 s after its start), clean again soon after it.
+    for a, b in ((1.0, 1.7), (2.7, 3.4)):
+        inside = [c for c in cmds if a + 0.45 <= c[3] < b]
+        after = [c for c in cmds if b + 0.15 <= c[3] < b + 0.5]
+        check(inside and all(c[2]["Faults"] & 0x100 for c in inside),
+              "realtime-faults: silence %.1f-%.1f s: %d Commands, not all with 0x100" % (a, b, len(inside)))
+        check(after and not any(c[2]["Faults"] & 0x100 for c in after),
+              "realtime-faults: no recovery after the silence ending at %.1f s" % b)
+        st_inside = [s for s in statuses if a + 0.45 <= s[3] < b]
+        check(st_inside and all(s[2]["WireFaults"] & 0x01 and
+                                s[2]["EcuState"] == value_of(dbc, "EcuStatus", "EcuState", "failsafe")
+                                for s in st_inside), "realtime-faults: status inside the silence %.1f s" % a)
+    crc_cmds = [c for c in cmds if c[2]["Faults"] & 0x200]
+    check(len(crc_cmds) == 1, "realtime-faults: %d Commands with 0x200, expected 1" % len(crc_cmds))
+    print("  RxTimeouts %d (%d at start + bench gaps > 0.3 s: %d), RxCrcErrors %d, %d Commands, %d EcuStatus; %s" %
+          (last["RxTimeouts"], base, sure, last["RxCrcErrors"], len(cmds), len(statuses),
+           log.strip().splitlines()[-1]), flush=True)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dbc", required=True)
+    ap.add_argument("--ecu", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--trace10-fsmh", required=True)
+    ap.add_argument("--trace10-fsm", required=True)
+    ap.add_argument("--trace100-fsmh", required=True)
+    ap.add_argument("--only", default="")
+    a = ap.parse_args()
+    assert crc8_j1850(b"123456789") == 0x4B
+    dbc = Dbc(a.dbc)
+    t10h, t10, t100 = load_trace(a.trace10_fsmh), load_trace(a.trace10_fsm), load_trace(a.trace100_fsmh)
+    bus = open_bus()
+    scenarios = [
+        ("clean-fsmh", lambda: scenario_clean(a, dbc, bus, t10h, "fsm_h", "clean-fsmh")),
+        ("clean-fsm", lambda: scenario_clean(a, dbc, bus, t10, "fsm", "clean-fsm")),
+        ("slots-3-7", lambda: scenario_slots_3_7(a, dbc, bus, t10h, t10)),
+        ("rate-100", lambda: scenario_rate_100(a, dbc, bus, t100)),
+        ("bad-frames", lambda: scenario_bad_frames(a, dbc, bus, t10h)),
+        ("realtime-10", lambda: scenario_realtime_rate(a, dbc, bus, t100, 10)),
+        ("realtime-40", lambda: scenario_realtime_rate(a, dbc, bus, t100, 40)),
+        ("realtime-faults", lambda: scenario_realtime_faults(a, dbc, bus, t100)),
+    ]
+    t0 = time.monotonic()
+    for name, run in scenarios:
+        if a.only and name not in a.only.split(","):
+            continue
+        before = len(FAILURES)
+        run()
+        # Drain whatever is left between scenarios.
+        while bus.recv(0.2) is not None:
+            pass
+        print("  -> %s: %s" % (name, "ok" if len(FAILURES) == before else "%d failures" % (len(FAILURES) - before)),
+              flush=True)
+    bus.shutdown()
+    print("bench client: %d failures, %.0f s" % (len(FAILURES), time.monotonic() - t0))
+    return 1 if FAILURES else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
