@@ -47,12 +47,20 @@ import canmatrix.formats  # noqa: E402  (Debian python3-canmatrix)
 
 IFACE = "vcan0"
 FAILURES = []
+MAX_FAILURES = 40
+RUNNING = []  # fsmh-ecu processes this client started
+
+
+class TooManyFailures(Exception):
+    pass
 
 
 def check(cond, what):
     if not cond:
         FAILURES.append(what)
         print("  FAIL: " + what, flush=True)
+        if len(FAILURES) >= MAX_FAILURES:
+            raise TooManyFailures()
     return cond
 
 
@@ -284,6 +292,7 @@ class Ecu:
         self.log_path = log_path
         self.log = open(log_path, "w")
         self.p = subprocess.Popen([exe, "--bus", IFACE] + args, stderr=self.log)
+        RUNNING.append(self)
         deadline = time.monotonic() + 20.0
         # Ready once its CAN socket exists (frames sent before that are lost).
         while time.monotonic() < deadline:
@@ -297,6 +306,8 @@ class Ecu:
         time.sleep(0.3)
 
     def stop(self):
+        if self in RUNNING:
+            RUNNING.remove(self)
         if self.p.poll() is None:
             self.p.send_signal(signal.SIGINT)
         try:
@@ -337,6 +348,9 @@ def lockstep_run(dbc, bus, senders, traces, ticks, status_at, tamper=None, compa
         deadline = time.monotonic() + 10.0
         while (len(cmds) < len(expected_slots) or len(statuses) < (1 if want_status else 0)) and \
                 time.monotonic() < deadline:
+            if len(cmds) == len(expected_slots):
+                # The status frame leaves the ECU in the same batch as the Commands: do not wait long.
+                deadline = min(deadline, time.monotonic() + 1.0)
             got = rx.get(max(0.0, deadline - time.monotonic()))
             if got is None or got[0] == "bad":
                 continue
@@ -694,12 +708,18 @@ def main():
         if a.only and name not in a.only.split(","):
             continue
         before = len(FAILURES)
-        run()
+        try:
+            run()
+        except TooManyFailures:
+            print("bench client: %d failures, stopping" % len(FAILURES), flush=True)
+            break
         # Drain whatever is left between scenarios.
         while bus.recv(0.2) is not None:
             pass
         print("  -> %s: %s" % (name, "ok" if len(FAILURES) == before else "%d failures" % (len(FAILURES) - before)),
               flush=True)
+    for ecu in list(RUNNING):
+        ecu.stop()
     bus.shutdown()
     print("bench client: %d failures, %.0f s" % (len(FAILURES), time.monotonic() - t0))
     return 1 if FAILURES else 0
