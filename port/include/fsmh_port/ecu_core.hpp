@@ -4,8 +4,8 @@
 // compile time (kMaxSlots); nothing here allocates, throws or reads a clock
 // (times are handed in by the caller).
 //
-// Reactions (the README's "Bench users" section and can_dbc/fsmh.dbc's
-// FSMH_EcuStatus comments say the same):
+// Reactions (also in docs/design.md "Errors" and README.md "Bench users: talking
+// to fsmh-ecu from scratch"; can_dbc/fsmh.dbc's FSMH_EcuStatus comments say the same):
 // - A frame with a wrong DLC, a bad CRC or a repeated alive counter is rejected
 //   and counted; a skipped counter (frames lost) is accepted and its lost
 //   frames counted. Any of these makes the next step of that slot command the
@@ -144,7 +144,7 @@ private:
     std::int64_t stale_after(DataMsg msg) const noexcept;
 
     EcuConfig config_{};
-    fsmh::Setup setups_[3]{};
+    fsmh::Setup setups_[fsmh::kModelCount]{};
     Slot slots_[kMaxSlots]{};
     EcuCounters counters_{};
     std::int64_t ecu_tick_ = -1;            ///< lockstep: index of the current ECU tick (-1: none yet)
