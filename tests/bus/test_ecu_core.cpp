@@ -412,9 +412,11 @@ TEST_CASE("EcuStatus heartbeat, lockstep 100 Hz: every 10th ECU tick (100 ms of 
         }
     }
     CHECK(at == std::vector<std::uint32_t>{0U, 10U, 20U});
-    // 30 Hz: round(100 / 33.3) = 3 ticks; 15 Hz: round(1.5) = 2; 5 Hz: at least every tick.
+    // 30 Hz: round(100 / 33.3) = 3 ticks; 40 Hz: 100 / 25 = 4; 12 Hz: round(100 / 83.3) = round(1.2) = 1;
+    // 5 Hz: at least every tick. (No exact .5 ties: those depend on the scalar's rounding of dt.)
     CHECK(Ecu(fsmh_port::EcuMode::lockstep, 1U, 1.0 / 30.0).core.status_every_ticks() == 3);
-    CHECK(Ecu(fsmh_port::EcuMode::lockstep, 1U, 1.0 / 15.0).core.status_every_ticks() == 2);
+    CHECK(Ecu(fsmh_port::EcuMode::lockstep, 1U, 1.0 / 40.0).core.status_every_ticks() == 4);
+    CHECK(Ecu(fsmh_port::EcuMode::lockstep, 1U, 1.0 / 12.0).core.status_every_ticks() == 1);
     CHECK(Ecu(fsmh_port::EcuMode::lockstep, 1U, 0.2).core.status_every_ticks() == 1);
 }
 
