@@ -2,7 +2,7 @@
 # allocation count, and (label vcan) equivalence, replay, bad frames and the
 # real-time loop on a real SocketCAN vcan0 (scripts/with-vcan: native or
 # User-Mode Linux; exit 77 = skipped when neither is available).
-add_executable(test_bus test_ecu_core.cpp)
+add_executable(test_bus test_ecu_core.cpp test_ecu_status.cpp)
 target_link_libraries(test_bus PRIVATE fsmh::ecu_core fsmh::can Catch2::Catch2WithMain fsmh_warnings)
 catch_discover_tests(test_bus TEST_PREFIX "bus: " PROPERTIES LABELS "bus")
 
@@ -31,3 +31,11 @@ add_test(NAME "bus: codec and loopback equivalence (host)"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_equivalence.sh $<TARGET_FILE:fsmh-sim>
                  ${CMAKE_CURRENT_BINARY_DIR}/host_equivalence)
 set_tests_properties("bus: codec and loopback equivalence (host)" PROPERTIES LABELS "bus")
+
+# The bench-client test (issue 14): python-can + canmatrix against the DBC alone,
+# separately started fsmh-ecu processes on vcan0 (label vcan: release preset only).
+add_test(NAME "vcan: bench client (python-can, canmatrix, DBC only)"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_client.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
+                 ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/bench_client ${FSMH_DBC})
+set_tests_properties("vcan: bench client (python-can, canmatrix, DBC only)"
+                     PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE)

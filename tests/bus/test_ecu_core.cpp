@@ -11,90 +11,13 @@
 #include "fsmh_can/mapping.hpp"
 #include "fsmh_port/ecu_core.hpp"
 
-namespace {
+#include "ecu_test_support.hpp"
 
 using fsmh_can::Frame;
-
-/// The simulator side, minimal: encodes one slot's frames with running counters.
-struct Sender {
-    std::uint8_t counters[5] = {0, 0, 0, 0, 0};
-    std::vector<Frame> tick(const fsmh::Perception& p, std::uint32_t tick, bool case_start, fsmh::Model model,
-                            bool with_data = true) {
-        std::vector<Frame> out;
-        fsmh_can::msg::EgoLong a{};
-        fsmh_can::msg::EgoLat b{};
-        fsmh_can::msg::TargetPos c{};
-        fsmh_can::msg::TargetMotion d{};
-        fsmh_can::perception_to_messages(p, a, b, c, d);
-        Frame f{};
-        if (with_data) {
-            (void)fsmh_can::encode(a, counters[0]++ & 15U, 0U, f);
-            out.push_back(f);
-            (void)fsmh_can::encode(b, counters[1]++ & 15U, 0U, f);
-            out.push_back(f);
-            (void)fsmh_can::encode(c, counters[2]++ & 15U, 0U, f);
-            out.push_back(f);
-            (void)fsmh_can::encode(d, counters[3]++ & 15U, 0U, f);
-            out.push_back(f);
-        }
-        fsmh_can::msg::Sync s{};
-        s.Tick = tick;
-        s.Model = static_cast<std::uint8_t>(model);
-        s.CaseStart = case_start ? 1U : 0U;
-        (void)fsmh_can::encode(s, counters[4]++ & 15U, 0U, f);
-        out.push_back(f);
-        for (auto& c8 : counters) {
-            c8 = static_cast<std::uint8_t>(c8 & 15U);
-        }
-        return out;
-    }
-};
-
-fsmh::Perception cruising() {
-    fsmh::Perception p{};
-    p.ego_speed_mps = fsmh::R(30.0);
-    p.target_present = 1U;
-    p.target_rel_x_m = fsmh::R(80.0);
-    p.target_rel_y_m = fsmh::R(3.5);
-    p.target_speed_mps = fsmh::R(25.0);
-    p.target_length_m = fsmh::R(4.3);
-    p.target_width_m = fsmh::R(1.9);
-    p.left_lane_free = 1U;
-    p.right_lane_free = 1U;
-    return p;
-}
-
-struct Ecu {
-    fsmh_port::EcuCore core;
-    Frame out[fsmh_port::kMaxTxPerCall];
-    explicit Ecu(fsmh_port::EcuMode mode = fsmh_port::EcuMode::lockstep) {
-        fsmh_port::EcuConfig cfg;
-        cfg.params = fsmh::params_paper();
-        cfg.slots = 1U;
-        cfg.mode = mode;
-        const char* bad = "";
-        REQUIRE(core.init(cfg, bad));
-    }
-    /// Feed frames; return the decoded command of the last command frame produced (if any).
-    bool feed(const std::vector<Frame>& frames, fsmh_can::msg::Command& cmd, std::int64_t now = 0) {
-        bool got = false;
-        for (const Frame& f : frames) {
-            const std::size_t n = core.on_frame(f, now, out, fsmh_port::kMaxTxPerCall);
-            for (std::size_t k = 0; k < n; ++k) {
-                std::uint8_t counter = 0U;
-                std::uint8_t slot = 0U;
-                if (fsmh_can::decode(out[k], cmd, counter, slot) == fsmh_can::DecodeStatus::ok) {
-                    got = true;
-                }
-            }
-        }
-        return got;
-    }
-};
-
-constexpr std::uint8_t kFault = fsmh_can::msg::Command::kPhase_fault;
-
-}  // namespace
+using fsmh_port_test::cruising;
+using fsmh_port_test::Ecu;
+using fsmh_port_test::kFault;
+using fsmh_port_test::Sender;
 
 TEST_CASE("ECU core: a valid tick answers with the library's command for the decoded perception", "[ecu]") {
     Ecu ecu;
@@ -153,7 +76,9 @@ TEST_CASE("ECU core: wrong DLC, bad CRC and repeated counters are rejected, coun
     SECTION("skipped counter: accepted and counted, this step fail-safe") {
         (void)tx.tick(p, 1, false, fsmh::Model::fsm_h);  // lost on the way
         REQUIRE(ecu.feed(tx.tick(p, 2, false, fsmh::Model::fsm_h), cmd));
-        CHECK(ecu.core.counters().rx_counter_skipped >= 1U);
+        // Each of the 5 messages (4 data + sync) jumps by 2: 5 skips, 1 lost frame each.
+        CHECK(ecu.core.counters().rx_counter_skipped == 5U);
+        CHECK(ecu.core.counters().rx_counter_lost == 5U);
         CHECK(cmd.Phase == kFault);
         CHECK(ecu.core.counters().sync_out_of_sequence == 1U);  // tick 2 after tick 0
     }
@@ -182,7 +107,10 @@ TEST_CASE("ECU core: silence beyond the timeout commands the fail-safe until dat
         }
     }
     CHECK(faulted_at == 4);  // ages 1, 2, 3 are within 3 cycles; age 4 is stale
-    CHECK(ecu.core.counters().timeouts >= 1U);
+    // One event: TargetPos (stale after 3 syncs) went stale once; the on-change
+    // messages (stale after 30 syncs) did not. Two fail-safe steps (ages 4, 5).
+    CHECK(ecu.core.counters().timeouts == 1U);
+    CHECK(ecu.core.counters().failsafe_steps == 2U);
     REQUIRE(ecu.feed(tx.tick(p, tick, false, fsmh::Model::fsm_h), cmd));
     CHECK(cmd.Phase != kFault);
 }
@@ -195,6 +123,7 @@ TEST_CASE("ECU core: a sync before any data is a timeout; unknown and foreign id
     REQUIRE(ecu.feed(tx.tick(cruising(), 0, true, fsmh::Model::fsm, false), cmd));
     CHECK(cmd.Phase == kFault);
     CHECK((cmd.Faults & fsmh_can::wire_fault::kTimeout) != 0U);
+    CHECK(ecu.core.counters().timeouts == 4U);  // the four perception messages, never received
     Frame junk{};
     junk.id = 0x1F5U;
     junk.dlc = 8U;
