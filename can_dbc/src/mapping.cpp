@@ -47,13 +47,13 @@ void perception_to_messages(const fsmh::Perception& in, msg::EgoLong& ego_long, 
     ego_lat.EgoLatSpeed = in.ego_lat_speed_mps;
     ego_lat.LeftLaneFree = in.left_lane_free;
     ego_lat.RightLaneFree = in.right_lane_free;
-    target_pos.TargetRelX = in.target_rel_x_m;
-    target_pos.TargetRelY = in.target_rel_y_m;
-    target_pos.TargetPresent = in.target_present;
-    target_motion.TargetSpeed = in.target_speed_mps;
-    target_motion.TargetLatSpeed = in.target_lat_speed_mps;
-    target_motion.TargetLength = in.target_length_m;
-    target_motion.TargetWidth = in.target_width_m;
+    target_pos.TargetRelX = in.objects[0].rel_x_m;
+    target_pos.TargetRelY = in.objects[0].rel_y_m;
+    target_pos.TargetPresent = in.objects[0].valid;
+    target_motion.TargetSpeed = in.objects[0].speed_mps;
+    target_motion.TargetLatSpeed = in.objects[0].lat_speed_mps;
+    target_motion.TargetLength = in.objects[0].length_m;
+    target_motion.TargetWidth = in.objects[0].width_m;
 }
 
 fsmh::Perception perception_from_messages(const msg::EgoLong& ego_long, const msg::EgoLat& ego_lat,
@@ -64,17 +64,15 @@ fsmh::Perception perception_from_messages(const msg::EgoLong& ego_long, const ms
     out.ego_accel_mps2 = ego_long.EgoAccel;
     out.ego_lat_pos_m = ego_lat.EgoLatPos;
     out.ego_lat_speed_mps = ego_lat.EgoLatSpeed;
-    out.target_rel_x_m = target_pos.TargetRelX;
-    out.target_rel_y_m = target_pos.TargetRelY;
-    out.target_speed_mps = target_motion.TargetSpeed;
-    out.target_lat_speed_mps = target_motion.TargetLatSpeed;
-    out.target_length_m = target_motion.TargetLength;
-    out.target_width_m = target_motion.TargetWidth;
-    out.target_present = target_pos.TargetPresent;
+    out.objects[0].rel_x_m = target_pos.TargetRelX;
+    out.objects[0].rel_y_m = target_pos.TargetRelY;
+    out.objects[0].speed_mps = target_motion.TargetSpeed;
+    out.objects[0].lat_speed_mps = target_motion.TargetLatSpeed;
+    out.objects[0].length_m = target_motion.TargetLength;
+    out.objects[0].width_m = target_motion.TargetWidth;
+    out.objects[0].valid = target_pos.TargetPresent;
     out.left_lane_free = ego_lat.LeftLaneFree;
     out.right_lane_free = ego_lat.RightLaneFree;
-    out.reserved0 = 0U;
-    out.reserved1 = 0U;
     return out;
 }
 
@@ -120,8 +118,6 @@ fsmh::Command command_from_messages(const msg::Command& command, const msg::Expl
     out.why.reacted = lat.Reacted;
     out.faults = command.Faults;
     out.phase = (command.Phase <= kPhaseMax) ? static_cast<fsmh::Phase>(command.Phase) : fsmh::Phase::fault;
-    out.reserved0 = 0U;
-    out.reserved1 = 0U;
     return out;
 }
 

@@ -19,26 +19,61 @@ bool nonzero(real_t v) noexcept { return (v > R(0.0)) || (v < R(0.0)); }
 
 // --------------------------------------------------- longitudinal metrics --
 
-/// PFS (and optionally CFS) with the JRC gate. Fills why.pfs / why.cfs.
-void longitudinal_metrics(const Params& p, const Perception& in, bool with_cfs, Explanation& why) noexcept {
-    if (in.target_present == 0U) {
-        why.pfs = unused_metric(Branch::no_target);
-        why.cfs = unused_metric(with_cfs ? Branch::no_target : Branch::not_evaluated);
-        return;
+/// How the longitudinal metrics choose, among several objects, the one that decides.
+enum class LongitudinalPick : std::uint8_t {
+    fsm_demand = 0,  ///< the largest eq. 3 demand (FSM)
+    pfs = 1,         ///< the largest PFS, i.e. eq. 7's demand (FSM-H)
+};
+
+/// Eq. 3: b = CFS (b_max - b_comf) + b_comf if CFS != 0, else PFS b_comf.
+real_t fsm_demand(const Params& p, real_t pfs, real_t cfs) noexcept {
+    return (cfs > R(0.0)) ? (cfs * (p.fsm_demand_b_max_mps2 - p.b_comf_mps2) + p.b_comf_mps2) : (pfs * p.b_comf_mps2);
+}
+
+/// PFS (and optionally CFS) with the JRC gate, for every valid object; why.pfs and
+/// why.cfs are those of the deciding object (docs/models.md "Traffic: objects and
+/// target selection"): the largest braking demand, then the smaller bumper gap,
+/// then the lower index. One object: exactly the single-target metrics.
+void longitudinal_metrics(const Params& p, const Perception& in, bool with_cfs, LongitudinalPick pick,
+                          Explanation& why) noexcept {
+    const detail::ObjectSpan span = detail::valid_span(in);
+    why.pfs = unused_metric(Branch::no_target);
+    why.cfs = unused_metric(with_cfs ? Branch::no_target : Branch::not_evaluated);
+    why.pfs_object = kNoObject;
+    why.cfs_object = kNoObject;
+    real_t best_score = R(0.0);
+    real_t best_gap = kInf;
+    for (std::size_t k = span.first; k < span.end; ++k) {
+        const Object& o = in.objects[k];
+        if (o.valid == 0U) {
+            continue;
+        }
+        const PairGeometry g = pair_geometry(p, in, o);
+        why.overlap = static_cast<std::uint8_t>(why.overlap | g.overlap);
+        const Branch gate = threat_gate(p, g, in.ego_speed_mps, o.speed_mps);
+        Metric pfs{};
+        Metric cfs{};
+        if (gate != Branch::ramp) {
+            pfs = unused_metric(gate);
+            pfs.dist_m = g.gap_m;
+            cfs = unused_metric(with_cfs ? gate : Branch::not_evaluated);
+            cfs.dist_m = g.gap_m;
+        } else {
+            pfs = pfs_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m);
+            cfs = with_cfs ? cfs_metric(p, in.ego_speed_mps, o.speed_mps, in.ego_accel_mps2, g.gap_m)
+                           : unused_metric(Branch::not_evaluated);
+        }
+        const real_t score = (pick == LongitudinalPick::fsm_demand) ? fsm_demand(p, pfs.value, cfs.value) : pfs.value;
+        const bool first = (why.pfs_object == kNoObject);
+        if (first || (score > best_score) || (!(score < best_score) && (g.gap_m < best_gap))) {
+            best_score = score;
+            best_gap = g.gap_m;
+            why.pfs = pfs;
+            why.cfs = cfs;
+            why.pfs_object = static_cast<std::uint8_t>(k);
+            why.cfs_object = with_cfs ? static_cast<std::uint8_t>(k) : kNoObject;
+        }
     }
-    const PairGeometry g = pair_geometry(p, in);
-    why.overlap = g.overlap;
-    const Branch gate = threat_gate(p, g, in.ego_speed_mps, in.target_speed_mps);
-    if (gate != Branch::ramp) {
-        why.pfs = unused_metric(gate);
-        why.pfs.dist_m = g.gap_m;
-        why.cfs = unused_metric(with_cfs ? gate : Branch::not_evaluated);
-        why.cfs.dist_m = g.gap_m;
-        return;
-    }
-    why.pfs = pfs_metric(p, in.ego_speed_mps, in.target_speed_mps, g.gap_m);
-    why.cfs = with_cfs ? cfs_metric(p, in.ego_speed_mps, in.target_speed_mps, in.ego_accel_mps2, g.gap_m)
-                       : unused_metric(Branch::not_evaluated);
 }
 
 // -------------------------------------------------------- lateral metrics --
@@ -58,68 +93,136 @@ struct LateralView {
     std::int8_t escape_sign;   ///< +1 left, -1 right
     real_t speed_escape_mps;   ///< ego lateral speed in the escape direction
     real_t remaining_m;        ///< D_rem
-    bool blocked;              ///< the escape-side lane is not free
+    bool blocked;              ///< the escape side is not free (lane flag or an object in the corridor)
 };
 
-/// Escape away from the target's side (docs/models.md [decision]); latched at the trigger.
-std::int8_t candidate_escape_sign(const Params& p, const Perception& in) noexcept {
-    if (in.target_present == 1U) {
-        if (in.target_rel_y_m > R(0.0)) {
-            return -1;
-        }
-        if (in.target_rel_y_m < R(0.0)) {
-            return 1;
-        }
+/// Escape away from an object's side (docs/models.md [decision]); latched at the trigger.
+std::int8_t side_away_from(const Params& p, const Object& o) noexcept {
+    if (o.rel_y_m > R(0.0)) {
+        return -1;
+    }
+    if (o.rel_y_m < R(0.0)) {
+        return 1;
     }
     return p.escape_side_if_centred;
 }
 
-LateralView lateral_view(const Params& p, const Perception& in, std::int8_t latched_sign) noexcept {
+LateralView view_for_side(const Params& p, const Perception& in, std::int8_t side) noexcept {
     LateralView v{};
-    v.escape_sign = (latched_sign != 0) ? latched_sign : candidate_escape_sign(p, in);
-    const real_t sign = (v.escape_sign > 0) ? R(1.0) : R(-1.0);
+    v.escape_sign = side;
+    const real_t sign = (side > 0) ? R(1.0) : R(-1.0);
     const real_t y_escape = in.ego_lat_pos_m * sign;
     v.speed_escape_mps = in.ego_lat_speed_mps * sign;
     v.remaining_m = max_r(R(0.0), p.lat_clearance_m - y_escape);
-    const std::uint8_t lane_free = (v.escape_sign > 0) ? in.left_lane_free : in.right_lane_free;
-    v.blocked = (lane_free == 0U);
     return v;
 }
 
-/// PFS-LC (optional), CFS-LC positive, and the completion branch while steering.
+/// Whether a side is free for an escape (docs/models.md "Escape feasibility"): its lane flag,
+/// and no valid object in its escape corridor; the lateral threat is not an obstacle of the
+/// side away from it, and blocks the other side (`threat_counts`) if the ego would end up
+/// beside it. `blocking` gets the first object found, or kNoObject.
+bool side_free(const Params& p, const Perception& in, std::int8_t side, std::uint8_t threat, bool threat_counts,
+               std::uint8_t& blocking) noexcept {
+    blocking = kNoObject;
+    const std::uint8_t lane_free = (side > 0) ? in.left_lane_free : in.right_lane_free;
+    if (lane_free == 0U) {
+        return false;
+    }
+    const detail::ObjectSpan span = detail::valid_span(in);
+    for (std::size_t k = span.first; k < span.end; ++k) {
+        const Object& o = in.objects[k];
+        bool blocks = false;
+        if (o.valid == 0U) {
+            blocks = false;
+        } else if (static_cast<std::uint8_t>(k) == threat) {
+            blocks = threat_counts && threat_at_escape_target(p, in, o, side);
+        } else {
+            blocks = object_in_escape_corridor(p, in, o, side);
+        }
+        if (blocks) {
+            blocking = static_cast<std::uint8_t>(k);
+            return false;
+        }
+    }
+    return true;
+}
+
+/// The lateral metrics of the whole perception for a latched side (0: none latched yet):
+/// every valid object is evaluated (with the JRC gate) for its escape side (the latched
+/// one, else away from it), and the threat is the object with the largest CFS-LC, then
+/// PFS-LC, then the smaller bumper gap, then the lower index. One object: exactly the
+/// single-target metrics.
+struct LateralPick {
+    Metric pfs_lc;
+    Metric cfs_lc;
+    LateralView view;
+    std::uint8_t object;
+    std::uint8_t overlap;
+};
+
+LateralPick pick_lateral(const Setup& s, const Perception& in, std::int8_t latched_sign, bool with_pfs_lc) noexcept {
+    const Params& p = s.params;
+    LateralPick pick{};
+    pick.object = kNoObject;
+    pick.pfs_lc = unused_metric(with_pfs_lc ? Branch::no_target : Branch::not_evaluated);
+    pick.cfs_lc = unused_metric(Branch::no_target);
+    pick.view = view_for_side(p, in, (latched_sign != 0) ? latched_sign : p.escape_side_if_centred);
+    real_t best_gap = kInf;
+    const detail::ObjectSpan span = detail::valid_span(in);
+    for (std::size_t k = span.first; k < span.end; ++k) {
+        const Object& o = in.objects[k];
+        if (o.valid == 0U) {
+            continue;
+        }
+        const LateralView view = view_for_side(p, in, (latched_sign != 0) ? latched_sign : side_away_from(p, o));
+        const PairGeometry g = pair_geometry(p, in, o);
+        pick.overlap = static_cast<std::uint8_t>(pick.overlap | g.overlap);
+        const Branch gate = threat_gate(p, g, in.ego_speed_mps, o.speed_mps);
+        Metric pfs_lc = unused_metric(Branch::not_evaluated);
+        Metric cfs_lc{};
+        if (gate != Branch::ramp) {
+            cfs_lc = unused_metric(gate);
+            cfs_lc.dist_m = g.gap_m;
+            if (with_pfs_lc) {
+                pfs_lc = unused_metric(gate);
+                pfs_lc.dist_m = g.gap_m;
+            }
+        } else {
+            cfs_lc = cfs_lc_positive_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m, view.remaining_m,
+                                            view.speed_escape_mps);
+            if (with_pfs_lc) {
+                pfs_lc = pfs_lc_metric(s, in.ego_speed_mps, o.speed_mps, g.gap_m);
+            }
+        }
+        bool better = (pick.object == kNoObject) || (cfs_lc.value > pick.cfs_lc.value);
+        if (!better && !(cfs_lc.value < pick.cfs_lc.value)) {
+            better = (pfs_lc.value > pick.pfs_lc.value) || (!(pfs_lc.value < pick.pfs_lc.value) && (g.gap_m < best_gap));
+        }
+        if (better) {
+            pick.pfs_lc = pfs_lc;
+            pick.cfs_lc = cfs_lc;
+            pick.view = view;
+            pick.object = static_cast<std::uint8_t>(k);
+            best_gap = g.gap_m;
+        }
+    }
+    return pick;
+}
+
+/// The explanation's lateral fields from a pick, with the completion branch while steering.
 /// The negative (completion) branch takes precedence (docs/models.md FSM-LC); once a
 /// latched completion is under way it is the CFS-LC reported, whatever its value.
-void lateral_metrics(const Setup& s, const Perception& in, const LateralView& lat, std::uint8_t steering,
-                     bool with_pfs_lc, Explanation& why) noexcept {
-    const Params& p = s.params;
+void lateral_metrics(const Params& p, const LateralPick& pick, std::uint8_t steering, std::uint8_t blocking,
+                     Explanation& why) noexcept {
+    const LateralView& lat = pick.view;
     why.lat_remaining_m = lat.remaining_m;
     why.escape_sign = lat.escape_sign;
     why.escape_blocked = lat.blocked ? 1U : 0U;
-    why.pfs_lc = unused_metric(Branch::not_evaluated);
-    why.cfs_lc = unused_metric(Branch::no_target);
-    if (in.target_present == 1U) {
-        const PairGeometry g = pair_geometry(p, in);
-        why.overlap = g.overlap;
-        const Branch gate = threat_gate(p, g, in.ego_speed_mps, in.target_speed_mps);
-        if (gate != Branch::ramp) {
-            why.cfs_lc = unused_metric(gate);
-            why.cfs_lc.dist_m = g.gap_m;
-            if (with_pfs_lc) {
-                why.pfs_lc = unused_metric(gate);
-                why.pfs_lc.dist_m = g.gap_m;
-            }
-        } else {
-            why.cfs_lc = cfs_lc_positive_metric(p, in.ego_speed_mps, in.target_speed_mps, g.gap_m, lat.remaining_m,
-                                                lat.speed_escape_mps);
-            if (with_pfs_lc) {
-                why.pfs_lc = pfs_lc_metric(s, in.ego_speed_mps, in.target_speed_mps, g.gap_m);
-            }
-        }
-    } else if (with_pfs_lc) {
-        why.pfs_lc = unused_metric(Branch::no_target);
-    } else {
-        // no target and no PFS-LC: nothing more to fill
-    }
+    why.blocking_object = blocking;
+    why.lat_object = pick.object;
+    why.overlap = static_cast<std::uint8_t>(why.overlap | pick.overlap);
+    why.pfs_lc = pick.pfs_lc;
+    why.cfs_lc = pick.cfs_lc;
     if (steering != kSteerNone) {
         why.lat_stop_comf_m = lateral_stop_distance_m(lat.speed_escape_mps, p.a_y_comf_mps2, p.lat_jerk_mps3);
         why.lat_stop_evasive_m = lateral_stop_distance_m(lat.speed_escape_mps, p.a_y_evasive_mps2, p.lat_jerk_mps3);
@@ -216,25 +319,46 @@ void update_steering(const Params& p, const Explanation& why, const LateralView&
     }
 }
 
+/// The lateral part of a tick as FSM-LC and FSM-H see it: the pick, the escape side's
+/// feasibility, and the completion's end.
+struct LateralTick {
+    LateralPick pick;
+    std::uint8_t blocking;
+};
+
+/// The lateral view of the state's latched side (or none), its feasibility, and the explanation's
+/// lateral fields.
+template <typename LateralState>
+LateralTick lateral_tick_view(const Setup& s, const Perception& in, bool with_pfs_lc, const LateralState& state,
+                              Command& c) noexcept {
+    LateralTick t{};
+    t.pick = pick_lateral(s, in, state.escape_sign, with_pfs_lc);
+    t.pick.view.blocked = !side_free(s.params, in, t.pick.view.escape_sign, t.pick.object, false, t.blocking);
+    lateral_metrics(s.params, t.pick, state.steering, t.blocking, c.why);
+    return t;
+}
+
 /// The part of a tick that FSM-LC and FSM-H share before their reactions: the
 /// lateral view and metrics (why.pfs must already be filled: FSM-H's PFS, or
 /// not evaluated for FSM-LC), the trigger (PFS for FSM-H or PFS-LC for FSM-LC
 /// positive, or CFS-LC non-zero), the delay stages with the escape side latched
 /// at the trigger, and the phase of the delay stages (nominal when idle or reacting).
 template <typename LateralState>
-LateralView begin_lateral_tick(const Setup& s, const Perception& in, bool with_pfs_lc, LateralState& state,
+LateralTick begin_lateral_tick(const Setup& s, const Perception& in, bool with_pfs_lc, LateralState& state,
                                Command& c) noexcept {
-    const LateralView lat = lateral_view(s.params, in, state.escape_sign);
-    if (completion_latched(s.params, state.steering) && (lat.speed_escape_mps <= s.params.lat_stop_speed_mps)) {
-        state.steering = kSteerNone;  // the latched completion has brought v_y back to (almost) 0
+    if (completion_latched(s.params, state.steering)) {
+        const LateralView latched = view_for_side(s.params, in, state.escape_sign);
+        if (latched.speed_escape_mps <= s.params.lat_stop_speed_mps) {
+            state.steering = kSteerNone;  // the latched completion has brought v_y back to (almost) 0
+        }
     }
-    lateral_metrics(s, in, lat, state.steering, with_pfs_lc, c.why);
+    const LateralTick t = lateral_tick_view(s, in, with_pfs_lc, state, c);
     const bool active =
         (c.why.pfs.value > R(0.0)) || (c.why.pfs_lc.value > R(0.0)) || nonzero(c.why.cfs_lc.value);
     const std::uint8_t stage_before = state.stage;
     advance_stage(s, active, state.stage, state.stage_ticks);
     if ((stage_before == kStageIdle) && (state.stage != kStageIdle)) {
-        state.escape_sign = lat.escape_sign;  // latch the side at the trigger
+        state.escape_sign = t.pick.view.escape_sign;  // latch the side at the trigger
     }
     c.why.ticks_left = ticks_left_in_stage(s, state.stage, state.stage_ticks);
     c.ax_mps2 = R(0.0);
@@ -247,33 +371,78 @@ LateralView begin_lateral_tick(const Setup& s, const Perception& in, bool with_p
     } else {
         // idle or reacting: the caller decides
     }
-    return lat;
+    return t;
+}
+
+/// The lateral demand in the escape direction of a reacting tick, for a view that is free
+/// or under way (0 when no manoeuvre may start).
+real_t escape_demand(const Params& p, const Explanation& why, real_t pfs_lc_value, const LateralView& lat,
+                     std::uint8_t steering) noexcept {
+    const bool short_of_target =
+        (p.lat_completion_latched == 0U) || (lat.remaining_m > (p.lat_stop_speed_mps * p.dt_s));
+    if ((steering != kSteerNone) || (!lat.blocked && short_of_target)) {
+        return lateral_demand_escape(p, why, pfs_lc_value, lat, steering);
+    }
+    return R(0.0);
 }
 
 /// The steering of a reacting tick, shared by FSM-LC and FSM-H: update the
 /// steering sub-state, start a manoeuvre when the demand is positive and the
-/// escape lane is free, and return the lateral demand in the escape direction
-/// (0 when no manoeuvre is under way). FSM-H passes pfs_lc = 0, so only CFS-LC
-/// starts its manoeuvres. With the latched completion a manoeuvre starts only
-/// while the ego is short of the clearance target by more than one tick at the
-/// stop speed (lat_stop_speed_mps dt): a completion that has brought the ego to
-/// the target, up to rounding, is not followed by a new escape of a few ulps.
-real_t steer_escape(const Params& p, const Explanation& why, real_t pfs_lc_value, const LateralView& lat,
-                    std::uint8_t& steering) noexcept {
-    update_steering(p, why, lat, steering);
-    const bool short_of_target =
-        (p.lat_completion_latched == 0U) || (lat.remaining_m > (p.lat_stop_speed_mps * p.dt_s));
-    real_t a_escape = R(0.0);
-    if ((steering != kSteerNone) || (!lat.blocked && short_of_target)) {
-        a_escape = lateral_demand_escape(p, why, pfs_lc_value, lat, steering);
+/// escape side is free, and return the lateral demand in the escape direction
+/// (0 when no manoeuvre is under way). FSM-H passes with_pfs_lc = false, so only
+/// CFS-LC starts its manoeuvres. With the latched completion a manoeuvre starts
+/// only while the ego is short of the clearance target by more than one tick at
+/// the stop speed (lat_stop_speed_mps dt): a completion that has brought the ego
+/// to the target, up to rounding, is not followed by a new escape of a few ulps.
+/// When the latched side is not free and the other side is, and a manoeuvre
+/// would start there, the side changes to it [decision, docs/models.md "Escape
+/// feasibility"]; the threat counts in the other side's corridor.
+template <typename LateralState>
+real_t steer_escape(const Setup& s, const Perception& in, bool with_pfs_lc, LateralState& state, LateralTick& t,
+                    Command& c) noexcept {
+    const Params& p = s.params;
+    update_steering(p, c.why, t.pick.view, state.steering);
+    real_t a_escape = escape_demand(p, c.why, with_pfs_lc ? c.why.pfs_lc.value : R(0.0), t.pick.view, state.steering);
+    // The other side is tried only when the blocked side would start a manoeuvre if it were free.
+    const std::uint8_t other_lane_free = (t.pick.view.escape_sign > 0) ? in.right_lane_free : in.left_lane_free;
+    const bool wanted = (state.steering == kSteerNone) && t.pick.view.blocked && (other_lane_free != 0U) &&
+                        (lateral_demand_escape(p, c.why, with_pfs_lc ? c.why.pfs_lc.value : R(0.0), t.pick.view,
+                                               state.steering) > R(0.0));
+    if (wanted) {
+        const auto other = static_cast<std::int8_t>(-t.pick.view.escape_sign);
+        LateralTick alt{};
+        alt.pick = pick_lateral(s, in, other, with_pfs_lc);
+        alt.pick.view.blocked = !side_free(p, in, other, alt.pick.object, true, alt.blocking);
+        if (!alt.pick.view.blocked) {
+            Explanation why_alt = c.why;
+            lateral_metrics(p, alt.pick, state.steering, alt.blocking, why_alt);
+            const real_t a_alt = escape_demand(p, why_alt, with_pfs_lc ? why_alt.pfs_lc.value : R(0.0), alt.pick.view,
+                                               state.steering);
+            if (a_alt > R(0.0)) {
+                state.escape_sign = other;
+                t = alt;
+                c.why = why_alt;
+                a_escape = a_alt;
+            }
+        }
     }
-    if ((steering == kSteerNone) && (a_escape > R(0.0))) {
-        steering = kSteerMoving;
+    if ((state.steering == kSteerNone) && (a_escape > R(0.0))) {
+        state.steering = kSteerMoving;
     }
-    if ((steering == kSteerNone) && (p.lat_completion_latched != 0U)) {
+    if ((state.steering == kSteerNone) && (p.lat_completion_latched != 0U)) {
         a_escape = R(0.0);  // no manoeuvre under way: no lateral command
     }
     return a_escape;
+}
+
+/// Neither side is free for an escape (docs/models.md "Escape feasibility"): FSM-H then
+/// brakes like the FSM.
+bool no_side_free(const Params& p, const Perception& in, const LateralTick& t) noexcept {
+    if (!t.pick.view.blocked) {
+        return false;
+    }
+    std::uint8_t blocking = kNoObject;
+    return !side_free(p, in, static_cast<std::int8_t>(-t.pick.view.escape_sign), t.pick.object, true, blocking);
 }
 
 /// Close a tick of FSM-LC or FSM-H: count the tick in its stage.
@@ -302,7 +471,10 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
     Command c{};
     c.why.pfs_lc = unused_metric(Branch::not_evaluated);
     c.why.cfs_lc = unused_metric(Branch::not_evaluated);
-    longitudinal_metrics(p, in, true, c.why);
+    c.why.lat_object = kNoObject;
+    c.why.rule_object = kNoObject;
+    c.why.blocking_object = kNoObject;
+    longitudinal_metrics(p, in, true, LongitudinalPick::fsm_demand, c.why);
     const real_t pfs = c.why.pfs.value;
     const real_t cfs = c.why.cfs.value;
     // JRC: unsafe if PFS + CFS != 0; the reaction time counts unsafe ticks only.
@@ -317,8 +489,7 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
             c.phase = Phase::perceiving;
         } else {
             // Eq. 3: b = CFS (b_max - b_comf) + b_comf if CFS != 0, else PFS b_comf.
-            const real_t demand = (cfs > R(0.0)) ? (cfs * (p.fsm_demand_b_max_mps2 - p.b_comf_mps2) + p.b_comf_mps2)
-                                                 : (pfs * p.b_comf_mps2);
+            const real_t demand = fsm_demand(p, pfs, cfs);
             c.why.brake_demand_mps2 = demand;
             state.decel_mps2 = ramped_decel(setup, state.decel_mps2, demand);
             c.ax_mps2 = -state.decel_mps2;
@@ -347,14 +518,18 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
     } else {
         c.why.pfs = unused_metric(Branch::not_evaluated);
         c.why.cfs = unused_metric(Branch::not_evaluated);
-        const LateralView lat = begin_lateral_tick(setup, in, true, state, c);  // FSM-LC never brakes: a_x stays 0
+        c.why.pfs_object = kNoObject;
+        c.why.cfs_object = kNoObject;
+        c.why.rule_object = kNoObject;
+        LateralTick t = begin_lateral_tick(setup, in, true, state, c);  // FSM-LC never brakes: a_x stays 0
         if (state.stage == kStageReacting) {
-            const real_t a_escape = steer_escape(setup.params, c.why, c.why.pfs_lc.value, lat, state.steering);
+            // With no side free FSM-LC has nothing to do: it waits (docs/models.md "Escape feasibility").
+            const real_t a_escape = steer_escape(setup, in, true, state, t, c);
             if (state.steering != kSteerNone) {
                 c.phase = Phase::evasive;
                 state.reacted = 1U;
             }
-            c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
+            c.ay_mps2 = a_escape * ((t.pick.view.escape_sign > 0) ? R(1.0) : R(-1.0));
         }
         end_lateral_tick(state, c);
     }
@@ -367,6 +542,57 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
 
 namespace fsm_h {
 
+namespace {
+
+/// FSM-H's longitudinal command of a tick.
+struct FsmHBraking {
+    real_t demand;  ///< the deceleration asked for
+    bool brake;     ///< brake this tick
+    bool fsm_like;  ///< FSM's eq. 3 with the JRC ramp and cap (no side free)
+};
+
+/// A reacting tick (stage 3, paper Fig. 3): CFS-LC fired and a side is free: steer, braking
+/// removed at once (PFS-LC does not steer FSM-H); no side free: brake like the FSM, escalating
+/// with CFS up to b_max (eq. 3 with the JRC ramp and cap; docs/models.md "Escape feasibility");
+/// else brake with eq. 7 while PFS > 0.
+FsmHBraking fsm_h_reacting(const Setup& setup, const Perception& in, State& state, LateralTick& t, Command& c,
+                           FsmHBraking b) noexcept {
+    const Params& p = setup.params;
+    const real_t a_escape = steer_escape(setup, in, false, state, t, c);
+    if (state.steering != kSteerNone) {
+        c.phase = Phase::evasive;
+        c.ay_mps2 = a_escape * ((t.pick.view.escape_sign > 0) ? R(1.0) : R(-1.0));
+        state.decel_mps2 = R(0.0);
+        return b;
+    }
+    if (no_side_free(p, in, t)) {
+        if (c.why.pfs_object != kNoObject) {
+            const Object& o = in.objects[c.why.pfs_object];
+            const PairGeometry g = pair_geometry(p, in, o);
+            if (threat_gate(p, g, in.ego_speed_mps, o.speed_mps) == Branch::ramp) {
+                c.why.cfs = cfs_metric(p, in.ego_speed_mps, o.speed_mps, in.ego_accel_mps2, g.gap_m);
+                c.why.cfs_object = c.why.pfs_object;
+            }
+        }
+        b.demand = fsm_demand(p, c.why.pfs.value, c.why.cfs.value);
+        c.why.brake_demand_mps2 = b.demand;
+        if (b.demand > R(0.0)) {
+            c.phase = Phase::braking;
+            b.brake = true;
+            b.fsm_like = true;
+        }
+        return b;
+    }
+    if (c.why.pfs.value > R(0.0)) {
+        c.phase = Phase::braking;
+        b.brake = true;
+    }
+    // else: threat gone: nominal, no re-acceleration is commanded
+    return b;
+}
+
+}  // namespace
+
 void reset(State& state) noexcept { state = State{}; }
 
 Command step(const Setup& setup, const Perception& in, State& state) noexcept {
@@ -378,37 +604,27 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
         set_failsafe(setup, faults, c);
     } else {
         const Params& p = setup.params;
-        longitudinal_metrics(p, in, false, c.why);
-        const LateralView lat = begin_lateral_tick(setup, in, false, state, c);
+        c.why.rule_object = kNoObject;
+        longitudinal_metrics(p, in, false, LongitudinalPick::pfs, c.why);
+        LateralTick t = begin_lateral_tick(setup, in, false, state, c);
         const real_t pfs = c.why.pfs.value;
-
         // Eq. 7: a_x = -PFS b_comf (optionally with the JRC ramp and cap).
-        const real_t demand = pfs * p.b_comf_mps2;
-        c.why.brake_demand_mps2 = demand;
+        FsmHBraking b{};
+        b.demand = pfs * p.b_comf_mps2;
+        c.why.brake_demand_mps2 = b.demand;
         // Brake while checking the adjacent lane (Fig. 3).
-        bool brake = (state.stage == kStageLaneCheck);
+        b.brake = (state.stage == kStageLaneCheck);
         if (state.stage == kStageReacting) {
-            // CFS-LC fired: steer, braking removed at once (PFS-LC does not steer FSM-H).
-            const real_t a_escape = steer_escape(p, c.why, R(0.0), lat, state.steering);
-            if (state.steering != kSteerNone) {
-                c.phase = Phase::evasive;
-                c.ay_mps2 = a_escape * ((lat.escape_sign > 0) ? R(1.0) : R(-1.0));
-                state.decel_mps2 = R(0.0);
-            } else if (pfs > R(0.0)) {
-                c.phase = Phase::braking;
-                brake = true;
-            } else {
-                // threat gone: nominal, no re-acceleration is commanded
-            }
+            b = fsm_h_reacting(setup, in, state, t, c, b);
         }
-        if (brake) {
+        if (b.brake) {
             state.reacted = 1U;
-            if (p.fsm_h_brake_rise_limited != 0U) {
-                state.decel_mps2 = ramped_decel(setup, state.decel_mps2, demand);
-                c.ax_mps2 = -state.decel_mps2;
+            if (b.fsm_like || (p.fsm_h_brake_rise_limited != 0U)) {
+                state.decel_mps2 = ramped_decel(setup, state.decel_mps2, b.demand);
             } else {
-                c.ax_mps2 = -demand;
+                state.decel_mps2 = b.demand;  // eq. 7 at once; kept so that an FSM-like escalation ramps on from it
             }
+            c.ax_mps2 = -state.decel_mps2;
         }
         if (c.phase == Phase::evasive) {
             state.reacted = 1U;

@@ -120,14 +120,14 @@ Metric cfs_lc_completion_metric(const Params& p, real_t lat_remaining_m, real_t 
     return m;
 }
 
-PairGeometry pair_geometry(const Params& p, const Perception& in) noexcept {
+PairGeometry pair_geometry(const Params& p, const Perception& in, const Object& object) noexcept {
     PairGeometry g{};
     const real_t half_len_e = p.ego_length_m / R(2.0);
-    const real_t half_len_t = in.target_length_m / R(2.0);
+    const real_t half_len_t = object.length_m / R(2.0);
     const real_t half_w_e = p.ego_width_m / R(2.0);
-    const real_t half_w_t = in.target_width_m / R(2.0);
-    const real_t abs_dx = abs_r(in.target_rel_x_m);
-    const real_t abs_dy = abs_r(in.target_rel_y_m);
+    const real_t half_w_t = object.width_m / R(2.0);
+    const real_t abs_dx = abs_r(object.rel_x_m);
+    const real_t abs_dy = abs_r(object.rel_y_m);
     // JRC: d = (|dx| - 2.15) - 2.15, gross length |dx| + 2.15 + 2.15, g_y = (|dy| - 0.95) - 0.95.
     g.gap_m = (abs_dx - half_len_e) - half_len_t;
     g.gross_length_m = (abs_dx + half_len_e) + half_len_t;
@@ -139,11 +139,54 @@ PairGeometry pair_geometry(const Params& p, const Perception& in) noexcept {
     // -d|dy|/dt = -sign(dy) (v_target - v_ego). With a laterally still ego (FSM,
     // JRC) both are the JRC s = -(target lateral speed).
     const real_t ego_term = (p.lat_gate_relative != 0U) ? -in.ego_lat_speed_mps : in.ego_lat_speed_mps;
-    const real_t lat_speed_sum = in.target_lat_speed_mps + ego_term;
-    g.lat_closing_mps = (in.target_rel_y_m < R(0.0)) ? lat_speed_sum : -lat_speed_sum;
-    g.target_behind = (in.target_rel_x_m < R(0.0)) ? 1U : 0U;
+    const real_t lat_speed_sum = object.lat_speed_mps + ego_term;
+    g.lat_closing_mps = (object.rel_y_m < R(0.0)) ? lat_speed_sum : -lat_speed_sum;
+    g.target_behind = (object.rel_x_m < R(0.0)) ? 1U : 0U;
     g.overlap = ((g.gap_m < R(0.0)) && (g.lat_gap_m < R(0.0))) ? 1U : 0U;
     return g;
+}
+
+bool object_in_escape_corridor(const Params& p, const Perception& in, const Object& o, std::int8_t side) noexcept {
+    const real_t sign = (side > 0) ? R(1.0) : R(-1.0);
+    const real_t y_ego = in.ego_lat_pos_m;
+    const real_t remaining = max_r(R(0.0), p.lat_clearance_m - y_ego * sign);
+    if (!(remaining > R(0.0))) {
+        return false;  // at (or beyond) the clearance target: nothing left to sweep
+    }
+    const real_t horizon_s =
+        time_to_cover_s(remaining, in.ego_lat_speed_mps * sign, p.a_y_comf_mps2, p.lat_jerk_mps3);
+    const real_t half_w_e = p.ego_width_m / R(2.0);
+    const real_t y_target = sign * p.lat_clearance_m;
+    // The strip the ego's body enters: from its current edge on that side to its edge at the target.
+    const real_t strip_lo = (sign > R(0.0)) ? (y_ego + half_w_e) : ((y_target - half_w_e) - p.corridor_margin_lat_m);
+    const real_t strip_hi = (sign > R(0.0)) ? ((y_target + half_w_e) + p.corridor_margin_lat_m) : (y_ego - half_w_e);
+    // The object's lateral extent over the manoeuvre (lane frame: y_ego + rel_y).
+    const real_t y_o0 = y_ego + o.rel_y_m;
+    const real_t y_o1 = y_o0 + o.lat_speed_mps * horizon_s;
+    const real_t half_w_o = o.width_m / R(2.0);
+    const bool lateral = ((min_r(y_o0, y_o1) - half_w_o) < strip_hi) && ((max_r(y_o0, y_o1) + half_w_o) > strip_lo);
+    // Its longitudinal extent relative to the ego over the manoeuvre.
+    const real_t x0 = o.rel_x_m;
+    const real_t x1 = o.rel_x_m - (in.ego_speed_mps - o.speed_mps) * horizon_s;
+    const real_t reach = (p.ego_length_m / R(2.0) + o.length_m / R(2.0)) + p.corridor_margin_lon_m;
+    const bool longitudinal = (min_r(x0, x1) < reach) && (max_r(x0, x1) > -reach);
+    return lateral && longitudinal;
+}
+
+bool threat_at_escape_target(const Params& p, const Perception& in, const Object& threat, std::int8_t side) noexcept {
+    const real_t sign = (side > 0) ? R(1.0) : R(-1.0);
+    const real_t y_ego = in.ego_lat_pos_m;
+    const real_t remaining = max_r(R(0.0), p.lat_clearance_m - y_ego * sign);
+    const real_t horizon_s =
+        time_to_cover_s(remaining, in.ego_lat_speed_mps * sign, p.a_y_comf_mps2, p.lat_jerk_mps3);
+    const real_t half_w_e = p.ego_width_m / R(2.0);
+    const real_t y_target = sign * p.lat_clearance_m;
+    const real_t band_lo = (y_target - half_w_e) - p.corridor_margin_lat_m;
+    const real_t band_hi = (y_target + half_w_e) + p.corridor_margin_lat_m;
+    const real_t y_o0 = y_ego + threat.rel_y_m;
+    const real_t y_o1 = y_o0 + threat.lat_speed_mps * horizon_s;
+    const real_t half_w_o = threat.width_m / R(2.0);
+    return ((min_r(y_o0, y_o1) - half_w_o) < band_hi) && ((max_r(y_o0, y_o1) + half_w_o) > band_lo);
 }
 
 Branch threat_gate(const Params& p, const PairGeometry& g, real_t ego_speed_mps, real_t lead_speed_mps) noexcept {

@@ -36,7 +36,7 @@ struct RangeRule {
 // One row per real-valued field, in declaration order: the first failing row
 // is the one validate() names. Bounds mirror the table in params.hpp.
 // constexpr: a read-only table, not state (no mutable statics anywhere in lib/).
-constexpr std::size_t kRangeRuleCount = 34;
+constexpr std::size_t kRangeRuleCount = 36;
 constexpr std::array<RangeRule, kRangeRuleCount> kRangeRules{{
     {"dt_s", &Params::dt_s, R(1e-4), R(1.0), true, true},
     {"tau_s", &Params::tau_s, R(0.0), R(10.0), true, true},
@@ -59,6 +59,8 @@ constexpr std::array<RangeRule, kRangeRuleCount> kRangeRules{{
     {"ego_width_m", &Params::ego_width_m, R(0.0), R(5.0), false, true},
     {"gate_time_margin_s", &Params::gate_time_margin_s, R(0.0), R(10.0), true, true},
     {"failsafe_decel_mps2", &Params::failsafe_decel_mps2, R(0.0), R(20.0), true, true},
+    {"corridor_margin_lat_m", &Params::corridor_margin_lat_m, R(0.0), R(10.0), true, true},
+    {"corridor_margin_lon_m", &Params::corridor_margin_lon_m, R(0.0), R(50.0), true, true},
     {"cc_reaction_time_s", &Params::cc_reaction_time_s, R(0.0), R(10.0), true, true},
     {"cc_release_decel_mps2", &Params::cc_release_decel_mps2, R(0.0), R(20.0), true, true},
     {"cc_critical_ttc_s", &Params::cc_critical_ttc_s, R(0.0), R(100.0), false, true},

@@ -47,14 +47,19 @@ bool count_delay(std::int32_t delay_ticks, std::int32_t& unsafe_ticks, Command& 
     return true;
 }
 
-Command base_command(const RuleCheck& check, const PairGeometry* g) noexcept {
+Command base_command_of(const RuleCheck& check, std::uint8_t object, std::uint8_t overlap) noexcept {
     Command c{};
     c.why.pfs = detail::unused_metric(Branch::not_evaluated);
     c.why.cfs = detail::unused_metric(Branch::not_evaluated);
     c.why.pfs_lc = detail::unused_metric(Branch::not_evaluated);
     c.why.cfs_lc = detail::unused_metric(Branch::not_evaluated);
     c.why.rule = check;
-    c.why.overlap = (g != nullptr) ? g->overlap : 0U;
+    c.why.rule_object = object;
+    c.why.pfs_object = kNoObject;
+    c.why.cfs_object = kNoObject;
+    c.why.lat_object = kNoObject;
+    c.why.blocking_object = kNoObject;
+    c.why.overlap = overlap;
     c.ax_mps2 = R(0.0);
     c.ay_mps2 = R(0.0);
     c.phase = Phase::nominal;
@@ -85,18 +90,18 @@ real_t rss_lateral_safe_distance_m(const Params& p, real_t other_lat_speed_mps) 
 namespace {
 
 // The checks with the pair geometry computed once by the caller (target present).
-RuleCheck cc_driver_check_at(const Params& p, const Perception& in, const PairGeometry& g) noexcept {
+RuleCheck cc_driver_check_at(const Params& p, const Perception& in, const Object& o, const PairGeometry& g) noexcept {
     if (p.risk_rule == RiskRule::immediate) {
         return make_check(RuleQuantity::none, R(0.0), R(0.0), Branch::unsafe);
     }
-    if (in.target_rel_x_m < R(0.0)) {
+    if (o.rel_x_m < R(0.0)) {
         return make_check(RuleQuantity::none, R(0.0), R(0.0), Branch::gate_ahead);
     }
     if (g.lat_gap_m > R(0.0)) {
         // Not yet in the ego's path: no risk perceived (the lateral wandering has not reached the ego).
         return make_check(RuleQuantity::lat_gap_m, g.lat_gap_m, R(0.0), Branch::gate_lateral);
     }
-    const real_t ttc = abs_gap_over_du(g.gap_m, in.ego_speed_mps - in.target_speed_mps);
+    const real_t ttc = abs_gap_over_du(g.gap_m, in.ego_speed_mps - o.speed_mps);
     if (ttc > p.cc_critical_ttc_s) {
         RuleCheck c = make_check(RuleQuantity::ttc_s, ttc, p.cc_critical_ttc_s, Branch::safe);
         c.large_ttc = 1U;
@@ -105,32 +110,32 @@ RuleCheck cc_driver_check_at(const Params& p, const Perception& in, const PairGe
     return make_check(RuleQuantity::ttc_s, ttc, p.cc_critical_ttc_s, Branch::unsafe);
 }
 
-RuleCheck rss_check_at(const Params& p, const Perception& in, const PairGeometry& g) noexcept {
-    if (in.target_rel_x_m < R(0.0)) {
+RuleCheck rss_check_at(const Params& p, const Perception& in, const Object& o, const PairGeometry& g) noexcept {
+    if (o.rel_x_m < R(0.0)) {
         return make_check(RuleQuantity::none, R(0.0), R(0.0), Branch::gate_ahead);
     }
-    const real_t d_long = rss_longitudinal_safe_distance_m(p, in.ego_speed_mps, in.target_speed_mps);
+    const real_t d_long = rss_longitudinal_safe_distance_m(p, in.ego_speed_mps, o.speed_mps);
     if (!(g.gap_m < d_long)) {
         return make_check(RuleQuantity::gap_m, g.gap_m, d_long, Branch::safe);
     }
-    const real_t d_lat = rss_lateral_safe_distance_m(p, in.target_lat_speed_mps);
+    const real_t d_lat = rss_lateral_safe_distance_m(p, o.lat_speed_mps);
     if (g.lat_gap_m < d_lat) {
         return make_check(RuleQuantity::lat_gap_m, g.lat_gap_m, d_lat, Branch::unsafe);
     }
     return make_check(RuleQuantity::lat_gap_m, g.lat_gap_m, d_lat, Branch::gate_lateral);
 }
 
-RuleCheck reg157_check_at(const Params& p, const Perception& in, const PairGeometry& g) noexcept {
+RuleCheck reg157_check_at(const Params& p, const Perception& in, const Object& o, const PairGeometry& g) noexcept {
     if (p.risk_rule == RiskRule::immediate) {
         return make_check(RuleQuantity::none, R(0.0), R(0.0), Branch::unsafe);
     }
-    if (in.target_rel_x_m < R(0.0)) {
+    if (o.rel_x_m < R(0.0)) {
         return make_check(RuleQuantity::none, R(0.0), R(0.0), Branch::gate_ahead);
     }
     if (g.lat_gap_m > p.reg157_lat_safe_dist_m) {
         return make_check(RuleQuantity::lat_gap_m, g.lat_gap_m, p.reg157_lat_safe_dist_m, Branch::gate_lateral);
     }
-    const real_t du = in.ego_speed_mps - in.target_speed_mps;
+    const real_t du = in.ego_speed_mps - o.speed_mps;
     const real_t ttc = abs_gap_over_du(g.gap_m, du);
     // Reference: the time to stop the closing at reg157_decel, plus the reaction time and a 0.1 s margin.
     const real_t threshold = (du / (R(2.0) * p.reg157_decel_mps2) + p.reg157_reaction_time_s) + p.reg157_ttc_margin_s;
@@ -139,40 +144,66 @@ RuleCheck reg157_check_at(const Params& p, const Perception& in, const PairGeome
 
 enum class RefModel : std::uint8_t { cc_driver, rss, reg157 };
 
-/// The check of a model, with the geometry the step reuses for the explanation
-/// (a switch, not a function pointer: the stack budget admits no indirect calls).
-RuleCheck checked(RefModel model, const Params& p, const Perception& in, PairGeometry& g) noexcept {
-    if (in.target_present == 0U) {
-        g = PairGeometry{};
-        return no_target_check();
+/// The check of a model over every valid object (docs/models.md "Traffic: objects and target
+/// selection"): unsafe if any object's check is unsafe. The deciding object: an unsafe one,
+/// else one whose check ends on the CC driver's large TTC, else any evaluated one; among
+/// equals the smaller bumper gap, then the lower index. One object: exactly its check.
+/// (A switch, not a function pointer: the stack budget admits no indirect calls.)
+struct RulePick {
+    RuleCheck check;
+    std::uint8_t object;
+    std::uint8_t overlap;
+};
+
+RulePick checked(RefModel model, const Params& p, const Perception& in) noexcept {
+    RulePick pick{};
+    pick.check = no_target_check();
+    pick.object = kNoObject;
+    std::int32_t best_rank = -1;
+    real_t best_gap = kInf;
+    const detail::ObjectSpan span = detail::valid_span(in);
+    for (std::size_t k = span.first; k < span.end; ++k) {
+        const Object& o = in.objects[k];
+        if (o.valid == 0U) {
+            continue;
+        }
+        const PairGeometry g = pair_geometry(p, in, o);
+        pick.overlap = static_cast<std::uint8_t>(pick.overlap | g.overlap);
+        RuleCheck c{};
+        switch (model) {
+            case RefModel::cc_driver:
+                c = cc_driver_check_at(p, in, o, g);
+                break;
+            case RefModel::rss:
+                c = rss_check_at(p, in, o, g);
+                break;
+            default:
+                c = reg157_check_at(p, in, o, g);
+                break;
+        }
+        const std::int32_t rank = is_unsafe(c) ? 2 : ((c.large_ttc != 0U) ? 1 : 0);
+        if ((rank > best_rank) || ((rank == best_rank) && (g.gap_m < best_gap))) {
+            best_rank = rank;
+            best_gap = g.gap_m;
+            pick.check = c;
+            pick.object = static_cast<std::uint8_t>(k);
+        }
     }
-    g = pair_geometry(p, in);
-    switch (model) {
-        case RefModel::cc_driver:
-            return cc_driver_check_at(p, in, g);
-        case RefModel::rss:
-            return rss_check_at(p, in, g);
-        default:
-            break;
-    }
-    return reg157_check_at(p, in, g);
+    return pick;
 }
+
+Command base_command(const RulePick& pick) noexcept { return base_command_of(pick.check, pick.object, pick.overlap); }
 
 }  // namespace
 
 RuleCheck cc_driver_check(const Params& p, const Perception& in) noexcept {
-    PairGeometry g{};
-    return checked(RefModel::cc_driver, p, in, g);
+    return checked(RefModel::cc_driver, p, in).check;
 }
 
-RuleCheck rss_check(const Params& p, const Perception& in) noexcept {
-    PairGeometry g{};
-    return checked(RefModel::rss, p, in, g);
-}
+RuleCheck rss_check(const Params& p, const Perception& in) noexcept { return checked(RefModel::rss, p, in).check; }
 
 RuleCheck reg157_check(const Params& p, const Perception& in) noexcept {
-    PairGeometry g{};
-    return checked(RefModel::reg157, p, in, g);
+    return checked(RefModel::reg157, p, in).check;
 }
 
 // -------------------------------------------------------------- cc_driver --
@@ -187,9 +218,9 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
         return detail::failsafe_command(setup, faults);
     }
     const Params& p = setup.params;
-    PairGeometry g{};
-    const RuleCheck check = checked(RefModel::cc_driver, p, in, g);
-    Command c = base_command(check, &g);
+    const RulePick pick = checked(RefModel::cc_driver, p, in);
+    const RuleCheck& check = pick.check;
+    Command c = base_command(pick);
     c.why.brake_demand_mps2 = p.decel_cap_mps2;
     if (is_unsafe(check)) {
         state.reacted = 1U;
@@ -220,9 +251,9 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
         return detail::failsafe_command(setup, faults);
     }
     const Params& p = setup.params;
-    PairGeometry g{};
-    const RuleCheck check = checked(RefModel::rss, p, in, g);
-    Command c = base_command(check, &g);
+    const RulePick pick = checked(RefModel::rss, p, in);
+    const RuleCheck& check = pick.check;
+    Command c = base_command(pick);
     c.why.brake_demand_mps2 = p.decel_cap_mps2;
     if (is_unsafe(check)) {
         state.reacted = 1U;
@@ -250,9 +281,9 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
         return detail::failsafe_command(setup, faults);
     }
     const Params& p = setup.params;
-    PairGeometry g{};
-    const RuleCheck check = checked(RefModel::reg157, p, in, g);
-    Command c = base_command(check, &g);
+    const RulePick pick = checked(RefModel::reg157, p, in);
+    const RuleCheck& check = pick.check;
+    Command c = base_command(pick);
     c.why.brake_demand_mps2 = p.reg157_decel_mps2;
     if (is_unsafe(check)) {
         state.reacted = 1U;

@@ -9,8 +9,27 @@ namespace fsmh::detail {
 
 inline bool within(real_t v, real_t lo, real_t hi) noexcept { return (v >= lo) && (v <= hi); }
 
+/// Fault bits of one valid object (types.hpp table).
+inline std::uint16_t check_object(const Object& o) noexcept {
+    const bool finite = is_finite(o.rel_x_m) && is_finite(o.rel_y_m) && is_finite(o.speed_mps) &&
+                        is_finite(o.lat_speed_mps) && is_finite(o.length_m) && is_finite(o.width_m);
+    if (!finite) {
+        return fault::kTargetNonFinite;
+    }
+    if (!within(o.rel_x_m, -InputRanges::rel_x_abs_max_m, InputRanges::rel_x_abs_max_m) ||
+        !within(o.rel_y_m, -InputRanges::rel_y_abs_max_m, InputRanges::rel_y_abs_max_m) ||
+        !within(o.speed_mps, R(0.0), InputRanges::target_speed_max_mps) ||
+        !within(o.lat_speed_mps, -InputRanges::lat_speed_abs_max_mps, InputRanges::lat_speed_abs_max_mps) ||
+        !(o.length_m > R(0.0)) || (o.length_m > InputRanges::length_max_m) || !(o.width_m > R(0.0)) ||
+        (o.width_m > InputRanges::width_max_m)) {
+        return fault::kTargetRange;
+    }
+    return 0U;
+}
+
 /// Fault bits for a perception (types.hpp table). NaN fails every comparison,
-/// so finiteness is checked first and reported separately.
+/// so finiteness is checked first and reported separately. Empty object slots
+/// are not checked (their fields are ignored); their valid byte is.
 inline std::uint16_t check_perception(const Perception& in) noexcept {
     std::uint16_t faults = 0U;
     const bool ego_finite = is_finite(in.ego_speed_mps) && is_finite(in.ego_accel_mps2) &&
@@ -25,28 +44,40 @@ inline std::uint16_t check_perception(const Perception& in) noexcept {
     } else {
         // ego fine
     }
-    if ((in.target_present > 1U) || (in.left_lane_free > 1U) || (in.right_lane_free > 1U)) {
+    if ((in.left_lane_free > 1U) || (in.right_lane_free > 1U)) {
         faults |= fault::kFlags;
     }
-    if (in.target_present == 1U) {
-        const bool target_finite = is_finite(in.target_rel_x_m) && is_finite(in.target_rel_y_m) &&
-                                   is_finite(in.target_speed_mps) && is_finite(in.target_lat_speed_mps) &&
-                                   is_finite(in.target_length_m) && is_finite(in.target_width_m);
-        if (!target_finite) {
-            faults |= fault::kTargetNonFinite;
-        } else if (!within(in.target_rel_x_m, -InputRanges::rel_x_abs_max_m, InputRanges::rel_x_abs_max_m) ||
-                   !within(in.target_rel_y_m, -InputRanges::rel_y_abs_max_m, InputRanges::rel_y_abs_max_m) ||
-                   !within(in.target_speed_mps, R(0.0), InputRanges::target_speed_max_mps) ||
-                   !within(in.target_lat_speed_mps, -InputRanges::lat_speed_abs_max_mps,
-                           InputRanges::lat_speed_abs_max_mps) ||
-                   !(in.target_length_m > R(0.0)) || (in.target_length_m > InputRanges::length_max_m) ||
-                   !(in.target_width_m > R(0.0)) || (in.target_width_m > InputRanges::width_max_m)) {
-            faults |= fault::kTargetRange;
+    for (const Object& o : in.objects) {
+        if (o.valid > 1U) {
+            faults |= fault::kFlags;
+        } else if (o.valid == 1U) {
+            faults |= check_object(o);
         } else {
-            // target fine
+            // empty slot
         }
     }
     return faults;
+}
+
+/// The slots from the first to the last valid object, [first, end): every loop over the
+/// objects runs over these only (one object in slot 0: one iteration).
+struct ObjectSpan {
+    std::size_t first;
+    std::size_t end;
+};
+
+inline ObjectSpan valid_span(const Perception& in) noexcept {
+    ObjectSpan span{kMaxObjects, 0U};
+    for (std::size_t k = 0U; k < kMaxObjects; ++k) {
+        if (in.objects[k].valid != 0U) {
+            span.first = (span.first < k) ? span.first : k;
+            span.end = k + 1U;
+        }
+    }
+    if (span.end == 0U) {
+        span.first = 0U;
+    }
+    return span;
 }
 
 inline Metric unused_metric(Branch branch) noexcept {

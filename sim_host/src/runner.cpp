@@ -205,13 +205,13 @@ void CaseRunner::make_perception(std::size_t target) {
     // Sensor model: a target beyond the sensor's range is not reported. The
     // default range (500 m) exceeds every distance at which a metric can be
     // non-zero in these scenarios, so `ideal` still matches the reference.
-    in.target_present = (std::fabs(o.x[i] - e.x[i]) <= config_.sensor_range_m) ? 1U : 0U;
-    in.target_rel_x_m = static_cast<fsmh::real_t>(o.x[i] - e.x[i]);
-    in.target_rel_y_m = static_cast<fsmh::real_t>(o.y[i] - e.y[i]);
-    in.target_speed_mps = static_cast<fsmh::real_t>(o.vx[i]);
-    in.target_lat_speed_mps = static_cast<fsmh::real_t>(o.vy[i]);
-    in.target_length_m = static_cast<fsmh::real_t>(o.length_m);
-    in.target_width_m = static_cast<fsmh::real_t>(o.width_m);
+    in.objects[0].valid = (std::fabs(o.x[i] - e.x[i]) <= config_.sensor_range_m) ? 1U : 0U;
+    in.objects[0].rel_x_m = static_cast<fsmh::real_t>(o.x[i] - e.x[i]);
+    in.objects[0].rel_y_m = static_cast<fsmh::real_t>(o.y[i] - e.y[i]);
+    in.objects[0].speed_mps = static_cast<fsmh::real_t>(o.vx[i]);
+    in.objects[0].lat_speed_mps = static_cast<fsmh::real_t>(o.vy[i]);
+    in.objects[0].length_m = static_cast<fsmh::real_t>(o.length_m);
+    in.objects[0].width_m = static_cast<fsmh::real_t>(o.width_m);
     in.left_lane_free = 1U;
     in.right_lane_free = 1U;
     in_ = in;

@@ -75,14 +75,14 @@ std::string trace_csv(const std::vector<TraceRow>& rows) {
                          r.ego_ax_mps2, r.ego_ay_mps2, r.cut_x_m, r.cut_y_m, r.cut_vx_mps, r.cut_vy_mps}) {
             out += ',' + format_double(v);
         }
-        out += ',' + std::to_string(r.perception.target_present);
-        out += ',' + format_double(static_cast<double>(r.perception.target_rel_x_m));
-        out += ',' + format_double(static_cast<double>(r.perception.target_rel_y_m));
+        out += ',' + std::to_string(r.perception.objects[0].valid);
+        out += ',' + format_double(static_cast<double>(r.perception.objects[0].rel_x_m));
+        out += ',' + format_double(static_cast<double>(r.perception.objects[0].rel_y_m));
         out += ',' + format_double(static_cast<double>(r.perception.ego_accel_mps2));
         // The rest of what the controller was given (a bench client replaying the
         // trace needs every perception field): target size and adjacent lanes.
-        out += ',' + format_double(static_cast<double>(r.perception.target_length_m));
-        out += ',' + format_double(static_cast<double>(r.perception.target_width_m));
+        out += ',' + format_double(static_cast<double>(r.perception.objects[0].length_m));
+        out += ',' + format_double(static_cast<double>(r.perception.objects[0].width_m));
         out += ',' + std::to_string(r.perception.left_lane_free);
         out += ',' + std::to_string(r.perception.right_lane_free);
         out += ',' + format_double(static_cast<double>(c.ax_mps2)) + ',' +

@@ -62,13 +62,13 @@ struct World {
         in.ego_accel_mps2 = r(ego_accel);
         in.ego_lat_pos_m = r(ego_y);
         in.ego_lat_speed_mps = r(ego_vy);
-        in.target_present = 1U;
-        in.target_rel_x_m = r(gap_x);
-        in.target_rel_y_m = r(tgt_y - ego_y);
-        in.target_speed_mps = r(tgt_speed);
-        in.target_lat_speed_mps = r(tgt_vy);
-        in.target_length_m = r(4.3);
-        in.target_width_m = r(1.9);
+        in.objects[0].valid = 1U;
+        in.objects[0].rel_x_m = r(gap_x);
+        in.objects[0].rel_y_m = r(tgt_y - ego_y);
+        in.objects[0].speed_mps = r(tgt_speed);
+        in.objects[0].lat_speed_mps = r(tgt_vy);
+        in.objects[0].length_m = r(4.3);
+        in.objects[0].width_m = r(1.9);
         in.left_lane_free = left_free ? 1U : 0U;
         in.right_lane_free = right_free ? 1U : 0U;
         return in;
@@ -162,9 +162,9 @@ int main() {
             p = base.perceive();
         }
         bad[0].ego_speed_mps = std::nan("");
-        bad[1].target_rel_x_m = fsmh::kInf;
+        bad[1].objects[0].rel_x_m = fsmh::kInf;
         bad[2].ego_speed_mps = r(-1.0);
-        bad[3].target_width_m = r(0.0);
+        bad[3].objects[0].width_m = r(0.0);
         bad[4].left_lane_free = 7U;
         States st;
         st.reset();

@@ -54,12 +54,12 @@ struct Sender {
 inline fsmh::Perception cruising() {
     fsmh::Perception p{};
     p.ego_speed_mps = fsmh::R(30.0);
-    p.target_present = 1U;
-    p.target_rel_x_m = fsmh::R(80.0);
-    p.target_rel_y_m = fsmh::R(3.5);
-    p.target_speed_mps = fsmh::R(25.0);
-    p.target_length_m = fsmh::R(4.3);
-    p.target_width_m = fsmh::R(1.9);
+    p.objects[0].valid = 1U;
+    p.objects[0].rel_x_m = fsmh::R(80.0);
+    p.objects[0].rel_y_m = fsmh::R(3.5);
+    p.objects[0].speed_mps = fsmh::R(25.0);
+    p.objects[0].length_m = fsmh::R(4.3);
+    p.objects[0].width_m = fsmh::R(1.9);
     p.left_lane_free = 1U;
     p.right_lane_free = 1U;
     return p;

@@ -44,13 +44,13 @@ fsmh::Perception random_perception(std::mt19937_64& rng, double rel_x_max) {
     p.ego_accel_mps2 = uni(rng, -50.0, 50.0);
     p.ego_lat_pos_m = uni(rng, -20.0, 20.0);
     p.ego_lat_speed_mps = uni(rng, -20.0, 20.0);
-    p.target_rel_x_m = uni(rng, -rel_x_max, rel_x_max);
-    p.target_rel_y_m = uni(rng, -100.0, 100.0);
-    p.target_speed_mps = uni(rng, 0.0, 100.0);
-    p.target_lat_speed_mps = uni(rng, -20.0, 20.0);
-    p.target_length_m = uni(rng, 0.1, 30.0);
-    p.target_width_m = uni(rng, 0.1, 5.0);
-    p.target_present = bit(rng);
+    p.objects[0].rel_x_m = uni(rng, -rel_x_max, rel_x_max);
+    p.objects[0].rel_y_m = uni(rng, -100.0, 100.0);
+    p.objects[0].speed_mps = uni(rng, 0.0, 100.0);
+    p.objects[0].lat_speed_mps = uni(rng, -20.0, 20.0);
+    p.objects[0].length_m = uni(rng, 0.1, 30.0);
+    p.objects[0].width_m = uni(rng, 0.1, 5.0);
+    p.objects[0].valid = bit(rng);
     p.left_lane_free = bit(rng);
     p.right_lane_free = bit(rng);
     return p;
@@ -102,17 +102,17 @@ void check_perception(const fsmh::Perception& q, const fsmh::Perception& p) {
     CHECK_WITHIN(msg::EgoLong, EgoAccel, q.ego_accel_mps2, p.ego_accel_mps2);
     CHECK_WITHIN(msg::EgoLat, EgoLatPos, q.ego_lat_pos_m, p.ego_lat_pos_m);
     CHECK_WITHIN(msg::EgoLat, EgoLatSpeed, q.ego_lat_speed_mps, p.ego_lat_speed_mps);
-    CHECK_WITHIN(msg::TargetPos, TargetRelX, q.target_rel_x_m, p.target_rel_x_m);
-    CHECK_WITHIN(msg::TargetPos, TargetRelY, q.target_rel_y_m, p.target_rel_y_m);
-    CHECK_WITHIN(msg::TargetMotion, TargetSpeed, q.target_speed_mps, p.target_speed_mps);
-    CHECK_WITHIN(msg::TargetMotion, TargetLatSpeed, q.target_lat_speed_mps, p.target_lat_speed_mps);
-    CHECK_WITHIN(msg::TargetMotion, TargetLength, q.target_length_m, p.target_length_m);
-    CHECK_WITHIN(msg::TargetMotion, TargetWidth, q.target_width_m, p.target_width_m);
-    CHECK(q.target_present == p.target_present);
+    CHECK_WITHIN(msg::TargetPos, TargetRelX, q.objects[0].rel_x_m, p.objects[0].rel_x_m);
+    CHECK_WITHIN(msg::TargetPos, TargetRelY, q.objects[0].rel_y_m, p.objects[0].rel_y_m);
+    CHECK_WITHIN(msg::TargetMotion, TargetSpeed, q.objects[0].speed_mps, p.objects[0].speed_mps);
+    CHECK_WITHIN(msg::TargetMotion, TargetLatSpeed, q.objects[0].lat_speed_mps, p.objects[0].lat_speed_mps);
+    CHECK_WITHIN(msg::TargetMotion, TargetLength, q.objects[0].length_m, p.objects[0].length_m);
+    CHECK_WITHIN(msg::TargetMotion, TargetWidth, q.objects[0].width_m, p.objects[0].width_m);
+    CHECK(q.objects[0].valid == p.objects[0].valid);
     CHECK(q.left_lane_free == p.left_lane_free);
     CHECK(q.right_lane_free == p.right_lane_free);
-    CHECK(q.reserved0 == 0U);
-    CHECK(q.reserved1 == 0U);
+    CHECK(q.reserved[0] == 0U);
+    CHECK(q.reserved[5] == 0U);
 }
 
 }  // namespace
@@ -135,8 +135,8 @@ TEST_CASE("mapping: quantize(perception) is within half a step of every field", 
     std::mt19937_64 rng(12U);
     for (int n = 0; n < 2000; ++n) {
         fsmh::Perception p = random_perception(rng, 1000.0);
-        p.reserved0 = 7U;  // reserved fields do not travel
-        p.reserved1 = 99U;
+        p.reserved[0] = 7U;  // reserved fields do not travel
+        p.reserved[5] = 99U;
         EncodeStatus status = EncodeStatus::bad_slot;
         const fsmh::Perception q = fsmh_can::quantize(p, status);
         CHECK(status == EncodeStatus::ok);
@@ -162,37 +162,37 @@ TEST_CASE("mapping: quantize(perception) is idempotent (a second pass changes no
 
 TEST_CASE("mapping: quantize(perception) of NaN, inf and out-of-range inputs", "[mapping]") {
     fsmh::Perception p{};
-    p.target_length_m = fsmh::R(4.3);
-    p.target_width_m = fsmh::R(1.9);
+    p.objects[0].length_m = fsmh::R(4.3);
+    p.objects[0].width_m = fsmh::R(1.9);
     EncodeStatus status = EncodeStatus::ok;
     SECTION("NaN is sent as 0, status invalid") {
         p.ego_speed_mps = std::numeric_limits<real_t>::quiet_NaN();
         const fsmh::Perception q = fsmh_can::quantize(p, status);
         CHECK(status == EncodeStatus::invalid);
         CHECK(fsmh_can_test::exactly(d(q.ego_speed_mps), 0.0));
-        CHECK(d(q.target_length_m) == Approx(d(fsmh::R(4.3))).epsilon(0).margin(0));
+        CHECK(d(q.objects[0].length_m) == Approx(d(fsmh::R(4.3))).epsilon(0).margin(0));
     }
     SECTION("inf and too-large values saturate, a negative speed reads 0") {
-        p.target_rel_x_m = std::numeric_limits<real_t>::infinity();
+        p.objects[0].rel_x_m = std::numeric_limits<real_t>::infinity();
         p.ego_speed_mps = fsmh::R(-3.0);
         const fsmh::Perception q = fsmh_can::quantize(p, status);
         CHECK(status == EncodeStatus::saturated);
         CHECK(fsmh_can_test::exactly(d(q.ego_speed_mps), 0.0));
-        CHECK(d(q.target_rel_x_m) == Approx(1677.7215).margin(2e-4));
+        CHECK(d(q.objects[0].rel_x_m) == Approx(1677.7215).margin(2e-4));
     }
     SECTION("a flag of 2 saturates to 1") {
-        p.target_present = 2U;
+        p.objects[0].valid = 2U;
         const fsmh::Perception q = fsmh_can::quantize(p, status);
         CHECK(status == EncodeStatus::saturated);
-        CHECK(q.target_present == 1U);
+        CHECK(q.objects[0].valid == 1U);
     }
     SECTION("the documented input ranges fit the wire (a range fault stays detectable)") {
         p.ego_speed_mps = fsmh::R(120.0);  // > 100: still a range fault after the wire
-        p.target_length_m = fsmh::R(0.0);
+        p.objects[0].length_m = fsmh::R(0.0);
         const fsmh::Perception q = fsmh_can::quantize(p, status);
         CHECK(status == EncodeStatus::ok);
         CHECK(d(q.ego_speed_mps) == Approx(120.0).epsilon(0).margin(0));
-        CHECK(fsmh_can_test::exactly(d(q.target_length_m), 0.0));
+        CHECK(fsmh_can_test::exactly(d(q.objects[0].length_m), 0.0));
     }
 }
 
@@ -280,9 +280,9 @@ TEST_CASE("mapping: commands of the real controllers travel without NaN", "[mapp
         fsmh::reset(state, model);
         for (int n = 0; n < 500; ++n) {
             fsmh::Perception p = random_perception(rng, 200.0);
-            p.target_rel_y_m = uni(rng, -4.0, 4.0);
+            p.objects[0].rel_y_m = uni(rng, -4.0, 4.0);
             p.ego_lat_pos_m = uni(rng, -1.0, 1.0);
-            p.target_present = 1U;
+            p.objects[0].valid = 1U;
             const fsmh::Perception q = fsmh_can::quantize(p);
             const fsmh::Command c = fsmh::step(setup, q, state);
             EncodeStatus status = EncodeStatus::ok;

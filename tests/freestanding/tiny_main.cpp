@@ -85,11 +85,11 @@ long run() noexcept {
     // A slower lead close ahead in the ego lane: risk perceived at once.
     fsmh::Perception in{};
     in.ego_speed_mps = fsmh::R(25.0);
-    in.target_present = 1U;
-    in.target_rel_x_m = fsmh::R(20.0);
-    in.target_speed_mps = fsmh::R(10.0);
-    in.target_length_m = fsmh::R(4.3);
-    in.target_width_m = fsmh::R(1.9);
+    in.objects[0].valid = 1U;
+    in.objects[0].rel_x_m = fsmh::R(20.0);
+    in.objects[0].speed_mps = fsmh::R(10.0);
+    in.objects[0].length_m = fsmh::R(4.3);
+    in.objects[0].width_m = fsmh::R(1.9);
     in.left_lane_free = 1U;
     in.right_lane_free = 1U;
     fsmh::fsm::State state{};

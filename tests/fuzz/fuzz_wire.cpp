@@ -37,13 +37,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const fsmh::Perception in = fsmh_can::quantize(raw, st);
         fsmh_fuzz::require(st != fsmh_can::EncodeStatus::bad_slot);
         const fsmh::real_t fields[] = {in.ego_speed_mps, in.ego_accel_mps2, in.ego_lat_pos_m, in.ego_lat_speed_mps,
-                                       in.target_rel_x_m, in.target_rel_y_m, in.target_speed_mps,
-                                       in.target_lat_speed_mps, in.target_length_m, in.target_width_m};
+                                       in.objects[0].rel_x_m, in.objects[0].rel_y_m, in.objects[0].speed_mps,
+                                       in.objects[0].lat_speed_mps, in.objects[0].length_m, in.objects[0].width_m};
         for (const fsmh::real_t v : fields) {
             fsmh_fuzz::require(std::isfinite(static_cast<double>(v)));
         }
         // The wire carries 1-bit flags: what arrives is 0 or 1.
-        fsmh_fuzz::require((in.target_present <= 1U) && (in.left_lane_free <= 1U) && (in.right_lane_free <= 1U));
+        fsmh_fuzz::require((in.objects[0].valid <= 1U) && (in.left_lane_free <= 1U) && (in.right_lane_free <= 1U));
         const fsmh::Command c = fsmh::step(setup, in, state);
         fsmh_fuzz::check_command(setup, c);
         const fsmh::Command q = fsmh_can::quantize(c, tick);

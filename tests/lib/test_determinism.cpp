@@ -127,11 +127,11 @@ TEST_CASE("input stream is itself deterministic and varied", "[determinism]") {
         if (std::memcmp(&pa, &pc, sizeof(Perception)) != 0) {
             ++differs_from_other_seed;
         }
-        if (!std::isfinite(pa.ego_speed_mps) || !std::isfinite(pa.target_rel_x_m) ||
-            !std::isfinite(pa.target_speed_mps)) {
+        if (!std::isfinite(pa.ego_speed_mps) || !std::isfinite(pa.objects[0].rel_x_m) ||
+            !std::isfinite(pa.objects[0].speed_mps)) {
             ++non_finite;
         }
-        if (pa.target_present == 0U) {
+        if (pa.objects[0].valid == 0U) {
             ++no_target;
         }
     }

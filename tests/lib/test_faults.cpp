@@ -58,17 +58,15 @@ Perception threat() {
     in.ego_accel_mps2 = R(0.0);
     in.ego_lat_pos_m = R(0.0);
     in.ego_lat_speed_mps = R(0.0);
-    in.target_rel_x_m = R(30.0);
-    in.target_rel_y_m = R(0.0);
-    in.target_speed_mps = R(20.0);
-    in.target_lat_speed_mps = R(0.0);
-    in.target_length_m = R(4.3);
-    in.target_width_m = R(1.9);
-    in.target_present = 1U;
+    in.objects[0].rel_x_m = R(30.0);
+    in.objects[0].rel_y_m = R(0.0);
+    in.objects[0].speed_mps = R(20.0);
+    in.objects[0].lat_speed_mps = R(0.0);
+    in.objects[0].length_m = R(4.3);
+    in.objects[0].width_m = R(1.9);
+    in.objects[0].valid = 1U;
     in.left_lane_free = 1U;
     in.right_lane_free = 1U;
-    in.reserved0 = 0U;
-    in.reserved1 = 0U;
     return in;
 }
 
@@ -211,7 +209,8 @@ void expect_no_fault_everywhere(const Perception& in) {
     }
 }
 
-using RealField = real_t Perception::*;
+// A perception field: the ego's own, or one of objects[0] (the object slot the range table applies to).
+using RealField = real_t& (*)(Perception&);
 
 struct Field {
     const char* name;
@@ -219,19 +218,19 @@ struct Field {
 };
 
 const Field kEgoFields[] = {
-    {"ego_speed_mps", &Perception::ego_speed_mps},
-    {"ego_accel_mps2", &Perception::ego_accel_mps2},
-    {"ego_lat_pos_m", &Perception::ego_lat_pos_m},
-    {"ego_lat_speed_mps", &Perception::ego_lat_speed_mps},
+    {"ego_speed_mps", [](Perception& q) -> real_t& { return q.ego_speed_mps; }},
+    {"ego_accel_mps2", [](Perception& q) -> real_t& { return q.ego_accel_mps2; }},
+    {"ego_lat_pos_m", [](Perception& q) -> real_t& { return q.ego_lat_pos_m; }},
+    {"ego_lat_speed_mps", [](Perception& q) -> real_t& { return q.ego_lat_speed_mps; }},
 };
 
 const Field kTargetFields[] = {
-    {"target_rel_x_m", &Perception::target_rel_x_m},
-    {"target_rel_y_m", &Perception::target_rel_y_m},
-    {"target_speed_mps", &Perception::target_speed_mps},
-    {"target_lat_speed_mps", &Perception::target_lat_speed_mps},
-    {"target_length_m", &Perception::target_length_m},
-    {"target_width_m", &Perception::target_width_m},
+    {"objects[0].rel_x_m", [](Perception& q) -> real_t& { return q.objects[0].rel_x_m; }},
+    {"objects[0].rel_y_m", [](Perception& q) -> real_t& { return q.objects[0].rel_y_m; }},
+    {"objects[0].speed_mps", [](Perception& q) -> real_t& { return q.objects[0].speed_mps; }},
+    {"objects[0].lat_speed_mps", [](Perception& q) -> real_t& { return q.objects[0].lat_speed_mps; }},
+    {"objects[0].length_m", [](Perception& q) -> real_t& { return q.objects[0].length_m; }},
+    {"objects[0].width_m", [](Perception& q) -> real_t& { return q.objects[0].width_m; }},
 };
 
 // The types.hpp range table.
@@ -246,16 +245,16 @@ struct Range {
 };
 
 const Range kRanges[] = {
-    {"ego_speed_mps", &Perception::ego_speed_mps, 0.0, 100.0, true, true, true},               // [0, 100]
-    {"ego_accel_mps2", &Perception::ego_accel_mps2, -50.0, 50.0, true, true, true},            // [-50, 50]
-    {"ego_lat_pos_m", &Perception::ego_lat_pos_m, -20.0, 20.0, true, true, true},              // [-20, 20]
-    {"ego_lat_speed_mps", &Perception::ego_lat_speed_mps, -20.0, 20.0, true, true, true},      // [-20, 20]
-    {"target_rel_x_m", &Perception::target_rel_x_m, -1000.0, 1000.0, true, true, false},       // [-1000, 1000]
-    {"target_rel_y_m", &Perception::target_rel_y_m, -100.0, 100.0, true, true, false},         // [-100, 100]
-    {"target_speed_mps", &Perception::target_speed_mps, 0.0, 100.0, true, true, false},        // [0, 100]
-    {"target_lat_speed_mps", &Perception::target_lat_speed_mps, -20.0, 20.0, true, true, false},  // [-20, 20]
-    {"target_length_m", &Perception::target_length_m, 0.0, 30.0, false, true, false},          // (0, 30]
-    {"target_width_m", &Perception::target_width_m, 0.0, 5.0, false, true, false},             // (0, 5]
+    {"ego_speed_mps", [](Perception& q) -> real_t& { return q.ego_speed_mps; }, 0.0, 100.0, true, true, true},               // [0, 100]
+    {"ego_accel_mps2", [](Perception& q) -> real_t& { return q.ego_accel_mps2; }, -50.0, 50.0, true, true, true},            // [-50, 50]
+    {"ego_lat_pos_m", [](Perception& q) -> real_t& { return q.ego_lat_pos_m; }, -20.0, 20.0, true, true, true},              // [-20, 20]
+    {"ego_lat_speed_mps", [](Perception& q) -> real_t& { return q.ego_lat_speed_mps; }, -20.0, 20.0, true, true, true},      // [-20, 20]
+    {"objects[0].rel_x_m", [](Perception& q) -> real_t& { return q.objects[0].rel_x_m; }, -1000.0, 1000.0, true, true, false},       // [-1000, 1000]
+    {"objects[0].rel_y_m", [](Perception& q) -> real_t& { return q.objects[0].rel_y_m; }, -100.0, 100.0, true, true, false},         // [-100, 100]
+    {"objects[0].speed_mps", [](Perception& q) -> real_t& { return q.objects[0].speed_mps; }, 0.0, 100.0, true, true, false},        // [0, 100]
+    {"objects[0].lat_speed_mps", [](Perception& q) -> real_t& { return q.objects[0].lat_speed_mps; }, -20.0, 20.0, true, true, false},  // [-20, 20]
+    {"objects[0].length_m", [](Perception& q) -> real_t& { return q.objects[0].length_m; }, 0.0, 30.0, false, true, false},          // (0, 30]
+    {"objects[0].width_m", [](Perception& q) -> real_t& { return q.objects[0].width_m; }, 0.0, 5.0, false, true, false},             // (0, 5]
 };
 
 }  // namespace
@@ -268,7 +267,7 @@ TEST_CASE("faults/ego fields NaN, +inf, -inf -> kEgoNonFinite", "[faults]") {
         for (const real_t v : bad) {
             INFO(f.name << " = " << D(v));
             Perception in = threat();
-            in.*(f.field) = v;
+            f.field(in) = v;
             expect_fault_everywhere(in, fsmh::fault::kEgoNonFinite);
         }
     }
@@ -280,7 +279,7 @@ TEST_CASE("faults/target fields NaN, +inf, -inf -> kTargetNonFinite", "[faults]"
         for (const real_t v : bad) {
             INFO(f.name << " = " << D(v));
             Perception in = threat();
-            in.*(f.field) = v;
+            f.field(in) = v;
             expect_fault_everywhere(in, fsmh::fault::kTargetNonFinite);
         }
     }
@@ -296,7 +295,7 @@ TEST_CASE("faults/negative speeds", "[faults]") {
     }
     {
         Perception in = threat();
-        in.target_speed_mps = R(-1.0);
+        in.objects[0].speed_mps = R(-1.0);
         expect_fault_everywhere(in, fsmh::fault::kTargetRange);
     }
     {
@@ -318,25 +317,25 @@ TEST_CASE("faults/every range bound: just outside faults, just inside does not",
         {
             INFO(r.name << " just below: " << D(lo_out));
             Perception in = threat();
-            in.*(r.field) = lo_out;
+            r.field(in) = lo_out;
             expect_fault_everywhere(in, bit);
         }
         {
             INFO(r.name << " just above: " << D(hi_out));
             Perception in = threat();
-            in.*(r.field) = hi_out;
+            r.field(in) = hi_out;
             expect_fault_everywhere(in, bit);
         }
         {
             INFO(r.name << " at the lower bound (inside): " << D(lo_in));
             Perception in = threat();
-            in.*(r.field) = lo_in;
+            r.field(in) = lo_in;
             expect_no_fault_everywhere(in);
         }
         {
             INFO(r.name << " at the upper bound (inside): " << D(hi_in));
             Perception in = threat();
-            in.*(r.field) = hi_in;
+            r.field(in) = hi_in;
             expect_no_fault_everywhere(in);
         }
     }
@@ -347,10 +346,10 @@ TEST_CASE("faults/target dimensions <= 0", "[faults]") {
     for (const real_t v : bad) {
         INFO("dimension " << D(v));
         Perception in = threat();
-        in.target_length_m = v;
+        in.objects[0].length_m = v;
         expect_fault_everywhere(in, fsmh::fault::kTargetRange);
         in = threat();
-        in.target_width_m = v;
+        in.objects[0].width_m = v;
         expect_fault_everywhere(in, fsmh::fault::kTargetRange);
     }
 }
@@ -362,7 +361,7 @@ TEST_CASE("faults/flag bytes other than 0 or 1 -> kFlags", "[faults]") {
     for (const std::uint8_t v : bad) {
         INFO("flag value " << static_cast<int>(v));
         Perception in = threat();
-        in.target_present = v;
+        in.objects[0].valid = v;
         expect_fault_everywhere(in, fsmh::fault::kFlags);
         in = threat();
         in.left_lane_free = v;
@@ -376,7 +375,7 @@ TEST_CASE("faults/flag bytes other than 0 or 1 -> kFlags", "[faults]") {
     in.left_lane_free = 0U;
     in.right_lane_free = 0U;
     expect_no_fault_everywhere(in);
-    in.target_present = 0U;
+    in.objects[0].valid = 0U;
     expect_no_fault_everywhere(in);
 }
 
@@ -416,7 +415,7 @@ TEST_CASE("faults/Setup from invalid params -> kParams, fallback (not the params
     // an invalid Setup makes the inputs moot: bad inputs still report kParams only
     Perception bad = threat();
     bad.ego_speed_mps = kNaN;
-    bad.target_width_m = R(-1.0);
+    bad.objects[0].width_m = R(-1.0);
     bad.left_lane_free = 7U;
     for (const Kind k : kKinds) {
         run_fault_case(k, s, bad, fsmh::fault::kParams, fallback);
@@ -442,14 +441,14 @@ TEST_CASE("faults/failsafe_decel_mps2 = 0 commands ax = 0 (still phase fault)", 
 TEST_CASE("faults/several bad inputs set several bits", "[faults]") {
     Perception in = threat();
     in.ego_accel_mps2 = kNaN;        // kEgoNonFinite
-    in.target_rel_x_m = R(2000.0);   // kTargetRange
+    in.objects[0].rel_x_m = R(2000.0);   // kTargetRange
     in.right_lane_free = 2U;         // kFlags
     expect_fault_everywhere(in,
                             static_cast<std::uint16_t>(fsmh::fault::kEgoNonFinite | fsmh::fault::kTargetRange |
                                                        fsmh::fault::kFlags));
     in = threat();
     in.ego_speed_mps = R(150.0);     // kEgoRange
-    in.target_speed_mps = kNaN;      // kTargetNonFinite
+    in.objects[0].speed_mps = kNaN;      // kTargetNonFinite
     expect_fault_everywhere(in, static_cast<std::uint16_t>(fsmh::fault::kEgoRange | fsmh::fault::kTargetNonFinite));
     // ego non-finite and out of range at once: non-finite is reported (NaN fails every comparison)
     in = threat();
@@ -462,21 +461,21 @@ TEST_CASE("faults/several bad inputs set several bits", "[faults]") {
 
 TEST_CASE("faults/target_present == 0: target fields are ignored, garbage is not a fault", "[faults]") {
     Perception in = threat();
-    in.target_present = 0U;
-    in.target_rel_x_m = kNaN;
-    in.target_rel_y_m = kNaN;
-    in.target_speed_mps = kNaN;
-    in.target_lat_speed_mps = kNaN;
-    in.target_length_m = kNaN;
-    in.target_width_m = kNaN;
+    in.objects[0].valid = 0U;
+    in.objects[0].rel_x_m = kNaN;
+    in.objects[0].rel_y_m = kNaN;
+    in.objects[0].speed_mps = kNaN;
+    in.objects[0].lat_speed_mps = kNaN;
+    in.objects[0].length_m = kNaN;
+    in.objects[0].width_m = kNaN;
     expect_no_fault_everywhere(in);
     // infinities and out-of-range values likewise
-    in.target_rel_x_m = kPInf;
-    in.target_rel_y_m = -kPInf;
-    in.target_speed_mps = R(-5.0);
-    in.target_lat_speed_mps = R(1e6);
-    in.target_length_m = R(0.0);
-    in.target_width_m = R(-1.0);
+    in.objects[0].rel_x_m = kPInf;
+    in.objects[0].rel_y_m = -kPInf;
+    in.objects[0].speed_mps = R(-5.0);
+    in.objects[0].lat_speed_mps = R(1e6);
+    in.objects[0].length_m = R(0.0);
+    in.objects[0].width_m = R(-1.0);
     expect_no_fault_everywhere(in);
     // but the ego fields are still checked
     in.ego_lat_speed_mps = kNaN;

@@ -478,13 +478,13 @@ namespace {
 fsmh::Perception base_perception() {
     fsmh::Perception in{};
     in.ego_speed_mps = R(30.0);
-    in.target_present = 1U;
-    in.target_rel_x_m = R(30.0);
-    in.target_rel_y_m = R(3.5);
-    in.target_speed_mps = R(20.0);
-    in.target_lat_speed_mps = R(-1.0);
-    in.target_length_m = R(4.3);
-    in.target_width_m = R(1.9);
+    in.objects[0].valid = 1U;
+    in.objects[0].rel_x_m = R(30.0);
+    in.objects[0].rel_y_m = R(3.5);
+    in.objects[0].speed_mps = R(20.0);
+    in.objects[0].lat_speed_mps = R(-1.0);
+    in.objects[0].length_m = R(4.3);
+    in.objects[0].width_m = R(1.9);
     in.left_lane_free = 1U;
     in.right_lane_free = 1U;
     return in;
@@ -494,7 +494,7 @@ fsmh::Perception base_perception() {
 TEST_CASE("metrics/pair_geometry: cut-in from the left, closing", "[metrics][geometry]") {
     const Params p{};
     const fsmh::Perception in = base_perception();
-    const fsmh::PairGeometry g = fsmh::pair_geometry(p, in);
+    const fsmh::PairGeometry g = fsmh::pair_geometry(p, in, in.objects[0]);
     CHECK(D(g.gap_m) == near(25.7));           // (30 - 2.15) - 2.15
     CHECK(D(g.gross_length_m) == near(34.3));  // (30 + 2.15) + 2.15
     CHECK(D(g.lat_gap_m) == near(1.6));        // (3.5 - 0.95) - 0.95
@@ -510,11 +510,11 @@ TEST_CASE("metrics/pair_geometry: lateral approach speed, spec wording (default)
     // closing rate -d|dy|/dt (params.hpp). With a laterally still ego both are JRC's s.
     Params p{};
     fsmh::Perception in = base_perception();
-    in.target_rel_x_m = R(-10.0);
-    in.target_rel_y_m = R(-3.5);        // target on the right
-    in.target_lat_speed_mps = R(0.5);   // target moving left: towards the ego at 0.5
+    in.objects[0].rel_x_m = R(-10.0);
+    in.objects[0].rel_y_m = R(-3.5);        // target on the right
+    in.objects[0].lat_speed_mps = R(0.5);   // target moving left: towards the ego at 0.5
     in.ego_lat_speed_mps = R(-0.2);     // ego moving right: towards the target, i.e. "away" = -0.2
-    fsmh::PairGeometry g = fsmh::pair_geometry(p, in);
+    fsmh::PairGeometry g = fsmh::pair_geometry(p, in, in.objects[0]);
     CHECK(D(g.gap_m) == near(5.7));            // (|-10| - 2.15) - 2.15
     CHECK(D(g.gross_length_m) == near(14.3));  // 10 + 4.3
     CHECK(D(g.lat_gap_m) == near(1.6));        // (3.5 - 0.95) - 0.95
@@ -522,34 +522,34 @@ TEST_CASE("metrics/pair_geometry: lateral approach speed, spec wording (default)
     CHECK(g.target_behind == 1U);              // dx < 0
     CHECK(g.overlap == 0U);
     p.lat_gate_relative = 1U;
-    CHECK(D(fsmh::pair_geometry(p, in).lat_closing_mps) == near(0.7));  // physical: 0.5 - (-0.2) = 0.7
+    CHECK(D(fsmh::pair_geometry(p, in, in.objects[0]).lat_closing_mps) == near(0.7));  // physical: 0.5 - (-0.2) = 0.7
     // ego moving left (away from the target on its right) at 0.8:
     in.ego_lat_speed_mps = R(0.8);
     p.lat_gate_relative = 0U;
-    CHECK(D(fsmh::pair_geometry(p, in).lat_closing_mps) == near(1.3));   // spec wording: 0.5 + 0.8
+    CHECK(D(fsmh::pair_geometry(p, in, in.objects[0]).lat_closing_mps) == near(1.3));   // spec wording: 0.5 + 0.8
     p.lat_gate_relative = 1U;
-    CHECK(D(fsmh::pair_geometry(p, in).lat_closing_mps) == near(-0.3));  // physical: 0.5 - 0.8 (opening)
+    CHECK(D(fsmh::pair_geometry(p, in, in.objects[0]).lat_closing_mps) == near(-0.3));  // physical: 0.5 - 0.8 (opening)
     // laterally still ego: both give the target's approach speed (JRC s = -(target lateral speed) on the left)
     in.ego_lat_speed_mps = R(0.0);
-    in.target_rel_y_m = R(3.5);
-    in.target_lat_speed_mps = R(-0.6);
+    in.objects[0].rel_y_m = R(3.5);
+    in.objects[0].lat_speed_mps = R(-0.6);
     p.lat_gate_relative = 0U;
-    CHECK(D(fsmh::pair_geometry(p, in).lat_closing_mps) == near(0.6));
+    CHECK(D(fsmh::pair_geometry(p, in, in.objects[0]).lat_closing_mps) == near(0.6));
     p.lat_gate_relative = 1U;
-    CHECK(D(fsmh::pair_geometry(p, in).lat_closing_mps) == near(0.6));
+    CHECK(D(fsmh::pair_geometry(p, in, in.objects[0]).lat_closing_mps) == near(0.6));
 }
 
 TEST_CASE("metrics/pair_geometry: overlap needs both gaps negative; target dimensions used",
           "[metrics][geometry]") {
     Params p{};
     fsmh::Perception in = base_perception();
-    in.target_rel_x_m = R(3.0);
-    in.target_rel_y_m = R(1.0);         // target on the left
-    in.target_length_m = R(5.0);
-    in.target_width_m = R(2.0);
-    in.target_lat_speed_mps = R(0.0);
+    in.objects[0].rel_x_m = R(3.0);
+    in.objects[0].rel_y_m = R(1.0);         // target on the left
+    in.objects[0].length_m = R(5.0);
+    in.objects[0].width_m = R(2.0);
+    in.objects[0].lat_speed_mps = R(0.0);
     in.ego_lat_speed_mps = R(0.5);      // ego moving left, towards the target: "away" = -0.5
-    fsmh::PairGeometry g = fsmh::pair_geometry(p, in);
+    fsmh::PairGeometry g = fsmh::pair_geometry(p, in, in.objects[0]);
     CHECK(D(g.gap_m) == near(-1.65));          // (3 - 2.15) - 2.5
     CHECK(D(g.gross_length_m) == near(7.65));  // (3 + 2.15) + 2.5
     CHECK(D(g.lat_gap_m) == near(-0.95));      // (1 - 0.95) - 1
@@ -557,10 +557,10 @@ TEST_CASE("metrics/pair_geometry: overlap needs both gaps negative; target dimen
     CHECK(g.target_behind == 0U);
     CHECK(g.overlap == 1U);
     p.lat_gate_relative = 1U;
-    CHECK(D(fsmh::pair_geometry(p, in).lat_closing_mps) == near(0.5));  // physical: |dy| shrinks at 0.5
+    CHECK(D(fsmh::pair_geometry(p, in, in.objects[0]).lat_closing_mps) == near(0.5));  // physical: |dy| shrinks at 0.5
     // longitudinal overlap but laterally clear: no overlap
-    in.target_rel_y_m = R(3.0);  // lat gap (3 - 0.95) - 1 = 1.05
-    g = fsmh::pair_geometry(p, in);
+    in.objects[0].rel_y_m = R(3.0);  // lat gap (3 - 0.95) - 1 = 1.05
+    g = fsmh::pair_geometry(p, in, in.objects[0]);
     CHECK(D(g.lat_gap_m) == near(1.05));
     CHECK(g.overlap == 0U);
 }

@@ -36,12 +36,12 @@ Perception critical_perception() {
     Perception in{};
     in.ego_speed_mps = R(30.0);
     in.ego_accel_mps2 = R(0.0);
-    in.target_present = 1U;
-    in.target_rel_x_m = R(34.3);
-    in.target_rel_y_m = R(0.0);
-    in.target_speed_mps = R(10.0);
-    in.target_length_m = R(4.3);
-    in.target_width_m = R(1.9);
+    in.objects[0].valid = 1U;
+    in.objects[0].rel_x_m = R(34.3);
+    in.objects[0].rel_y_m = R(0.0);
+    in.objects[0].speed_mps = R(10.0);
+    in.objects[0].length_m = R(4.3);
+    in.objects[0].width_m = R(1.9);
     in.left_lane_free = 1U;
     in.right_lane_free = 1U;
     return in;
@@ -52,8 +52,8 @@ Perception critical_perception() {
 Perception braking_only_perception() {
     Perception in = critical_perception();
     in.ego_speed_mps = R(20.0);
-    in.target_speed_mps = R(20.0);
-    in.target_rel_x_m = R(14.3);
+    in.objects[0].speed_mps = R(20.0);
+    in.objects[0].rel_x_m = R(14.3);
     return in;
 }
 
@@ -163,7 +163,7 @@ TEST_CASE("FSM-H brakes with -PFS*b_comf in the ramp of PFS", "[timeline][fsm_h]
     const double S = 15.0 + 50.0 - lead + 2.0;
     const double U = 15.0 + 400.0 / 12.0 - lead;
     Perception in = braking_only_perception();
-    in.target_rel_x_m = static_cast<real_t>((S + U) / 2.0 + 2.0 + 4.3);
+    in.objects[0].rel_x_m = static_cast<real_t>((S + U) / 2.0 + 2.0 + 4.3);
     const fsmh::Setup s = prepared(R(0.1));
     const Run r = run<fsmh::fsm_h::State>(s, in, 20, fsmh::fsm_h::step);
     CHECK(r.cmds[8].why.pfs.value == Approx(0.5).margin(1e-4));
@@ -223,7 +223,7 @@ TEST_CASE("FSM counts tau on unsafe ticks only (JRC): a safe tick pauses the cou
     fsmh::fsm::State st{};
     fsmh::fsm::reset(st);
     Perception safe = critical_perception();
-    safe.target_rel_x_m = R(-50.0);  // target behind: JRC early-out, safe
+    safe.objects[0].rel_x_m = R(-50.0);  // target behind: JRC early-out, safe
     const Perception unsafe = critical_perception();
     for (int k = 0; k < 4; ++k) {
         CHECK(fsmh::fsm::step(s, unsafe, st).phase == Phase::perceiving);
@@ -255,27 +255,76 @@ TEST_CASE("Escape side is away from the target's side and latched at the trigger
     fsmh::fsm_h::State st{};
     fsmh::fsm_h::reset(st);
     Perception in = critical_perception();
-    in.target_rel_y_m = R(1.0);  // target to the left, overlapping laterally: escape right
+    in.objects[0].rel_y_m = R(1.0);  // target to the left, overlapping laterally: escape right
     Command c{};
     for (int k = 0; k < 13; ++k) {
         c = fsmh::fsm_h::step(s, in, st);
     }
-    in.target_rel_y_m = R(-0.1);  // the cut-in overshoots: the side must not flip
+    in.objects[0].rel_y_m = R(-0.1);  // the cut-in overshoots: the side must not flip
     c = fsmh::fsm_h::step(s, in, st);
     CHECK(c.phase == Phase::evasive);
     CHECK(c.why.escape_sign == -1);
     CHECK(c.ay_mps2 == Approx(-5.0).margin(kTol));
 }
 
-TEST_CASE("FSM-H does not steer into a lane that is not free: it keeps braking", "[timeline][fsm_h]") {
+TEST_CASE("FSM-H takes the other side when only it is free", "[timeline][fsm_h][traffic]") {
+    // docs/models.md "Escape feasibility": a centred target's escape side is left; with the left
+    // lane not free and the right lane free, the manoeuvre goes right. CFS-LC = 1 (gap 30 m, du 20:
+    // S = 20*0.75 + 20*t_reach > 30) gives eq. 8's a_y = 1*(5-3) + 3 = 5 m/s^2 to the right.
     const fsmh::Setup s = prepared(R(0.1));
     Perception in = critical_perception();
-    in.left_lane_free = 0U;  // escape side for a centred target is left
+    in.left_lane_free = 0U;
     const Run r = run<fsmh::fsm_h::State>(s, in, 20, fsmh::fsm_h::step);
+    CHECK(r.cmds[12].phase == Phase::lane_check);
+    CHECK(r.cmds[12].why.escape_sign == 1);  // latched left at the trigger
+    CHECK(r.cmds[12].why.escape_blocked == 1U);
+    CHECK(r.cmds[13].phase == Phase::evasive);
+    CHECK(r.cmds[13].why.escape_sign == -1);
+    CHECK(r.cmds[13].why.escape_blocked == 0U);
+    CHECK(r.cmds[13].ax_mps2 == Approx(0.0).margin(kTol));
+    CHECK(r.cmds[13].ay_mps2 == Approx(-5.0).margin(kTol));
+}
+
+TEST_CASE("FSM-H with no side free brakes like the FSM, escalating with CFS up to b_max", "[timeline][fsm_h][traffic]") {
+    // Both adjacent lanes not free. Gap 30 m, ego 30 m/s, target 10 m/s, a_e = 0 (open loop):
+    //   PFS: d' = 28 < U = 22.5 + 900/12 - 100/14 = 90.36 -> 1; lane check brakes at -PFS b_comf = -4.
+    //   CFS: a_f = 0, u1 = 30 > 10, U = 20*0.75 + 400/12 = 48.33 > 30 -> 1.
+    //   eq. 3: b = 1*(6 - 4) + 4 = 6, the JRC ramp from the lane check's 4 m/s^2: min(4 + 1.265, 7.59, 6)
+    //   = 5.265, then min(6.53, 7.59, 6) = 6, and 6 from then on.
+    const fsmh::Setup s = prepared(R(0.1));
+    Perception in = critical_perception();
+    in.left_lane_free = 0U;
+    in.right_lane_free = 0U;
+    const Run r = run<fsmh::fsm_h::State>(s, in, 20, fsmh::fsm_h::step);
+    CHECK(run_length(r, 0, Phase::perceiving) == 8);
+    CHECK(run_length(r, 8, Phase::lane_check) == 5);
+    CHECK(r.cmds[12].ax_mps2 == Approx(-4.0).margin(kTol));
     CHECK(r.cmds[13].phase == Phase::braking);
     CHECK(r.cmds[13].why.escape_blocked == 1U);
-    CHECK(r.cmds[13].ax_mps2 == Approx(-4.0).margin(kTol));
-    CHECK(r.cmds[13].ay_mps2 == Approx(0.0).margin(kTol));
+    CHECK(r.cmds[13].why.cfs.value == Approx(1.0).margin(kTol));
+    CHECK(r.cmds[13].why.cfs_object == 0U);
+    CHECK(r.cmds[13].why.brake_demand_mps2 == Approx(6.0).margin(kTol));
+    CHECK(r.cmds[13].ax_mps2 == Approx(-5.265).margin(kTol));
+    CHECK(r.cmds[14].ax_mps2 == Approx(-6.0).margin(kTol));
+    for (std::size_t k = 13; k < 20; ++k) {
+        CHECK(r.cmds[k].ay_mps2 == Approx(0.0).margin(kTol));
+        CHECK(r.cmds[k].phase == Phase::braking);
+    }
+    CHECK(r.cmds[19].ax_mps2 == Approx(-6.0).margin(kTol));
+}
+
+TEST_CASE("FSM-LC with no side free waits: no lateral command, no braking", "[timeline][fsm_lc][traffic]") {
+    const fsmh::Setup s = prepared(R(0.1));
+    Perception in = critical_perception();
+    in.left_lane_free = 0U;
+    in.right_lane_free = 0U;
+    const Run r = run<fsmh::fsm_lc::State>(s, in, 20, fsmh::fsm_lc::step);
+    for (std::size_t k = 13; k < 20; ++k) {
+        CHECK(r.cmds[k].phase == Phase::nominal);
+        CHECK(r.cmds[k].ay_mps2 == Approx(0.0).margin(kTol));
+        CHECK(r.cmds[k].ax_mps2 == Approx(0.0).margin(kTol));
+        CHECK(r.cmds[k].why.escape_blocked == 1U);
+    }
 }
 
 // ------------------------------------------------ the lateral completion --
@@ -296,10 +345,10 @@ namespace {
 
 Perception escape_world(double gap_m, double ego_y_m, double ego_vy_mps) {
     Perception in = critical_perception();
-    in.target_rel_x_m = static_cast<real_t>(gap_m + 4.3);
+    in.objects[0].rel_x_m = static_cast<real_t>(gap_m + 4.3);
     in.ego_lat_pos_m = static_cast<real_t>(ego_y_m);
     in.ego_lat_speed_mps = static_cast<real_t>(ego_vy_mps);
-    in.target_rel_y_m = static_cast<real_t>(-ego_y_m);
+    in.objects[0].rel_y_m = static_cast<real_t>(-ego_y_m);
     return in;
 }
 
@@ -467,10 +516,10 @@ TEST_CASE("Latched completion: a manoeuvre starts only when D_rem > lat_stop_spe
     //   re-evaluated completion: the 1e-4 rule does not apply, the escape starts.
     auto perception = [](double delta) {
         Perception in = critical_perception();
-        in.target_rel_x_m = R(14.3);
+        in.objects[0].rel_x_m = R(14.3);
         in.ego_lat_pos_m = static_cast<real_t>(2.2 - delta);
-        in.target_rel_y_m = static_cast<real_t>(-(2.2 - delta));
-        in.target_lat_speed_mps = R(1.0);
+        in.objects[0].rel_y_m = static_cast<real_t>(-(2.2 - delta));
+        in.objects[0].lat_speed_mps = R(1.0);
         return in;
     };
     struct Expect {

@@ -58,13 +58,13 @@ inline fsmh::Perception cut_in_perception(double ego_speed, double lead_speed, d
     in.ego_accel_mps2 = r(0.0);
     in.ego_lat_pos_m = r(0.0);
     in.ego_lat_speed_mps = r(0.0);
-    in.target_present = 1U;
-    in.target_rel_x_m = r(rel_x);
-    in.target_rel_y_m = r(rel_y);
-    in.target_speed_mps = r(lead_speed);
-    in.target_lat_speed_mps = r(lead_lat_speed);
-    in.target_length_m = r(4.3);
-    in.target_width_m = r(1.9);
+    in.objects[0].valid = 1U;
+    in.objects[0].rel_x_m = r(rel_x);
+    in.objects[0].rel_y_m = r(rel_y);
+    in.objects[0].speed_mps = r(lead_speed);
+    in.objects[0].lat_speed_mps = r(lead_lat_speed);
+    in.objects[0].length_m = r(4.3);
+    in.objects[0].width_m = r(1.9);
     in.left_lane_free = 1U;
     in.right_lane_free = 1U;
     return in;
@@ -95,25 +95,25 @@ public:
         in.ego_accel_mps2 = r(ego_accel_);
         in.ego_lat_pos_m = r(ego_y_);
         in.ego_lat_speed_mps = r(ego_vy_);
-        in.target_present = has_target_ ? 1U : 0U;
+        in.objects[0].valid = has_target_ ? 1U : 0U;
         if (has_target_) {
-            in.target_rel_x_m = r(tgt_x_ - ego_x_);
-            in.target_rel_y_m = r(tgt_y_ - ego_y_);
-            in.target_speed_mps = r(tgt_speed_);
-            in.target_lat_speed_mps = r(tgt_vy_);
-            in.target_length_m = r(tgt_len_);
-            in.target_width_m = r(tgt_wid_);
+            in.objects[0].rel_x_m = r(tgt_x_ - ego_x_);
+            in.objects[0].rel_y_m = r(tgt_y_ - ego_y_);
+            in.objects[0].speed_mps = r(tgt_speed_);
+            in.objects[0].lat_speed_mps = r(tgt_vy_);
+            in.objects[0].length_m = r(tgt_len_);
+            in.objects[0].width_m = r(tgt_wid_);
         } else if (rng_.chance(1U, 2U)) {
             // Absent target with garbage in its fields: must be ignored, not a fault.
-            in.target_rel_x_m = std::numeric_limits<real_t>::quiet_NaN();
-            in.target_width_m = r(-1.0);
+            in.objects[0].rel_x_m = std::numeric_limits<real_t>::quiet_NaN();
+            in.objects[0].width_m = r(-1.0);
         } else {
             // absent target, zeroed fields
         }
         in.left_lane_free = left_free_ ? 1U : 0U;
         in.right_lane_free = right_free_ ? 1U : 0U;
         if (rng_.chance(cfg_.dropout_permille, 1000U)) {
-            in.target_present = 0U;
+            in.objects[0].valid = 0U;
         }
         if (rng_.chance(cfg_.fault_permille, 1000U)) {
             corrupt(in);
@@ -228,13 +228,13 @@ private:
             case 1U: in.ego_accel_mps2 = bad; break;
             case 2U: in.ego_lat_pos_m = bad; break;
             case 3U: in.ego_lat_speed_mps = bad; break;
-            case 4U: in.target_rel_x_m = bad; in.target_present = 1U; break;
-            case 5U: in.target_rel_y_m = bad; in.target_present = 1U; break;
-            case 6U: in.target_speed_mps = bad; in.target_present = 1U; break;
-            case 7U: in.target_lat_speed_mps = bad; in.target_present = 1U; break;
-            case 8U: in.target_length_m = bad; in.target_present = 1U; break;
-            case 9U: in.target_width_m = r(0.0); in.target_present = 1U; break;
-            case 10U: in.target_present = static_cast<std::uint8_t>(2U + rng_.below(254U)); break;
+            case 4U: in.objects[0].rel_x_m = bad; in.objects[0].valid = 1U; break;
+            case 5U: in.objects[0].rel_y_m = bad; in.objects[0].valid = 1U; break;
+            case 6U: in.objects[0].speed_mps = bad; in.objects[0].valid = 1U; break;
+            case 7U: in.objects[0].lat_speed_mps = bad; in.objects[0].valid = 1U; break;
+            case 8U: in.objects[0].length_m = bad; in.objects[0].valid = 1U; break;
+            case 9U: in.objects[0].width_m = r(0.0); in.objects[0].valid = 1U; break;
+            case 10U: in.objects[0].valid = static_cast<std::uint8_t>(2U + rng_.below(254U)); break;
             case 11U: in.left_lane_free = static_cast<std::uint8_t>(2U + rng_.below(254U)); break;
             case 12U: in.right_lane_free = static_cast<std::uint8_t>(2U + rng_.below(254U)); break;
             default: in.ego_speed_mps = r(-0.5); break;  // negative speed

@@ -5,8 +5,8 @@
 //
 //   Perception -> EgoLong   ego_speed_mps, ego_accel_mps2
 //              -> EgoLat    ego_lat_pos_m, ego_lat_speed_mps, left_lane_free, right_lane_free
-//              -> TargetPos target_rel_x_m, target_rel_y_m, target_present
-//              -> TargetMotion target_speed_mps, target_lat_speed_mps, target_length_m, target_width_m
+//              -> TargetPos objects[0].rel_x_m, rel_y_m, valid (one object on the wire)
+//              -> TargetMotion objects[0].speed_mps, lat_speed_mps, length_m, width_m
 //              (reserved0/reserved1 do not travel: 0)
 //
 //   Command    -> Command   ax_mps2, ay_mps2, phase, faults & 0x0FFF, TickEcho = tick % 32

@@ -53,7 +53,26 @@ struct PairGeometry {
     std::uint8_t overlap;        ///< 1: gap < 0 and lat_gap < 0
 };
 
-PairGeometry pair_geometry(const Params& p, const Perception& in) noexcept;
+/// The geometry of the ego (its speeds and lateral motion from the perception) and one object.
+PairGeometry pair_geometry(const Params& p, const Perception& in, const Object& object) noexcept;
+
+/// Escape feasibility [decision, docs/models.md "Escape feasibility"]: whether object `o`
+/// occupies, or will occupy within the manoeuvre's time, the escape corridor of `side`
+/// (+1 left, -1 right). The corridor is the lateral strip the ego's body enters on its way
+/// from its lateral position to the clearance target (side * lat_clearance_m from its lane
+/// centre), widened by corridor_margin_lat_m on its far edge; the manoeuvre's time T is
+/// time_to_cover_s(D_rem, v_y, a_y_comf, J_y) from the current lateral speed (the jerk-limited
+/// kinematics, with the comfortable limit: the longer exposure). Over [0, T] the object moves at
+/// its own lateral speed and, relative to the ego, at -(u_e - u_o) longitudinally; it blocks if
+/// its lateral extent meets the strip and its longitudinal extent comes within
+/// corridor_margin_lon_m of the ego's. Nothing left to clear (D_rem = 0): false.
+bool object_in_escape_corridor(const Params& p, const Perception& in, const Object& o, std::int8_t side) noexcept;
+
+/// An escape towards the threat's own side [decision, docs/models.md "Escape feasibility"]: it is
+/// blocked when the threat's lateral extent over the manoeuvre's time meets the ego's body at the
+/// clearance target, widened by corridor_margin_lat_m on both edges (the ego would end up beside
+/// or in front of it, not clear of it).
+bool threat_at_escape_target(const Params& p, const Perception& in, const Object& threat, std::int8_t side) noexcept;
 
 /// JRC threat gate (docs/reference-simulation.md "FSM check", steps 1-2), generalised to a
 /// laterally moving ego through the approach speed of pair_geometry() [decision]:

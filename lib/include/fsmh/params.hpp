@@ -36,6 +36,8 @@
 // | lat_completion_latched   | 1 (on)   | 0 or 1        | -      | decision   |
 // | failsafe_decel_mps2      | 4.0      | [0, 20]       | m/s^2  | decision   |
 // | escape_side_if_centred   | +1 left  | -1 or +1      | -      | decision   |
+// | corridor_margin_lat_m    | 0.3      | [0, 10]       | m      | decision   |
+// | corridor_margin_lon_m    | 2.0      | [0, 50]       | m      | decision   |
 // | risk_rule                | cut_in   | enum          | -      | JRC        |
 // | cc_reaction_time_s       | 0.75     | [0, 10]       | s      | R157 A3    |
 // | cc_release_decel_mps2    | 0.4      | [0, 20]       | m/s^2  | JRC        |
@@ -117,6 +119,10 @@ struct Params {
     std::uint8_t lat_completion_latched = 1U;
 
     real_t failsafe_decel_mps2 = R(4.0);  ///< fault command: a_x = -this, a_y = 0
+
+    // --- Traffic: the escape corridor (docs/models.md "Escape feasibility") [decision].
+    real_t corridor_margin_lat_m = R(0.3);  ///< lateral margin beyond the ego's body at the clearance target
+    real_t corridor_margin_lon_m = R(2.0);  ///< longitudinal margin between the ego and an object in the corridor
     std::int8_t escape_side_if_centred = 1;  ///< +1 left, -1 right, when the target is laterally centred
 
     // --- The regulation's other reference models, as the JRC reference implements them.

@@ -14,15 +14,21 @@
 // | ego_accel_mps2         | [-50, 50]      | m/s^2 | a_e, last longitudinal acceleration     |
 // | ego_lat_pos_m          | [-20, 20]      | m     | y, from the ego's lane centre           |
 // | ego_lat_speed_mps      | [-20, 20]      | m/s   | v_y                                     |
-// | target_present         | 0 or 1         | -     | 0: no relevant target; fields ignored   |
-// | target_rel_x_m         | [-1000, 1000]  | m     | centre to centre (target - ego)         |
-// | target_rel_y_m         | [-100, 100]    | m     | centre to centre (target - ego)         |
-// | target_speed_mps       | [0, 100]       | m/s   | u_L (same-direction traffic)            |
-// | target_lat_speed_mps   | [-20, 20]      | m/s   | target's own lateral speed              |
-// | target_length_m        | (0, 30]        | m     |                                         |
-// | target_width_m         | (0, 5]         | m     |                                         |
+// | objects[k].valid       | 0 or 1         | -     | 0: slot empty, its other fields ignored |
+// | objects[k].rel_x_m     | [-1000, 1000]  | m     | centre to centre (object - ego)         |
+// | objects[k].rel_y_m     | [-100, 100]    | m     | centre to centre (object - ego)         |
+// | objects[k].speed_mps   | [0, 100]       | m/s   | u_L (same-direction traffic)            |
+// | objects[k].lat_speed_mps | [-20, 20]    | m/s   | the object's own lateral speed          |
+// | objects[k].length_m    | (0, 30]        | m     |                                         |
+// | objects[k].width_m     | (0, 5]         | m     |                                         |
 // | left_lane_free         | 0 or 1         | -     | adjacent lane available for an escape   |
 // | right_lane_free        | 0 or 1         | -     |                                         |
+//
+// Up to kMaxObjects objects, in any slots; which of them each metric evaluates
+// is decided by the library (docs/models.md "Traffic: objects and target
+// selection"). A perception with only objects[0] valid is the single-target
+// perception of the reference scenarios, and every model then behaves as it
+// did with one target.
 //
 // Overlapping footprints (a collision) are a physical state, not a fault:
 // the metrics are computed through it as the JRC reference does, and the
@@ -30,27 +36,38 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 
 #include "fsmh/scalar.hpp"
 
 namespace fsmh {
+
+/// Capacity of the object list (compile time; no allocator anywhere).
+constexpr std::size_t kMaxObjects = 8U;
+/// "No object" in the explanation's object indices.
+constexpr std::uint8_t kNoObject = 0xFFU;
+
+/// One object around the ego (another vehicle), relative to the ego's centre.
+struct Object {
+    real_t rel_x_m;        ///< centre to centre, along the ego lane (+ ahead)
+    real_t rel_y_m;        ///< centre to centre, across (+ left)
+    real_t speed_mps;      ///< longitudinal speed
+    real_t lat_speed_mps;  ///< its own lateral speed (+ left)
+    real_t length_m;
+    real_t width_m;
+    std::uint8_t valid;    ///< 1: present; 0: empty slot
+    std::array<std::uint8_t, sizeof(real_t) - 1U> reserved;  ///< zero; keeps Object free of padding
+};
 
 struct Perception {
     real_t ego_speed_mps;
     real_t ego_accel_mps2;
     real_t ego_lat_pos_m;
     real_t ego_lat_speed_mps;
-    real_t target_rel_x_m;
-    real_t target_rel_y_m;
-    real_t target_speed_mps;
-    real_t target_lat_speed_mps;
-    real_t target_length_m;
-    real_t target_width_m;
-    std::uint8_t target_present;
+    std::array<Object, kMaxObjects> objects;
     std::uint8_t left_lane_free;
     std::uint8_t right_lane_free;
-    std::uint8_t reserved0;   ///< keep 0; present so the struct has no padding
-    std::uint32_t reserved1;  ///< keep 0
+    std::array<std::uint8_t, 6> reserved;  ///< keep 0; present so the struct has no padding
 };
 
 /// Documented ranges, used by the input check and by the tests that probe each bound.
@@ -145,8 +162,15 @@ struct Explanation {
     std::int32_t ticks_left;  ///< ticks left in the current delay (tau or lane check), else 0
     std::int8_t escape_sign;  ///< +1 left, -1 right, 0 none
     std::uint8_t escape_blocked;  ///< 1: the escape-side lane is not free
-    std::uint8_t overlap;         ///< 1: footprints overlap (collision)
+    std::uint8_t overlap;         ///< 1: footprints overlap (collision) with any object
     std::uint8_t reacted;         ///< 1: a reaction has been commanded since reset
+    // Which object decided (index into Perception::objects, kNoObject: none).
+    std::uint8_t pfs_object;       ///< the object of why.pfs (and of the braking demand)
+    std::uint8_t cfs_object;       ///< the object of why.cfs
+    std::uint8_t lat_object;       ///< the threat of the lateral metrics (why.pfs_lc, why.cfs_lc)
+    std::uint8_t rule_object;      ///< the object of why.rule
+    std::uint8_t blocking_object;  ///< an object found in the escape corridor of the escape side
+    std::array<std::uint8_t, 3> reserved;  ///< zero
 };
 
 struct Command {
@@ -159,10 +183,12 @@ struct Command {
     std::uint32_t reserved1;  ///< zero; keeps Command free of padding in both scalar builds
 };
 
-static_assert(sizeof(Perception) == 10U * sizeof(real_t) + 8U, "Perception must have no padding");
+static_assert(sizeof(Object) == 7U * sizeof(real_t), "Object must have no padding");
+static_assert(sizeof(Perception) == 4U * sizeof(real_t) + kMaxObjects * sizeof(Object) + 8U,
+              "Perception must have no padding");
 static_assert(sizeof(Metric) == 5U * sizeof(real_t), "Metric must have no padding");
 static_assert(sizeof(RuleCheck) == 2U * sizeof(real_t) + 8U, "RuleCheck must have no padding");
-static_assert(sizeof(Explanation) == 4U * sizeof(Metric) + sizeof(RuleCheck) + 4U * sizeof(real_t) + 8U,
+static_assert(sizeof(Explanation) == 4U * sizeof(Metric) + sizeof(RuleCheck) + 4U * sizeof(real_t) + 16U,
               "Explanation must have no padding");
 static_assert(sizeof(Command) == 2U * sizeof(real_t) + sizeof(Explanation) + 8U,
               "Command must have no padding (determinism tests compare its bytes)");
