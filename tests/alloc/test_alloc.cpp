@@ -128,7 +128,12 @@ TEST_CASE("100,000 steps of each controller allocate nothing", "[alloc]") {
     };
     fsmh::Params ramped{};
     ramped.fsm_h_brake_rise_limited = 1U;
-    const std::array<Case, 3> cases{{{"default", fsmh::Params{}}, {"jrc", fsmh::params_jrc()}, {"fsm_h ramped", ramped}}};
+    fsmh::Params immediate = fsmh::params_jrc();
+    immediate.risk_rule = fsmh::RiskRule::immediate;
+    const std::array<Case, 4> cases{{{"default", fsmh::Params{}},
+                                     {"jrc", fsmh::params_jrc()},
+                                     {"fsm_h ramped", ramped},
+                                     {"jrc, immediate risk", immediate}}};
     for (const Case& cs : cases) {
         fsmh::Setup setup{};
         REQUIRE(fsmh::prepare(cs.params, setup).status == fsmh::Status::ok);
@@ -141,7 +146,7 @@ TEST_CASE("100,000 steps of each controller allocate nothing", "[alloc]") {
             CHECK(phase_count(r, fsmh::Phase::fault) > 0U);
             CHECK(phase_count(r, fsmh::Phase::nominal) > 0U);
             CHECK(phase_count(r, fsmh::Phase::perceiving) > 0U);
-            if ((d == Driver::fsm) || (d == Driver::any_fsm)) {
+            if (fsmh_test::brakes_only(d)) {
                 CHECK(phase_count(r, fsmh::Phase::braking) > 0U);
             } else {
                 CHECK(phase_count(r, fsmh::Phase::lane_check) > 0U);
@@ -190,6 +195,17 @@ TEST_CASE("preparing parameters and the pure functions allocate nothing", "[allo
             const fsmh::Metric m3 = fsmh::pfs_lc_metric(setup, a, b, g);
             const fsmh::Metric m4 = fsmh::cfs_lc_positive_metric(setup.params, a, b, g, fsmh::R(1.5), fsmh::R(0.5));
             const fsmh::Metric m5 = fsmh::cfs_lc_completion_metric(setup.params, fsmh::R(0.4), fsmh::R(1.0));
+            const fsmh::Perception in = fsmh_test::cut_in_perception(static_cast<double>(a), static_cast<double>(b),
+                                                                     static_cast<double>(g), 1.0, -0.5);
+            const fsmh::RuleCheck k1 = fsmh::cc_driver_check(setup.params, in);
+            const fsmh::RuleCheck k2 = fsmh::rss_check(setup.params, in);
+            const fsmh::RuleCheck k3 = fsmh::reg157_check(setup.params, in);
+            const fsmh::real_t d = fsmh::rss_longitudinal_safe_distance_m(setup.params, a, b) +
+                                   fsmh::rss_lateral_safe_distance_m(setup.params, b);
+            sink = fsmh_test::fnv1a(k1, sink);
+            sink = fsmh_test::fnv1a(k2, sink);
+            sink = fsmh_test::fnv1a(k3, sink);
+            sink = fsmh_test::fnv1a(d, sink);
             const fsmh::real_t t = fsmh::lane_change_time_s(fsmh::R(3.5), fsmh::R(3.0), fsmh::R(10.0)) +
                                    fsmh::time_to_cover_s(a, b, fsmh::R(5.0), fsmh::R(10.0)) +
                                    fsmh::lateral_stop_distance_m(b, fsmh::R(3.0), fsmh::R(10.0));
@@ -201,6 +217,8 @@ TEST_CASE("preparing parameters and the pure functions allocate nothing", "[allo
             sink = fsmh_test::fnv1a(t, sink);
         }
         sink += static_cast<std::uint64_t>(fsmh::model_name(fsmh::Model::fsm_h)[0]);
+        sink += static_cast<std::uint64_t>(fsmh::model_name(fsmh::Model::reg157)[0]);
+        sink += static_cast<std::uint64_t>(fsmh::params_for_model(fsmh::params_jrc(), fsmh::Model::cc_driver).tau_counting);
         sink += static_cast<std::uint64_t>(fsmh::phase_name(fsmh::Phase::evasive)[0]);
     }
     require_no_allocation(fsmh_alloc::counts());

@@ -1,5 +1,6 @@
-// Determinism of the three controllers and the AnyState dispatcher
-// (docs/design.md "step API": same inputs, same bits; "no statics, no globals").
+// Determinism of the six controllers (FSM, FSM-LC, FSM-H; cc_driver, rss, reg157) and the
+// AnyState dispatcher for each (docs/design.md "step API": same inputs, same bits; "no statics,
+// no globals").
 //
 // Command is padding-free (static_assert in types.hpp) and value-initialised
 // by every step(), so its bytes are its value: streams are compared with memcmp.
@@ -40,6 +41,9 @@ std::vector<NamedParams> parameter_sets() {
     ecu.dt_s = fsmh::R(0.01);
     ecu.escape_side_if_centred = -1;
     sets.push_back({"dt 0.01, right", ecu});
+    fsmh::Params immediate = fsmh::params_jrc();
+    immediate.risk_rule = fsmh::RiskRule::immediate;  // cc_driver/reg157: the reference's plain checks
+    sets.push_back({"jrc, immediate risk", immediate});
     return sets;
 }
 
@@ -160,13 +164,15 @@ TEST_CASE("two instances fed the same 10,000-tick stream give bit-identical comm
                 CHECK(count(h, fsmh::Phase::fault) > 0U);
                 CHECK(count(h, fsmh::Phase::nominal) > 0U);
                 CHECK(count(h, fsmh::Phase::perceiving) > 0U);
-                if ((d == Driver::fsm) || (d == Driver::any_fsm)) {
+                if (fsmh_test::brakes_only(d)) {
                     CHECK(count(h, fsmh::Phase::braking) > 0U);
+                    CHECK(count(h, fsmh::Phase::lane_check) == 0U);
+                    CHECK(count(h, fsmh::Phase::evasive) == 0U);
                 } else {
                     CHECK(count(h, fsmh::Phase::lane_check) > 0U);
                     CHECK(count(h, fsmh::Phase::evasive) > 0U);
                 }
-                if ((d == Driver::fsm_h) || (d == Driver::any_fsm_h)) {
+                if (fsmh_test::driver_model(d) == fsmh::Model::fsm_h) {
                     CHECK(count(h, fsmh::Phase::braking) > 0U);
                 }
             }
@@ -175,14 +181,19 @@ TEST_CASE("two instances fed the same 10,000-tick stream give bit-identical comm
 }
 
 TEST_CASE("a typed controller and the AnyState dispatcher give the same bits", "[determinism]") {
-    const fsmh::Setup setup = prepared(fsmh::Params{});
-    const std::array<std::array<Driver, 2>, 3> pairs{{{{Driver::fsm, Driver::any_fsm}},
+    const std::array<std::array<Driver, 2>, 6> pairs{{{{Driver::fsm, Driver::any_fsm}},
                                                       {{Driver::fsm_lc, Driver::any_fsm_lc}},
-                                                      {{Driver::fsm_h, Driver::any_fsm_h}}}};
-    for (const auto& pair : pairs) {
-        INFO("controller " << fsmh_test::driver_name(pair[0]));
-        const Recording rec = record(setup, pair[0], 99U, kTicks);
-        CHECK(first_difference(run(setup, pair[0], rec.inputs), run(setup, pair[1], rec.inputs)) == -1);
+                                                      {{Driver::fsm_h, Driver::any_fsm_h}},
+                                                      {{Driver::cc_driver, Driver::any_cc_driver}},
+                                                      {{Driver::rss, Driver::any_rss}},
+                                                      {{Driver::reg157, Driver::any_reg157}}}};
+    for (const NamedParams& np : parameter_sets()) {
+        const fsmh::Setup setup = prepared(np.params);
+        for (const auto& pair : pairs) {
+            INFO("params " << np.name << ", controller " << fsmh_test::driver_name(pair[0]));
+            const Recording rec = record(setup, pair[0], 99U, kTicks);
+            CHECK(first_difference(run(setup, pair[0], rec.inputs), run(setup, pair[1], rec.inputs)) == -1);
+        }
     }
 }
 
@@ -243,7 +254,7 @@ TEST_CASE("interleaved instances behave as if run separately (no hidden shared s
         }
     }
 
-    SECTION("all six controller kinds round-robin") {
+    SECTION("all twelve controller kinds round-robin") {
         std::vector<Recording> recs;
         std::vector<std::vector<Command>> alone;
         std::uint64_t seed = 100U;

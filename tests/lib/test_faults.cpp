@@ -1,5 +1,5 @@
-// Fail-safe tests of the three controllers and the AnyState dispatcher
-// (lib/include/fsmh/controllers.hpp, input ranges in types.hpp).
+// Fail-safe tests of the six controllers (FSM, FSM-LC, FSM-H; cc_driver, rss, reg157) and the
+// AnyState dispatcher for each (lib/include/fsmh/controllers.hpp, input ranges in types.hpp).
 //
 // Every class of bad input must give: phase == fault, exactly the documented
 // fault bit, ax == -failsafe_decel_mps2 (or -kFallbackFailsafeDecel when the
@@ -49,16 +49,22 @@ Setup valid_setup() {
     return s;
 }
 
-// A threatening but valid scene: ego 30 m/s, target 20 m/s 30 m ahead (gap 25.7 m) in the ego
-// lane. PFS = 1 (d' = 23.7 < U = 68.9), PFS-LC = 1 (25.7 < U = 61.3), so every model leaves
-// idle: the state moves on every valid tick.
+// A threatening but valid scene: ego 30 m/s, target 20 m/s 15 m ahead (bumper gap
+// (15 - 2.15) - 2.15 = 10.7 m) in the ego lane (lateral gap -1.9 m), so every model leaves idle
+// and the state moves on every valid tick:
+//   FSM/FSM-H  PFS = 1 (d' = 8.7 < U = 30*0.75 + 900/12 - 400/14 = 68.9)
+//   FSM-LC     PFS-LC = 1 (10.7 < U = 61.3)
+//   CC         TTC 10.7/10 = 1.07 <= 2
+//   RSS        10.7 < d_long(30, 20) = 76.68 and -1.9 < d_lat 0.8625
+//   Reg157     TTC 1.07 <= 10/12 + 0.35 + 0.1 = 1.283
+// The delays are 8 ticks (tau, CC, RSS) and 4 (Reg157), so 4 threatening ticks stay in them.
 Perception threat() {
     Perception in{};
     in.ego_speed_mps = R(30.0);
     in.ego_accel_mps2 = R(0.0);
     in.ego_lat_pos_m = R(0.0);
     in.ego_lat_speed_mps = R(0.0);
-    in.target_rel_x_m = R(30.0);
+    in.target_rel_x_m = R(15.0);
     in.target_rel_y_m = R(0.0);
     in.target_speed_mps = R(20.0);
     in.target_lat_speed_mps = R(0.0);
@@ -72,21 +78,45 @@ Perception threat() {
     return in;
 }
 
-// One controller under test: the three namespaces and the dispatcher for each model.
-enum class Kind { fsm, fsm_lc, fsm_h, any_fsm, any_fsm_lc, any_fsm_h };
-const Kind kKinds[] = {Kind::fsm, Kind::fsm_lc, Kind::fsm_h, Kind::any_fsm, Kind::any_fsm_lc, Kind::any_fsm_h};
+// One controller under test: the six namespaces and the dispatcher for each model.
+enum class Kind {
+    fsm, fsm_lc, fsm_h, cc_driver, rss, reg157,
+    any_fsm, any_fsm_lc, any_fsm_h, any_cc_driver, any_rss, any_reg157
+};
+const Kind kKinds[] = {Kind::fsm,     Kind::fsm_lc,     Kind::fsm_h,     Kind::cc_driver,     Kind::rss,
+                       Kind::reg157,  Kind::any_fsm,    Kind::any_fsm_lc, Kind::any_fsm_h,  Kind::any_cc_driver,
+                       Kind::any_rss, Kind::any_reg157};
 
 const char* kind_name(Kind k) {
     switch (k) {
         case Kind::fsm: return "fsm::step";
         case Kind::fsm_lc: return "fsm_lc::step";
         case Kind::fsm_h: return "fsm_h::step";
+        case Kind::cc_driver: return "cc_driver::step";
+        case Kind::rss: return "rss::step";
+        case Kind::reg157: return "reg157::step";
         case Kind::any_fsm: return "step(AnyState fsm)";
         case Kind::any_fsm_lc: return "step(AnyState fsm_lc)";
         case Kind::any_fsm_h: return "step(AnyState fsm_h)";
+        case Kind::any_cc_driver: return "step(AnyState cc_driver)";
+        case Kind::any_rss: return "step(AnyState rss)";
+        case Kind::any_reg157: return "step(AnyState reg157)";
         default: break;
     }
     return "?";
+}
+
+/// The model an AnyState kind dispatches to (fsm for the typed kinds, unused there).
+fsmh::Model any_model(Kind k) {
+    switch (k) {
+        case Kind::any_fsm_lc: return fsmh::Model::fsm_lc;
+        case Kind::any_fsm_h: return fsmh::Model::fsm_h;
+        case Kind::any_cc_driver: return fsmh::Model::cc_driver;
+        case Kind::any_rss: return fsmh::Model::rss;
+        case Kind::any_reg157: return fsmh::Model::reg157;
+        default: break;
+    }
+    return fsmh::Model::fsm;
 }
 
 template <typename T>
@@ -103,12 +133,10 @@ struct Runner {
         fsmh::fsm::reset(s_fsm);
         fsmh::fsm_lc::reset(s_lc);
         fsmh::fsm_h::reset(s_h);
-        switch (kind) {
-            case Kind::any_fsm: fsmh::reset(s_any, fsmh::Model::fsm); break;
-            case Kind::any_fsm_lc: fsmh::reset(s_any, fsmh::Model::fsm_lc); break;
-            case Kind::any_fsm_h: fsmh::reset(s_any, fsmh::Model::fsm_h); break;
-            default: fsmh::reset(s_any, fsmh::Model::fsm); break;
-        }
+        fsmh::cc_driver::reset(s_cc);
+        fsmh::rss::reset(s_rss);
+        fsmh::reg157::reset(s_reg);
+        fsmh::reset(s_any, any_model(kind));
     }
 
     Command step(const Setup& s, const Perception& in) {
@@ -116,6 +144,9 @@ struct Runner {
             case Kind::fsm: return fsmh::fsm::step(s, in, s_fsm);
             case Kind::fsm_lc: return fsmh::fsm_lc::step(s, in, s_lc);
             case Kind::fsm_h: return fsmh::fsm_h::step(s, in, s_h);
+            case Kind::cc_driver: return fsmh::cc_driver::step(s, in, s_cc);
+            case Kind::rss: return fsmh::rss::step(s, in, s_rss);
+            case Kind::reg157: return fsmh::reg157::step(s, in, s_reg);
             default: break;
         }
         return fsmh::step(s, in, s_any);
@@ -127,6 +158,9 @@ struct Runner {
             case Kind::fsm: return bytes_of(s_fsm);
             case Kind::fsm_lc: return bytes_of(s_lc);
             case Kind::fsm_h: return bytes_of(s_h);
+            case Kind::cc_driver: return bytes_of(s_cc);
+            case Kind::rss: return bytes_of(s_rss);
+            case Kind::reg157: return bytes_of(s_reg);
             default: break;
         }
         return bytes_of(s_any);
@@ -136,6 +170,9 @@ struct Runner {
     fsmh::fsm::State s_fsm{};
     fsmh::fsm_lc::State s_lc{};
     fsmh::fsm_h::State s_h{};
+    fsmh::cc_driver::State s_cc{};
+    fsmh::rss::State s_rss{};
+    fsmh::reg157::State s_reg{};
     fsmh::AnyState s_any{};
 };
 
@@ -165,7 +202,7 @@ void run_fault_case(Kind kind, const Setup& setup, const Perception& bad, std::u
     for (int i = 0; i < 3; ++i) {
         const Command c = r.step(good, threat());
         REQUIRE(c.faults == 0U);
-        REQUIRE(c.phase == Phase::perceiving);  // tau is 8 ticks: still perceiving
+        REQUIRE(c.phase == Phase::perceiving);  // the delays are 8 and 4 ticks: still perceiving
     }
     const std::vector<unsigned char> before = r.state_bytes();
     const Command c = r.step(setup, bad);
@@ -487,14 +524,83 @@ TEST_CASE("faults/target_present == 0: target fields are ignored, garbage is not
 
 TEST_CASE("faults/AnyState with an unknown model tag commands the fail-safe", "[faults]") {
     const Setup s = valid_setup();
-    fsmh::AnyState st{};
-    fsmh::reset(st, fsmh::Model::fsm_h);
-    st.model = static_cast<fsmh::Model>(7);
-    const std::vector<unsigned char> before = bytes_of(st);
-    const Command c = fsmh::step(s, threat(), st);
-    CHECK(c.phase == Phase::fault);
-    CHECK((c.faults & fsmh::fault::kParams) != 0U);
-    CHECK(D(c.ax_mps2) == Approx(-kFailsafe).margin(0.0));
-    CHECK(D(c.ay_mps2) == Approx(0.0).margin(0.0));
-    CHECK(std::memcmp(before.data(), bytes_of(st).data(), before.size()) == 0);
+    // 6 is the first tag past the six models (kModelCount), 7 and 255 further out.
+    for (const std::uint8_t tag : {std::uint8_t{6U}, std::uint8_t{7U}, std::uint8_t{255U}}) {
+        INFO("model tag " << static_cast<int>(tag));
+        fsmh::AnyState st{};
+        fsmh::reset(st, fsmh::Model::fsm_h);
+        st.model = static_cast<fsmh::Model>(tag);
+        const std::vector<unsigned char> before = bytes_of(st);
+        const Command c = fsmh::step(s, threat(), st);
+        CHECK(c.phase == Phase::fault);
+        CHECK((c.faults & fsmh::fault::kParams) != 0U);
+        CHECK(D(c.ax_mps2) == Approx(-kFailsafe).margin(0.0));
+        CHECK(D(c.ay_mps2) == Approx(0.0).margin(0.0));
+        CHECK(std::memcmp(before.data(), bytes_of(st).data(), before.size()) == 0);
+    }
+}
+
+TEST_CASE("faults/AnyState dispatches to each model: same command bits, only that model's state moves", "[faults]") {
+    const Setup s = valid_setup();
+    const Kind typed[] = {Kind::fsm, Kind::fsm_lc, Kind::fsm_h, Kind::cc_driver, Kind::rss, Kind::reg157};
+    const Kind any[] = {Kind::any_fsm,       Kind::any_fsm_lc, Kind::any_fsm_h,
+                        Kind::any_cc_driver, Kind::any_rss,    Kind::any_reg157};
+    for (std::size_t m = 0U; m < 6U; ++m) {
+        INFO(kind_name(any[m]));
+        Runner t(typed[m]);
+        Runner a(any[m]);
+        REQUIRE(a.s_any.model == any_model(any[m]));
+        CHECK(static_cast<std::size_t>(a.s_any.model) == m);  // Model values are 0..5 in this order
+        const fsmh::AnyState reset_state = a.s_any;
+        // 10 ticks: through the delay (4 or 8 ticks) into the reaction, then a fault, then more.
+        for (int k = 0; k < 12; ++k) {
+            Perception in = threat();
+            if (k == 9) {
+                in.ego_speed_mps = kNaN;
+            }
+            const Command ct = t.step(s, in);
+            const Command ca = a.step(s, in);
+            CHECK(std::memcmp(&ct, &ca, sizeof(Command)) == 0);
+        }
+        CHECK(a.s_any.model == reset_state.model);
+        // the selected member moved exactly as the typed state did; the others did not move
+        const fsmh::AnyState& st = a.s_any;
+        CHECK((std::memcmp(&st.fsm, &reset_state.fsm, sizeof st.fsm) == 0) == (m != 0U));
+        CHECK((std::memcmp(&st.fsm_lc, &reset_state.fsm_lc, sizeof st.fsm_lc) == 0) == (m != 1U));
+        CHECK((std::memcmp(&st.fsm_h, &reset_state.fsm_h, sizeof st.fsm_h) == 0) == (m != 2U));
+        CHECK((std::memcmp(&st.cc_driver, &reset_state.cc_driver, sizeof st.cc_driver) == 0) == (m != 3U));
+        CHECK((std::memcmp(&st.rss, &reset_state.rss, sizeof st.rss) == 0) == (m != 4U));
+        CHECK((std::memcmp(&st.reg157, &reset_state.reg157, sizeof st.reg157) == 0) == (m != 5U));
+        switch (m) {
+            case 3U: CHECK(std::memcmp(&st.cc_driver, &t.s_cc, sizeof st.cc_driver) == 0); break;
+            case 4U: CHECK(std::memcmp(&st.rss, &t.s_rss, sizeof st.rss) == 0); break;
+            case 5U: CHECK(std::memcmp(&st.reg157, &t.s_reg, sizeof st.reg157) == 0); break;
+            default: break;
+        }
+    }
+}
+
+TEST_CASE("faults/the reference models' fail-safe from inside the reaction, not only the delay", "[faults]") {
+    // After the delay (12 threatening ticks: braking), a faulted tick commands the fail-safe and
+    // leaves the deceleration and the counters as they were: the next valid tick continues the ramp.
+    const Setup s = valid_setup();
+    for (const Kind k : {Kind::cc_driver, Kind::rss, Kind::reg157}) {
+        INFO(kind_name(k));
+        Runner with_fault(k);
+        Runner without(k);
+        for (int i = 0; i < 12; ++i) {
+            const bool delay_over = i >= ((k == Kind::reg157) ? 4 : 8);
+            REQUIRE(with_fault.step(s, threat()).phase == (delay_over ? Phase::braking : Phase::perceiving));
+            (void)without.step(s, threat());
+        }
+        const std::vector<unsigned char> before = with_fault.state_bytes();
+        Perception bad = threat();
+        bad.target_width_m = R(0.0);
+        check_failsafe(with_fault.step(s, bad), fsmh::fault::kTargetRange, kFailsafe);
+        CHECK(std::memcmp(before.data(), with_fault.state_bytes().data(), before.size()) == 0);
+        const Command a = with_fault.step(s, threat());
+        const Command b = without.step(s, threat());
+        CHECK(a.phase == Phase::braking);
+        CHECK(std::memcmp(&a, &b, sizeof(Command)) == 0);
+    }
 }

@@ -13,6 +13,7 @@
 #include <limits>
 #include <string>
 
+#include "fsmh/controllers.hpp"
 #include "fsmh/kinematics.hpp"
 #include "fsmh/params.hpp"
 
@@ -91,6 +92,20 @@ const Bound kBounds[] = {
     {"ego_width_m", &Params::ego_width_m, 0.0, 5.0, false, true},                        // (0, 5]
     {"gate_time_margin_s", &Params::gate_time_margin_s, 0.0, 10.0, true, true},          // [0, 10]
     {"failsafe_decel_mps2", &Params::failsafe_decel_mps2, 0.0, 20.0, true, true},        // [0, 20]
+    // the regulation's other reference models
+    {"cc_reaction_time_s", &Params::cc_reaction_time_s, 0.0, 10.0, true, true},          // [0, 10]
+    {"cc_release_decel_mps2", &Params::cc_release_decel_mps2, 0.0, 20.0, true, true},    // [0, 20]
+    {"cc_critical_ttc_s", &Params::cc_critical_ttc_s, 0.0, 100.0, false, true},          // (0, 100]
+    {"rss_response_time_s", &Params::rss_response_time_s, 0.0, 10.0, true, true},        // [0, 10]
+    {"rss_accel_max_mps2", &Params::rss_accel_max_mps2, 0.0, 20.0, true, true},          // [0, 20]
+    {"rss_brake_min_mps2", &Params::rss_brake_min_mps2, 0.0, 20.0, false, true},         // (0, 20]
+    {"rss_lead_brake_max_mps2", &Params::rss_lead_brake_max_mps2, 0.0, 20.0, false, true},  // (0, 20]
+    {"rss_lat_accel_max_mps2", &Params::rss_lat_accel_max_mps2, 0.0, 20.0, false, true}, // (0, 20]
+    {"rss_lat_margin_m", &Params::rss_lat_margin_m, 0.0, 10.0, true, true},              // [0, 10]
+    {"reg157_reaction_time_s", &Params::reg157_reaction_time_s, 0.0, 10.0, true, true},  // [0, 10]
+    {"reg157_decel_mps2", &Params::reg157_decel_mps2, 0.0, 20.0, false, true},           // (0, 20]
+    {"reg157_lat_safe_dist_m", &Params::reg157_lat_safe_dist_m, 0.0, 10.0, true, true},  // [0, 10]
+    {"reg157_ttc_margin_s", &Params::reg157_ttc_margin_s, 0.0, 10.0, true, true},        // [0, 10]
 };
 
 // Defaults with the partners of a cross-field rule moved out of the way, so that a
@@ -145,6 +160,21 @@ TEST_CASE("params/defaults are the table's and validate ok", "[params]") {
     CHECK(p.lat_gate_relative == 0U);
     CHECK(D(p.failsafe_decel_mps2) == near(4.0));
     CHECK(p.escape_side_if_centred == 1);
+    // the regulation's other reference models
+    CHECK(p.risk_rule == fsmh::RiskRule::cut_in);
+    CHECK(D(p.cc_reaction_time_s) == near(0.75));
+    CHECK(D(p.cc_release_decel_mps2) == near(0.4));
+    CHECK(D(p.cc_critical_ttc_s) == near(2.0));
+    CHECK(D(p.rss_response_time_s) == near(0.75));
+    CHECK(D(p.rss_accel_max_mps2) == near(3.0));
+    CHECK(D(p.rss_brake_min_mps2) == near(6.0));
+    CHECK(D(p.rss_lead_brake_max_mps2) == near(6.0));
+    CHECK(D(p.rss_lat_accel_max_mps2) == near(1.0));
+    CHECK(D(p.rss_lat_margin_m) == near(0.3));
+    CHECK(D(p.reg157_reaction_time_s) == near(0.35));
+    CHECK(D(p.reg157_decel_mps2) == near(6.0));
+    CHECK(D(p.reg157_lat_safe_dist_m) == near(0.5));
+    CHECK(D(p.reg157_ttc_margin_s) == near(0.1));
 }
 
 TEST_CASE("params/params_jrc and params_paper", "[params]") {
@@ -248,8 +278,9 @@ TEST_CASE("params/validate: NaN and infinities are rejected in every field", "[p
 }
 
 TEST_CASE("params/validate: the table covers every real-valued field", "[params][ranges]") {
-    // 21 real fields in Params (count them in params.hpp); each has a row above.
-    CHECK(sizeof(kBounds) / sizeof(kBounds[0]) == 21U);
+    // 34 real fields in Params (count them in params.hpp: 21 for the fuzzy models, 13 for
+    // cc_driver, rss and reg157); each has a row above.
+    CHECK(sizeof(kBounds) / sizeof(kBounds[0]) == 34U);
 }
 
 // ======================================================= enum / flag ==
@@ -303,6 +334,19 @@ TEST_CASE("params/validate: enum and flag fields", "[params][flags]") {
         check_ok(p);
         p.escape_side_if_centred = 1;
         check_ok(p);
+    }
+    {
+        Params p{};
+        p.risk_rule = static_cast<fsmh::RiskRule>(2);
+        check_result(fsmh::validate(p), Status::out_of_range, "risk_rule");
+        p.risk_rule = static_cast<fsmh::RiskRule>(255);
+        check_result(fsmh::validate(p), Status::out_of_range, "risk_rule");
+        p.risk_rule = fsmh::RiskRule::immediate;
+        check_ok(p);
+        p.risk_rule = fsmh::RiskRule::cut_in;
+        check_ok(p);
+        CHECK(static_cast<int>(fsmh::RiskRule::cut_in) == 0);     // params.hpp: the enum's values
+        CHECK(static_cast<int>(fsmh::RiskRule::immediate) == 1);
     }
 }
 
@@ -468,6 +512,66 @@ TEST_CASE("params/validate: too_many_ticks at the corner dt = 1e-4 s, delay = 10
     CHECK(n_too_many >= 1);
 }
 
+TEST_CASE("params/validate: too_many_ticks for each reference model's delay", "[params][ticks]") {
+    // cc_driver, rss and reg157 count their delays with tau_counting (params.hpp), and validate()
+    // names the delay that does not fit. Corner: 10 s at dt = 1e-4 s.
+    struct Delay {
+        const char* name;
+        real_t Params::*field;
+        std::int32_t fsmh::Setup::*ticks;
+    };
+    const Delay delays[] = {
+        {"cc_reaction_time_s", &Params::cc_reaction_time_s, &fsmh::Setup::cc_delay_ticks},
+        {"rss_response_time_s", &Params::rss_response_time_s, &fsmh::Setup::rss_delay_ticks},
+        {"reg157_reaction_time_s", &Params::reg157_reaction_time_s, &fsmh::Setup::reg157_delay_ticks},
+    };
+    int n_too_many = 0;
+    for (const Delay& d : delays) {
+        INFO(d.name);
+        {
+            // Exact counting: double 10/1.00000000000000005e-4 -> 100000 = kMaxDelayTicks, allowed;
+            // float 10/9.99999975e-5 = 100000.0025 -> 100001: too_many_ticks.
+            Params p{};
+            p.dt_s = R(1e-4);
+            p.*(d.field) = R(10.0);
+#if defined(FSMH_SCALAR_FLOAT)
+            check_result(fsmh::validate(p), Status::too_many_ticks, d.name);
+            ++n_too_many;
+#else
+            check_result(fsmh::validate(p), Status::ok, "");
+            fsmh::Setup s{};
+            REQUIRE(fsmh::prepare(p, s).status == Status::ok);
+            CHECK(s.*(d.ticks) == 100000);
+            // lane_check_counting is not theirs: JRC counting of the lane check changes nothing here
+            p.lane_check_counting = DelayCounting::jrc_float;
+            check_result(fsmh::validate(p), Status::ok, "");
+#endif
+        }
+        {
+            // JRC counting (tau_counting): the counter loop decides; in double it runs 100001 times
+            // (10 - 100000 x 1e-4 is still > 0 by accumulated rounding), so too_many_ticks.
+            Params p{};
+            p.dt_s = R(1e-4);
+            p.tau_counting = DelayCounting::jrc_float;
+            p.*(d.field) = R(10.0);
+            const std::int64_t n = jrc_count_oracle(p.*(d.field), p.dt_s);
+            INFO("JRC count of 10 s at 1e-4 s: " << n);
+            if (n > fsmh::kMaxDelayTicks) {
+                check_result(fsmh::validate(p), Status::too_many_ticks, d.name);
+                ++n_too_many;
+            } else {
+                check_result(fsmh::validate(p), Status::ok, "");
+            }
+            // and prepare() gives an invalid Setup for it
+            fsmh::Setup s{};
+            CHECK((fsmh::prepare(p, s).status == Status::ok) == (n <= fsmh::kMaxDelayTicks));
+            CHECK((s.valid == 1U) == (n <= fsmh::kMaxDelayTicks));
+        }
+    }
+    // reachable in both builds: exact counting in float, the JRC counting in double
+    CHECK(n_too_many >= 3);
+}
+
 TEST_CASE("params/prepare: derived constants", "[params][prepare]") {
     {
         fsmh::Setup s{};
@@ -482,12 +586,19 @@ TEST_CASE("params/prepare: derived constants", "[params][prepare]") {
         // T_LC(5): tau_j 0.5, 2.5 <= 3.5: 0.5 + sqrt(0.25 + 2.8) = 2.2464249
         CHECK(D(s.t_lc_evasive_s) == near(0.5 + std::sqrt(3.05)));
         CHECK(D(s.params.tau_s) == near(0.75));
+        // exact counting: ceil(0.75/0.1) = 8, ceil(3.4999999999999996) = 4
+        CHECK(s.cc_delay_ticks == 8);
+        CHECK(s.rss_delay_ticks == 8);
+        CHECK(s.reg157_delay_ticks == 4);
     }
     {
         fsmh::Setup s{};
         check_result(fsmh::prepare(fsmh::params_jrc(), s), Status::ok, "");
         CHECK(s.tau_ticks == 8);         // JRC counting: 0.75 - 7*0.1 = 0.05 > 0 -> 8
         CHECK(s.lane_check_ticks == 5);  // lane check counts exactly in `jrc` too
+        CHECK(s.cc_delay_ticks == 8);    // JRC counting, as tau
+        CHECK(s.rss_delay_ticks == 8);
+        CHECK(s.reg157_delay_ticks == 4);  // 0.35 - 3*0.1 = 0.05 > 0 -> 4; 0.35 - 4*0.1 < 0
     }
     {
         Params p{};
@@ -505,6 +616,9 @@ TEST_CASE("params/prepare: derived constants", "[params][prepare]") {
         CHECK(s.tau_ticks == 75);         // 0.75/0.01
         CHECK(s.lane_check_ticks == 50);  // 0.5/0.01
         CHECK(D(s.decel_rise_per_tick_mps2) == near(0.1265));  // 12.65 * 0.01
+        CHECK(s.cc_delay_ticks == 75);      // 0.75/0.01
+        CHECK(s.rss_delay_ticks == 75);
+        CHECK(s.reg157_delay_ticks == 35);  // 0.35/0.01 = 35
     }
     {
         // lane width 1.62: comfort 1.62 >= 0.54 -> 0.3 + sqrt(0.09 + 6.48/3) = 0.3 + 1.5 = 1.8;
@@ -520,6 +634,9 @@ TEST_CASE("params/prepare: derived constants", "[params][prepare]") {
         CHECK(D(s.decel_rise_per_tick_mps2) == near(1.0));  // 20 * 0.05
         CHECK(s.tau_ticks == 15);                           // 0.75/0.05 = 15
         CHECK(s.lane_check_ticks == 10);                    // 0.5/0.05 = 10
+        CHECK(s.cc_delay_ticks == 15);
+        CHECK(s.rss_delay_ticks == 15);
+        CHECK(s.reg157_delay_ticks == 7);                   // 0.35/0.05 = 6.999999999999999 -> 7
     }
     {
         // tau = 0 and tau_check_lane = 0: no delay ticks
@@ -531,6 +648,66 @@ TEST_CASE("params/prepare: derived constants", "[params][prepare]") {
         CHECK(s.tau_ticks == 0);
         CHECK(s.lane_check_ticks == 0);
     }
+    {
+        // the three reference models' delays are their own fields: 0, 0.3 and 1.0 s
+        Params p{};
+        p.cc_reaction_time_s = R(0.0);
+        p.rss_response_time_s = R(0.3);   // 0.3/0.1 = 2.9999999999999996 -> 3
+        p.reg157_reaction_time_s = R(1.0);
+        fsmh::Setup s{};
+        check_result(fsmh::prepare(p, s), Status::ok, "");
+        CHECK(s.tau_ticks == 8);
+        CHECK(s.cc_delay_ticks == 0);
+        CHECK(s.rss_delay_ticks == 3);
+        CHECK(s.reg157_delay_ticks == 10);
+    }
+}
+
+TEST_CASE("params/params_for_model: the set's counting for FSM and the reference models, exact for FSM-LC/FSM-H",
+          "[params][prepare]") {
+    // controllers.hpp: the set's tau_counting applies to the braking FSM and the regulation's
+    // reference models (the reference's own counting); FSM-LC and FSM-H count exactly.
+    const fsmh::Model keeps[] = {fsmh::Model::fsm, fsmh::Model::cc_driver, fsmh::Model::rss, fsmh::Model::reg157};
+    const fsmh::Model exact[] = {fsmh::Model::fsm_lc, fsmh::Model::fsm_h};
+    for (const Params& set : {fsmh::params_jrc(), fsmh::params_paper()}) {
+        for (const fsmh::Model m : keeps) {
+            INFO(fsmh::model_name(m));
+            const Params p = fsmh::params_for_model(set, m);
+            CHECK(p.tau_counting == DelayCounting::jrc_float);
+            for (const Bound& b : kBounds) {  // nothing else changes either
+                INFO(b.name);
+                CHECK(D(p.*(b.field)) == Approx(D(set.*(b.field))).epsilon(0.0).margin(0.0));
+            }
+            CHECK(p.lane_check_counting == set.lane_check_counting);
+            CHECK(p.risk_rule == set.risk_rule);
+        }
+        for (const fsmh::Model m : exact) {
+            INFO(fsmh::model_name(m));
+            const Params p = fsmh::params_for_model(set, m);
+            CHECK(p.tau_counting == DelayCounting::exact);
+            CHECK(p.lane_check_counting == set.lane_check_counting);
+            CHECK(D(p.fsm_demand_b_max_mps2) == Approx(D(set.fsm_demand_b_max_mps2)).epsilon(0.0).margin(0.0));
+        }
+    }
+    // An exact set stays exact for every model, and the reference models' fields pass through.
+    Params exact_set{};
+    exact_set.risk_rule = fsmh::RiskRule::immediate;
+    exact_set.reg157_decel_mps2 = R(5.0);
+    for (std::uint8_t m = 0U; m < fsmh::kModelCount; ++m) {
+        const Params p = fsmh::params_for_model(exact_set, static_cast<fsmh::Model>(m));
+        CHECK(p.tau_counting == DelayCounting::exact);
+        CHECK(p.risk_rule == fsmh::RiskRule::immediate);
+        CHECK(D(p.reg157_decel_mps2) == near(5.0));
+    }
+    // With `jrc`, the delays in ticks: FSM/CC/RSS 8 (JRC), Reg157 4; FSM-H's tau 8 (exact).
+    fsmh::Setup s{};
+    REQUIRE(fsmh::prepare(fsmh::params_for_model(fsmh::params_jrc(), fsmh::Model::reg157), s).status == Status::ok);
+    CHECK(s.reg157_delay_ticks == 4);
+    CHECK(std::string(fsmh::model_name(fsmh::Model::cc_driver)) == "cc-driver");
+    CHECK(std::string(fsmh::model_name(fsmh::Model::rss)) == "rss");
+    CHECK(std::string(fsmh::model_name(fsmh::Model::reg157)) == "reg157");
+    CHECK(std::string(fsmh::model_name(static_cast<fsmh::Model>(6))) == "unknown");
+    CHECK(fsmh::kModelCount == 6U);
 }
 
 TEST_CASE("params/prepare: invalid parameters give an invalid Setup", "[params][prepare]") {

@@ -261,8 +261,12 @@ std::uint64_t fnv1a(const T& v, std::uint64_t h = 0xCBF29CE484222325ULL) noexcep
     return h;
 }
 
-/// Which controller a test drives. `any_*` goes through the AnyState dispatcher.
-enum class Driver : std::uint8_t { fsm, fsm_lc, fsm_h, any_fsm, any_fsm_lc, any_fsm_h };
+/// Which controller a test drives. `any_*` goes through the AnyState dispatcher. The values
+/// are stable (tests derive seeds and table indices from them): new drivers go at the end.
+enum class Driver : std::uint8_t {
+    fsm, fsm_lc, fsm_h, any_fsm, any_fsm_lc, any_fsm_h,
+    cc_driver, rss, reg157, any_cc_driver, any_rss, any_reg157
+};
 
 inline const char* driver_name(Driver d) noexcept {
     switch (d) {
@@ -272,10 +276,43 @@ inline const char* driver_name(Driver d) noexcept {
         case Driver::any_fsm: return "AnyState(fsm)";
         case Driver::any_fsm_lc: return "AnyState(fsm_lc)";
         case Driver::any_fsm_h: return "AnyState(fsm_h)";
+        case Driver::cc_driver: return "cc_driver";
+        case Driver::rss: return "rss";
+        case Driver::reg157: return "reg157";
+        case Driver::any_cc_driver: return "AnyState(cc_driver)";
+        case Driver::any_rss: return "AnyState(rss)";
+        case Driver::any_reg157: return "AnyState(reg157)";
         default: break;
     }
     return "?";
 }
+
+/// The model a driver runs (typed or through AnyState).
+inline fsmh::Model driver_model(Driver d) noexcept {
+    switch (d) {
+        case Driver::fsm_lc: case Driver::any_fsm_lc: return fsmh::Model::fsm_lc;
+        case Driver::fsm_h: case Driver::any_fsm_h: return fsmh::Model::fsm_h;
+        case Driver::cc_driver: case Driver::any_cc_driver: return fsmh::Model::cc_driver;
+        case Driver::rss: case Driver::any_rss: return fsmh::Model::rss;
+        case Driver::reg157: case Driver::any_reg157: return fsmh::Model::reg157;
+        default: break;
+    }
+    return fsmh::Model::fsm;
+}
+
+inline bool is_any(Driver d) noexcept {
+    return (d == Driver::any_fsm) || (d == Driver::any_fsm_lc) || (d == Driver::any_fsm_h) ||
+           (d == Driver::any_cc_driver) || (d == Driver::any_rss) || (d == Driver::any_reg157);
+}
+
+/// The regulation's reference models (cc_driver, rss, reg157): they brake, never steer.
+inline bool is_reference_model(Driver d) noexcept {
+    const fsmh::Model m = driver_model(d);
+    return (m == fsmh::Model::cc_driver) || (m == fsmh::Model::rss) || (m == fsmh::Model::reg157);
+}
+
+/// Models with a braking phase and no lateral one: FSM and the reference models.
+inline bool brakes_only(Driver d) noexcept { return (driver_model(d) == fsmh::Model::fsm) || is_reference_model(d); }
 
 /// One controller instance of any kind, stepped through one interface (plain data, no heap).
 struct Instance {
@@ -283,20 +320,24 @@ struct Instance {
     fsmh::fsm::State fsm;
     fsmh::fsm_lc::State fsm_lc;
     fsmh::fsm_h::State fsm_h;
+    fsmh::cc_driver::State cc_driver;
+    fsmh::rss::State rss;
+    fsmh::reg157::State reg157;
     fsmh::AnyState any;
 
-    explicit Instance(Driver d) noexcept : driver(d), fsm{}, fsm_lc{}, fsm_h{}, any{} { reset(); }
+    explicit Instance(Driver d) noexcept
+        : driver(d), fsm{}, fsm_lc{}, fsm_h{}, cc_driver{}, rss{}, reg157{}, any{} {
+        reset();
+    }
 
     void reset() noexcept {
         fsmh::fsm::reset(fsm);
         fsmh::fsm_lc::reset(fsm_lc);
         fsmh::fsm_h::reset(fsm_h);
-        switch (driver) {
-            case Driver::any_fsm: fsmh::reset(any, fsmh::Model::fsm); break;
-            case Driver::any_fsm_lc: fsmh::reset(any, fsmh::Model::fsm_lc); break;
-            case Driver::any_fsm_h: fsmh::reset(any, fsmh::Model::fsm_h); break;
-            default: fsmh::reset(any, fsmh::Model::fsm); break;
-        }
+        fsmh::cc_driver::reset(cc_driver);
+        fsmh::rss::reset(rss);
+        fsmh::reg157::reset(reg157);
+        fsmh::reset(any, is_any(driver) ? driver_model(driver) : fsmh::Model::fsm);
     }
 
     fsmh::Command step(const fsmh::Setup& s, const fsmh::Perception& in) noexcept {
@@ -304,13 +345,18 @@ struct Instance {
             case Driver::fsm: return fsmh::fsm::step(s, in, fsm);
             case Driver::fsm_lc: return fsmh::fsm_lc::step(s, in, fsm_lc);
             case Driver::fsm_h: return fsmh::fsm_h::step(s, in, fsm_h);
+            case Driver::cc_driver: return fsmh::cc_driver::step(s, in, cc_driver);
+            case Driver::rss: return fsmh::rss::step(s, in, rss);
+            case Driver::reg157: return fsmh::reg157::step(s, in, reg157);
             default: break;
         }
         return fsmh::step(s, in, any);
     }
 };
 
-constexpr Driver kAllDrivers[] = {Driver::fsm,     Driver::fsm_lc,     Driver::fsm_h,
-                                  Driver::any_fsm, Driver::any_fsm_lc, Driver::any_fsm_h};
+/// Every driver, in the enum's order (index = value).
+constexpr Driver kAllDrivers[] = {Driver::fsm,       Driver::fsm_lc,        Driver::fsm_h,   Driver::any_fsm,
+                                  Driver::any_fsm_lc, Driver::any_fsm_h,    Driver::cc_driver, Driver::rss,
+                                  Driver::reg157,    Driver::any_cc_driver, Driver::any_rss, Driver::any_reg157};
 
 }  // namespace fsmh_test
