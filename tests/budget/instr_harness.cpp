@@ -1,7 +1,7 @@
 // fsmh — instruction counts per step(), for callgrind (tests/budget/run_instructions.py).
 //
-// Drives each controller (fsm, fsm_lc, fsm_h) through closed-loop scenarios
-// that reach every phase it has, plus a set of faulty inputs. Around every
+// Drives each controller (fsm, fsm_lc, fsm_h; cc_driver, rss, reg157) through
+// closed-loop scenarios that reach every phase it has, plus a set of faulty inputs. Around every
 // step() call, callgrind's collection is switched on and off (client requests,
 // valgrind/callgrind.h), and after it the counters are dumped with the label
 // "<model> <phase>", so each dump holds exactly the instructions of one step
@@ -13,6 +13,9 @@
 //   braking  slower lead 40 m ahead in the ego lane, both adjacent lanes blocked
 //   evasive  cut-in from the left 15 m ahead, 10 m/s slower, right lane free
 //   fault    NaN/inf/out-of-range/flag faults, and an unprepared Setup
+// cc_driver, rss and reg157 reach nominal, perceiving and braking in these scenarios (CC and
+// Reg157 perceive the slower lead once its TTC falls below their thresholds; the cut-in once it
+// overlaps the ego laterally); they have no lane_check or evasive phase.
 #include <valgrind/callgrind.h>
 
 #include <cmath>
@@ -91,26 +94,35 @@ struct World {
     }
 };
 
-enum class Model { fsm, fsm_lc, fsm_h };
-constexpr Model kModels[] = {Model::fsm, Model::fsm_lc, Model::fsm_h};
+enum class Model { fsm, fsm_lc, fsm_h, cc_driver, rss, reg157 };
+constexpr Model kModels[] = {Model::fsm, Model::fsm_lc, Model::fsm_h, Model::cc_driver, Model::rss, Model::reg157};
 
 const char* model_label(Model m) {
     switch (m) {
         case Model::fsm: return "fsm";
         case Model::fsm_lc: return "fsm_lc";
+        case Model::fsm_h: return "fsm_h";
+        case Model::cc_driver: return "cc_driver";
+        case Model::rss: return "rss";
         default: break;
     }
-    return "fsm_h";
+    return "reg157";
 }
 
 struct States {
     fsmh::fsm::State fsm{};
     fsmh::fsm_lc::State fsm_lc{};
     fsmh::fsm_h::State fsm_h{};
+    fsmh::cc_driver::State cc_driver{};
+    fsmh::rss::State rss{};
+    fsmh::reg157::State reg157{};
     void reset() {
         fsmh::fsm::reset(fsm);
         fsmh::fsm_lc::reset(fsm_lc);
         fsmh::fsm_h::reset(fsm_h);
+        fsmh::cc_driver::reset(cc_driver);
+        fsmh::rss::reset(rss);
+        fsmh::reg157::reset(reg157);
     }
 };
 
@@ -120,7 +132,10 @@ __attribute__((noinline)) Command measured_step(Model m, const fsmh::Setup& s, c
     switch (m) {
         case Model::fsm: c = fsmh::fsm::step(s, in, st.fsm); break;
         case Model::fsm_lc: c = fsmh::fsm_lc::step(s, in, st.fsm_lc); break;
-        default: c = fsmh::fsm_h::step(s, in, st.fsm_h); break;
+        case Model::fsm_h: c = fsmh::fsm_h::step(s, in, st.fsm_h); break;
+        case Model::cc_driver: c = fsmh::cc_driver::step(s, in, st.cc_driver); break;
+        case Model::rss: c = fsmh::rss::step(s, in, st.rss); break;
+        default: c = fsmh::reg157::step(s, in, st.reg157); break;
     }
     CALLGRIND_TOGGLE_COLLECT;
     return c;

@@ -24,7 +24,7 @@ import re
 import subprocess
 import sys
 
-MODELS = ["fsm", "fsm_lc", "fsm_h"]
+MODELS = ["fsm", "fsm_lc", "fsm_h", "cc_driver", "rss", "reg157"]
 PHASES = ["nominal", "perceiving", "braking", "lane_check", "evasive", "fault"]
 
 

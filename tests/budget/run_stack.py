@@ -13,7 +13,7 @@ a dynamic frame (alloca) or a VLA (rejected by the compiler) fails the check.
 
 usage: run_stack.py --build B --src S --out DIR --budget FILE [--cxx CXX]
                     [--extra FILE --roots REGEX --expect CATEGORY...]
-Budget file: "step <bytes>" (deepest step() chain: fsm, fsm_lc, fsm_h, AnyState),
+Budget file: "step <bytes>" (deepest step() chain: fsm, fsm_lc, fsm_h, cc_driver, rss, reg157, AnyState),
 "any <bytes>" (deepest chain of any ECU-side function), "external_allowance <bytes>".
 Self-test mode (--expect): exit 0 only if the check FAILS reporting every
 CATEGORY (recursion, dynamic, vla, budget, external, indirect).
@@ -40,7 +40,8 @@ DROP = [r"-fsanitize.*", r"-fno-sanitize.*", r"--coverage", r"-fprofile.*"]
 # C-library leaves the ECU-side code may call (libm, and what a compiler emits for copies).
 PLATFORM_LEAVES = re.compile(r"^(sqrtf?|cbrtf?|roundf?|ceilf?|floorf?|fabsf?|truncf?|lroundf?|llroundf?|"
                              r"fmaxf?|fminf?|hypotf?|memcpy|memset|memmove|memcmp)$")
-STEP_ROOTS = re.compile(r"^fsmh::Command fsmh::((fsm|fsm_lc|fsm_h)::)?step\(")
+STEP_ROOTS = re.compile(r"^fsmh::Command fsmh::((fsm|fsm_lc|fsm_h|cc_driver|rss|reg157)::)?step\(")
+STEP_ROOT_NAMES = ["fsm", "fsm_lc", "fsm_h", "cc_driver", "rss", "reg157", "AnyState"]
 NODE = re.compile(r'node: \{ title: "(?P<title>[^"]+)" label: "(?P<label>[^"]*)"(?P<rest>[^}]*)\}')
 EDGE = re.compile(r'edge: \{ sourcename: "(?P<s>[^"]+)" targetname: "(?P<t>[^"]+)"')
 
@@ -166,6 +167,13 @@ def main():
                        key=lambda x: -x[1][0])
     if not step_rows and not problems:
         problems.append(("roots", "no entry point matched " + roots_re.pattern))
+    if not a.roots and nodes:
+        # Every controller's step() (and the AnyState dispatcher) must be in the graph: a root that
+        # disappeared (renamed, inlined away) would silently leave its chain unbudgeted.
+        found = {(m.group(2) or "AnyState") for m in (STEP_ROOTS.search(nodes[t]["sig"]) for t, _ in step_rows) if m}
+        for name in STEP_ROOT_NAMES:
+            if name not in found:
+                problems.append(("roots", "no step() entry point for %s in the call graph" % name))
     any_title = max(results, key=lambda t: results[t][0]) if results else None
 
     def show(title, res):

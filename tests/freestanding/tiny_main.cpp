@@ -8,8 +8,9 @@
 // A freestanding C++ implementation must provide memcpy, memmove, memset and
 // memcmp (GCC may emit calls to them for struct copies); they are defined
 // here, byte by byte. _start is the entry point (no crt1.o): it runs one
-// prepare() and a few step() calls and exits with status 0 when the commands
-// are what the model specifies, through the Linux exit system call.
+// prepare() and a few step() calls (FSM, then cc_driver, rss and reg157 through
+// AnyState, then a fault) and exits with status 0 when the commands are what the
+// models specify, through the Linux exit system call.
 #include <cstddef>
 #include <cstdint>
 
@@ -103,6 +104,30 @@ long run() noexcept {
     }
     if ((c.phase != fsmh::Phase::braking) || !(c.ax_mps2 < fsmh::R(0.0))) {
         return 12;
+    }
+    // The regulation's reference models through AnyState, on the same scene: bumper gap
+    // 20 - 4.3 = 15.7 m, 25 vs 10 m/s, in the ego lane. CC: TTC 15.7/15 = 1.05 <= 2; RSS: 15.7 <
+    // d_long(25, 10) = 73.1 and lateral gap -1.9 < 0.8625; Reg157: 1.05 <= 15/12 + 0.45 = 1.7.
+    // All perceive at once; after 21 ticks (delays 8, 8, 4 with the paper set's JRC counting)
+    // CC and RSS brake at the 0.774 g cap, Reg157 at 6 m/s^2; CC's delay commands -0.4.
+    const fsmh::Model refs[] = {fsmh::Model::cc_driver, fsmh::Model::rss, fsmh::Model::reg157};
+    const fsmh::real_t first_ax[] = {-setup.params.cc_release_decel_mps2, fsmh::R(0.0), fsmh::R(0.0)};
+    const fsmh::real_t last_ax[] = {-setup.params.decel_cap_mps2, -setup.params.decel_cap_mps2,
+                                    -setup.params.reg157_decel_mps2};
+    for (int m = 0; m < 3; ++m) {
+        fsmh::AnyState ref{};
+        fsmh::reset(ref, refs[m]);
+        c = fsmh::step(setup, in, ref);
+        if ((c.phase != fsmh::Phase::perceiving) || (c.ax_mps2 < first_ax[m]) || (c.ax_mps2 > first_ax[m]) ||
+            (c.why.rule.branch != fsmh::Branch::unsafe)) {
+            return 20 + m;
+        }
+        for (int i = 0; i < 20; ++i) {
+            c = fsmh::step(setup, in, ref);
+        }
+        if ((c.phase != fsmh::Phase::braking) || (c.ax_mps2 < last_ax[m]) || (c.ax_mps2 > last_ax[m])) {
+            return 30 + m;
+        }
     }
     // NaN in: the fail-safe.
     in.ego_speed_mps = fsmh::kInf - fsmh::kInf;

@@ -346,9 +346,13 @@ TEST_CASE("reg157_check: TTC against du/(2 b) + reaction + margin", "[refmodels]
     check_rule(fsmh::reg157_check(p, scene(20.0, 10.0, 14.3, 0.0)), Branch::unsafe, RuleQuantity::ttc_s, 1.0,
                10.0 / 12.0 + 0.45);
     // The target faster: du = 10 - 22 = -12, threshold -1 + 0.45 = -0.55; gap (5.3 - 4.3) = 1:
-    // |1/-12| = 0.0833 > -0.55 -> safe (a target pulling away is never a risk).
+    // |1/-12| = 0.0833 > -0.55 -> safe (faster by more than 12 x 0.45 = 5.4 m/s: never a risk).
     check_rule(fsmh::reg157_check(p, scene(10.0, 22.0, 5.3, 0.0)), Branch::safe, RuleQuantity::ttc_s, 1.0 / 12.0,
                -0.55);
+    // Only 1 m/s faster: threshold -1/12 + 0.45 = 0.3666667; gap (4.5 - 2.15) - 2.15 = 0.2:
+    // |0.2/-1| = 0.2 -> unsafe.
+    check_rule(fsmh::reg157_check(p, scene(10.0, 11.0, 4.5, 0.0)), Branch::unsafe, RuleQuantity::ttc_s, 0.2,
+               -1.0 / 12.0 + 0.45);
     // du = 0, gap 10: inf > 0.45 -> safe (Reg157 has no large-TTC flag).
     check_rule(fsmh::reg157_check(p, scene(20.0, 20.0, 14.3, 0.0)), Branch::safe, RuleQuantity::ttc_s, kInfD, 0.45);
     // du = 0, gap 0 (dyadic): NaN is not > 0.45 -> unsafe.
