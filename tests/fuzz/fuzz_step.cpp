@@ -1,15 +1,18 @@
 // fsmh fuzz target: step() of every controller with arbitrary perception bytes.
 //
-// Input: byte 0 selects the controller (0 fsm, 1 fsm_lc, 2 fsm_h; 3..255 the
-// AnyState dispatcher with the raw model tag (byte0 - 3), so tags outside the
-// enum are exercised); byte 1 selects the parameters (bit 0 jrc instead of
-// paper, bit 1 dt = 0.01 s, bit 2 lat_gate_relative, bit 3
-// fsm_h_brake_rise_limited, bit 4 escape right when centred, bit 5 leave the
-// Setup unprepared); then up to 64 ticks of sizeof(Perception) raw bytes each,
-// copied into a Perception as they are: NaN, inf, negative zero, denormals,
-// flag bytes other than 0/1 and non-zero reserved fields all occur.
-// Every answer must satisfy fuzz_check.hpp, and a second controller instance
-// fed the same ticks must answer the same bytes (determinism).
+// Input: byte 0 selects the controller (0 fsm, 1 fsm_lc, 2 fsm_h, 3 cc_driver,
+// 4 rss, 5 reg157; 6..255 the AnyState dispatcher with the raw model tag
+// (byte0 - 6), so every model behind the dispatcher and tags outside the enum
+// are exercised); byte 1 selects the parameters (bit 0 jrc instead of paper,
+// bit 1 dt = 0.01 s, bit 2 lat_gate_relative, bit 3 fsm_h_brake_rise_limited,
+// bit 4 escape right when centred, bit 5 leave the Setup unprepared, bit 6
+// the immediate risk rule of cc_driver/reg157); then up to 64 ticks of
+// sizeof(Perception) raw bytes each, copied into a Perception as they are:
+// NaN, inf, negative zero, denormals, flag bytes other than 0/1 and non-zero
+// reserved fields all occur.
+// Every answer must satisfy fuzz_check.hpp (the reference models' answers
+// their own invariants too), and a second controller instance fed the same
+// ticks must answer the same bytes (determinism).
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -20,6 +23,8 @@
 
 namespace {
 
+constexpr std::uint8_t kTyped = fsmh::kModelCount;  // selectors below this are the typed step()s
+
 fsmh::Setup make_setup(std::uint8_t sel) {
     fsmh::Params p = ((sel & 1U) != 0U) ? fsmh::params_jrc() : fsmh::params_paper();
     if ((sel & 2U) != 0U) {
@@ -28,11 +33,35 @@ fsmh::Setup make_setup(std::uint8_t sel) {
     p.lat_gate_relative = ((sel & 4U) != 0U) ? 1U : 0U;
     p.fsm_h_brake_rise_limited = ((sel & 8U) != 0U) ? 1U : 0U;
     p.escape_side_if_centred = ((sel & 16U) != 0U) ? -1 : 1;
+    p.risk_rule = ((sel & 64U) != 0U) ? fsmh::RiskRule::immediate : fsmh::RiskRule::cut_in;
     fsmh::Setup s{};
     if ((sel & 32U) == 0U) {
         fsmh_fuzz::require(fsmh::prepare(p, s).status == fsmh::Status::ok);
     }
     return s;
+}
+
+struct States {
+    fsmh::fsm::State fsm;
+    fsmh::fsm_lc::State fsm_lc;
+    fsmh::fsm_h::State fsm_h;
+    fsmh::cc_driver::State cc_driver;
+    fsmh::rss::State rss;
+    fsmh::reg157::State reg157;
+    fsmh::AnyState any;
+};
+
+fsmh::Command step(std::uint8_t sel, const fsmh::Setup& setup, const fsmh::Perception& in, States& st) {
+    switch (sel) {
+        case 0U: return fsmh::fsm::step(setup, in, st.fsm);
+        case 1U: return fsmh::fsm_lc::step(setup, in, st.fsm_lc);
+        case 2U: return fsmh::fsm_h::step(setup, in, st.fsm_h);
+        case 3U: return fsmh::cc_driver::step(setup, in, st.cc_driver);
+        case 4U: return fsmh::rss::step(setup, in, st.rss);
+        case 5U: return fsmh::reg157::step(setup, in, st.reg157);
+        default: break;
+    }
+    return fsmh::step(setup, in, st.any);
 }
 
 }  // namespace
@@ -43,19 +72,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const fsmh::Setup setup = make_setup(data[1]);
     const std::uint8_t sel = data[0];
-    fsmh::fsm::State s_fsm[2]{};
-    fsmh::fsm_lc::State s_lc[2]{};
-    fsmh::fsm_h::State s_h[2]{};
-    fsmh::AnyState s_any[2]{};
-    for (int k = 0; k < 2; ++k) {
-        fsmh::fsm::reset(s_fsm[k]);
-        fsmh::fsm_lc::reset(s_lc[k]);
-        fsmh::fsm_h::reset(s_h[k]);
-        fsmh::reset(s_any[k], fsmh::Model::fsm);
-        if (sel >= 3U) {
+    // The model whose invariants apply: the typed selector, or the dispatcher's tag.
+    const std::uint8_t model = (sel < kTyped) ? sel : static_cast<std::uint8_t>(sel - kTyped);
+    States st[2]{};
+    for (States& s : st) {
+        fsmh::fsm::reset(s.fsm);
+        fsmh::fsm_lc::reset(s.fsm_lc);
+        fsmh::fsm_h::reset(s.fsm_h);
+        fsmh::cc_driver::reset(s.cc_driver);
+        fsmh::rss::reset(s.rss);
+        fsmh::reg157::reset(s.reg157);
+        fsmh::reset(s.any, fsmh::Model::fsm);
+        if (sel >= kTyped) {
             // Raw tag, possibly outside the enum: the dispatcher must answer the fail-safe.
-            const std::uint8_t tag = static_cast<std::uint8_t>(sel - 3U);
-            std::memcpy(&s_any[k].model, &tag, 1U);
+            std::memcpy(&s.any.model, &model, 1U);
         }
     }
     std::size_t off = 2U;
@@ -63,17 +93,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         fsmh::Perception in;
         std::memcpy(&in, data + off, sizeof in);
         off += sizeof in;
-        fsmh::Command c[2];
-        for (int k = 0; k < 2; ++k) {
-            switch (sel) {
-                case 0U: c[k] = fsmh::fsm::step(setup, in, s_fsm[k]); break;
-                case 1U: c[k] = fsmh::fsm_lc::step(setup, in, s_lc[k]); break;
-                case 2U: c[k] = fsmh::fsm_h::step(setup, in, s_h[k]); break;
-                default: c[k] = fsmh::step(setup, in, s_any[k]); break;
-            }
+        const fsmh::Command c0 = step(sel, setup, in, st[0]);
+        const fsmh::Command c1 = step(sel, setup, in, st[1]);
+        fsmh_fuzz::check_command(setup, c0);
+        if (model < fsmh::kModelCount) {
+            fsmh_fuzz::check_model_command(setup, static_cast<fsmh::Model>(model), c0);
+        } else {
+            fsmh_fuzz::require((c0.phase == fsmh::Phase::fault) && ((c0.faults & fsmh::fault::kParams) != 0U));
         }
-        fsmh_fuzz::check_command(setup, c[0]);
-        fsmh_fuzz::check_same(c[0], c[1]);
+        fsmh_fuzz::check_same(c0, c1);
     }
     return 0;
 }

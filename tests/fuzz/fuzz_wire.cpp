@@ -1,7 +1,8 @@
 // fsmh fuzz target: step() behind the CAN wire, with arbitrary perception bytes.
 //
-// Input as fuzz_step.cpp (byte 0 controller, byte 1 parameters, then raw
-// Perception ticks). Each tick's perception goes through the codec exactly as
+// Input as fuzz_step.cpp (byte 0 the model, modulo the six models; byte 1
+// parameters, bit 0 jrc, bit 1 dt = 0.01 s, bit 6 the immediate risk rule; then
+// raw Perception ticks). Each tick's perception goes through the codec exactly as
 // on a bus (fsmh_can::quantize: to messages, encode, decode, back), is
 // stepped, and the command goes back through the codec. NaN is sent as 0 and
 // out-of-range values saturate (mapping.hpp), so the received perception is
@@ -24,10 +25,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if ((data[1] & 2U) != 0U) {
         p.dt_s = static_cast<fsmh::real_t>(0.01);
     }
+    p.risk_rule = ((data[1] & 64U) != 0U) ? fsmh::RiskRule::immediate : fsmh::RiskRule::cut_in;
     fsmh::Setup setup{};
     fsmh_fuzz::require(fsmh::prepare(p, setup).status == fsmh::Status::ok);
     fsmh::AnyState state{};
-    fsmh::reset(state, static_cast<fsmh::Model>(data[0] % 3U));
+    const auto model = static_cast<fsmh::Model>(data[0] % fsmh::kModelCount);
+    fsmh::reset(state, model);
     std::size_t off = 2U;
     for (std::uint32_t tick = 0U; (tick < 64U) && (off + sizeof(fsmh::Perception) <= size); ++tick) {
         fsmh::Perception raw;
@@ -46,6 +49,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         fsmh_fuzz::require((in.target_present <= 1U) && (in.left_lane_free <= 1U) && (in.right_lane_free <= 1U));
         const fsmh::Command c = fsmh::step(setup, in, state);
         fsmh_fuzz::check_command(setup, c);
+        fsmh_fuzz::check_model_command(setup, model, c);
         const fsmh::Command q = fsmh_can::quantize(c, tick);
         fsmh_fuzz::require(std::isfinite(static_cast<double>(q.ax_mps2)) && std::isfinite(static_cast<double>(q.ay_mps2)));
         fsmh_fuzz::require(static_cast<std::uint8_t>(q.phase) <= static_cast<std::uint8_t>(fsmh::Phase::fault));

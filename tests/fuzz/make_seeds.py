@@ -3,11 +3,13 @@
 
 usage: make_seeds.py [DIR]   (default: the corpus folder beside this script)
 
-corpus/step     fuzz_step and fuzz_wire: byte 0 controller, byte 1 parameter set,
-                then raw Perception ticks, for both scalar builds (88-byte
+corpus/step     fuzz_step and fuzz_wire: byte 0 controller (0..5 the six models'
+                typed step(), 6 + tag the AnyState dispatcher), byte 1 parameter
+                set, then raw Perception ticks, for both scalar builds (88-byte
                 ticks for double, 48-byte for float; each build also mutates
                 the other's)
-corpus/prepare  fuzz_prepare: parameter edits (field, IEEE double) and a perception
+corpus/prepare  fuzz_prepare: parameter edits (field 0..33 real, 34..39 enum/flag as
+                fuzz_prepare.cpp numbers them, IEEE double) and a perception
 corpus/decode   every fuzz_decode_<Msg>: mode, id/slot, DLC, 8 data bytes
 corpus/planted  fuzz_planted (the runner's self-test): an input that crashes it
 The seeds are deterministic: running this twice writes the same bytes. Files named
@@ -46,6 +48,39 @@ def slow_lead(fmt, ticks=24):
                     for t in range(ticks))
 
 
+def car_following(fmt, ticks=24):
+    """A lead 50 m ahead at the ego's speed, then braking at 4 m/s^2 (no cut-in rule applies)."""
+    out = b""
+    gap, lead = 50.0, 25.0
+    for _ in range(ticks):
+        out += perception(fmt, 25.0, 0.0, 0.0, 0.0, gap, 0.0, lead, 0.0)
+        lead = max(0.0, lead - 0.4)
+        gap += (lead - 25.0) * 0.1
+    return out
+
+
+# Selectors of fuzz_step.cpp: the typed step() of each model, then the dispatcher with a tag.
+MODELS = ["fsm", "fsm_lc", "fsm_h", "cc_driver", "rss", "reg157"]
+TYPED = len(MODELS)
+# Field numbers of fuzz_prepare.cpp's edits.
+REAL_FIELDS = ["dt_s", "tau_s", "tau_check_lane_s", "d_margin_m", "pfs_gap_margin_m", "b_comf_mps2", "b_max_mps2",
+               "b_lead_max_mps2", "fsm_demand_b_max_mps2", "decel_rise_limit_mps3", "decel_cap_mps2",
+               "a_y_comf_mps2", "a_y_evasive_mps2", "lat_jerk_mps3", "lane_width_m", "lat_clearance_m",
+               "lat_stop_speed_mps", "ego_length_m", "ego_width_m", "gate_time_margin_s", "failsafe_decel_mps2",
+               "cc_reaction_time_s", "cc_release_decel_mps2", "cc_critical_ttc_s", "rss_response_time_s",
+               "rss_accel_max_mps2", "rss_brake_min_mps2", "rss_lead_brake_max_mps2", "rss_lat_accel_max_mps2",
+               "rss_lat_margin_m", "reg157_reaction_time_s", "reg157_decel_mps2", "reg157_lat_safe_dist_m",
+               "reg157_ttc_margin_s"]
+ENUM_FIELDS = ["tau_counting", "lane_check_counting", "fsm_h_brake_rise_limited", "lat_gate_relative",
+               "escape_side_if_centred", "risk_rule"]
+FIELD = {name: i for i, name in enumerate(REAL_FIELDS + ENUM_FIELDS)}
+
+
+def raw(byte):
+    """The double whose low byte is `byte` (enum and flag edits store that byte raw)."""
+    return struct.unpack("<d", bytes([byte, 0, 0, 0, 0, 0, 0, 0]))[0]
+
+
 def write(d, name, data):
     os.makedirs(d, exist_ok=True)
     with open(os.path.join(d, name), "wb") as f:
@@ -56,9 +91,17 @@ def main():
     root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(HERE, "corpus")
     step = os.path.join(root, "step")
     for fmt, sc in (("d", "double"), ("f", "float")):
-        for model, label in ((0, "fsm"), (1, "fsm_lc"), (2, "fsm_h"), (5, "any_fsm_h"), (9, "any_badtag")):
+        selectors = [(i, m) for i, m in enumerate(MODELS)] + [(TYPED + i, "any_" + m) for i, m in enumerate(MODELS)]
+        selectors.append((TYPED + len(MODELS), "any_badtag"))  # the first tag past the enum
+        for model, label in selectors:
             write(step, "%s_%s_cutin" % (sc, label), bytes([model, 0]) + cut_in(fmt))
         write(step, "%s_fsm_h_slowlead_jrc" % sc, bytes([2, 1]) + slow_lead(fmt))
+        for model in ("cc_driver", "rss", "reg157"):
+            write(step, "%s_%s_slowlead_jrc" % (sc, model), bytes([MODELS.index(model), 1]) + slow_lead(fmt))
+            # bit 6: the immediate risk rule (the reference's plain checks, car-following)
+            write(step, "%s_%s_carfollow_immediate" % (sc, model), bytes([MODELS.index(model), 1 | 64])
+                  + car_following(fmt))
+        write(step, "%s_any_reg157_cutin_100hz" % sc, bytes([TYPED + 5, 2]) + cut_in(fmt, 40))
         write(step, "%s_fsm_lc_cutin_100hz" % sc, bytes([1, 2]) + cut_in(fmt, 40))
         write(step, "%s_fsm_h_cutin_blocked" % sc, bytes([2, 8]) + cut_in(fmt, left=0, right=0))
         write(step, "%s_nonfinite" % sc, bytes([2, 0]) + cut_in(fmt, 4)
@@ -72,6 +115,9 @@ def main():
               + perception(fmt, 25.0, 0.0, 0.0, 0.0, 15.0, 1.0, 15.0, -1.0, left=7, present=2)
               + perception(fmt, 25.0, 0.0, 0.0, 0.0, NAN, NAN, NAN, NAN, present=0, reserved0=9, reserved1=77))
         write(step, "%s_unprepared" % sc, bytes([0, 32]) + cut_in(fmt, 3))
+        write(step, "%s_cc_driver_nonfinite" % sc, bytes([3, 0]) + cut_in(fmt, 4)
+              + perception(fmt, 25.0, 0.0, NAN, 0.0, 15.0, 1.0, 15.0, -1.0)
+              + perception(fmt, 25.0, 0.0, 0.0, 0.0, 15.0, 1.0, 15.0, 0.0, length=-INF) + cut_in(fmt, 4))
 
     prep = os.path.join(root, "prepare")
 
@@ -89,8 +135,26 @@ def main():
     write(prep, "a_y_inconsistent", edits((11, 5.0), (12, 3.0)) + tail)
     write(prep, "lat_jerk_inf", edits((13, INF)) + tail)
     write(prep, "failsafe_zero", edits((20, 0.0)) + tail)
-    write(prep, "enums_garbage", edits((21, 7.0), (22, 2.0), (23, 3.0), (24, 9.0), (25, 0.0)) + tail)
-    write(prep, "jrc_float_counting", edits((21, struct.unpack("<d", bytes([1, 0, 0, 0, 0, 0, 0, 0]))[0])) + tail)
+    write(prep, "enums_garbage", edits((FIELD["tau_counting"], raw(7)), (FIELD["lane_check_counting"], raw(2)),
+                                       (FIELD["fsm_h_brake_rise_limited"], raw(3)),
+                                       (FIELD["lat_gate_relative"], raw(9)), (FIELD["escape_side_if_centred"], raw(0)),
+                                       (FIELD["risk_rule"], raw(2))) + tail)
+    write(prep, "jrc_float_counting", edits((FIELD["tau_counting"], raw(1))) + tail)
+    # the regulation's other reference models
+    write(prep, "risk_rule_immediate", edits((FIELD["risk_rule"], raw(1))) + tail)
+    write(prep, "refmodels_delays_max", edits((FIELD["cc_reaction_time_s"], 10.0), (FIELD["rss_response_time_s"], 10.0),
+                                              (FIELD["reg157_reaction_time_s"], 10.0)) + tail)
+    write(prep, "refmodels_delays_zero", edits((FIELD["cc_reaction_time_s"], 0.0), (FIELD["rss_response_time_s"], 0.0),
+                                               (FIELD["reg157_reaction_time_s"], 0.0)) + tail)
+    write(prep, "refmodels_too_many_ticks", edits((0, 1e-4), (FIELD["reg157_reaction_time_s"], 10.0)) + tail)
+    write(prep, "rss_brakes_tiny", edits((FIELD["rss_brake_min_mps2"], 1e-300),
+                                         (FIELD["rss_lead_brake_max_mps2"], 1e-300)) + tail)
+    write(prep, "rss_lat_accel_tiny", edits((FIELD["rss_lat_accel_max_mps2"], 5e-324)) + tail)
+    write(prep, "cc_critical_ttc_zero", edits((FIELD["cc_critical_ttc_s"], 0.0)) + tail)
+    write(prep, "cc_release_above_cap", edits((FIELD["cc_release_decel_mps2"], 20.0), (10, 1.0)) + tail)
+    write(prep, "reg157_decel_nan", edits((FIELD["reg157_decel_mps2"], NAN)) + tail)
+    write(prep, "reg157_margins_max", edits((FIELD["reg157_lat_safe_dist_m"], 10.0),
+                                            (FIELD["reg157_ttc_margin_s"], 10.0)) + tail)
 
     dec = os.path.join(root, "decode")
     rnd = random.Random(157)
