@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # fsmh — build the release preset's bench_step and run it: time per step() of
 # each controller (fsm, fsm_lc, fsm_h, and the AnyState dispatcher) in a
-# nominal, a perceiving/braking and an evasive situation. Reported, never
-# asserted (docs/design.md "Determinism and timing").
+# nominal, a perceiving/braking and an evasive situation, and of cc_driver,
+# rss and reg157 (typed and through AnyState) in the nominal and the
+# perceiving/braking one. Reported, never asserted (docs/design.md
+# "Determinism and timing").
 #
 # usage: scripts/bench.sh [Catch2 options for bench_step...]
 #   e.g. scripts/bench.sh --benchmark-samples 200

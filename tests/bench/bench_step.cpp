@@ -1,4 +1,4 @@
-// fsmh — time per step() of each controller, in three situations
+// fsmh — time per step() of each controller, in up to three situations
 // (docs/design.md "Determinism and timing": cost per step is measured and reported,
 // never asserted). Not a ctest test: run scripts/bench.sh.
 //
@@ -16,6 +16,9 @@
 //             of FSM-LC and FSM-H (steering and its completion); FSM has no
 //             evasive phase and is measured over its perceiving/braking answer
 //             to the same cut-in
+// cc_driver, rss and reg157 (the regulation's reference models) are measured in
+// the nominal and the perceiving/braking situations (they never steer; CC and
+// Reg157 perceive the slower lead once its TTC is below their thresholds).
 // One benchmark iteration is one step(); the listener below prints the median
 // of the per-iteration samples, which is ns/step.
 #define CATCH_CONFIG_ENABLE_BENCHMARKING
@@ -72,7 +75,7 @@ const char* situation_name(Situation s) {
 }
 
 bool in_situation(Situation s, fsmh_test::Driver d, Phase p) {
-    const bool is_fsm = (d == fsmh_test::Driver::fsm) || (d == fsmh_test::Driver::any_fsm);
+    const bool is_fsm = fsmh_test::brakes_only(d);  // no evasive phase: FSM and the reference models
     switch (s) {
         case Situation::nominal:
             return p == Phase::nominal;
@@ -269,6 +272,29 @@ TEST_CASE("step() cost per controller and situation", "[bench]") {
             BENCHMARK("fsm_h" + suffix) { do_not_optimize(c.step()); };
         }
         for (const Driver d : {Driver::any_fsm, Driver::any_fsm_lc, Driver::any_fsm_h}) {
+            const Window& w = p.window(d, s);
+            Cycler<fsmh::AnyState, &any_step> c(p.setup, w.inputs, w.start.any);
+            BENCHMARK(std::string(fsmh_test::driver_name(d)) + suffix) { do_not_optimize(c.step()); };
+        }
+        if (s == Situation::evasive) {
+            continue;  // the reference models have no evasive phase
+        }
+        {
+            const Window& w = p.window(Driver::cc_driver, s);
+            Cycler<fsmh::cc_driver::State, &fsmh::cc_driver::step> c(p.setup, w.inputs, w.start.cc_driver);
+            BENCHMARK("cc_driver" + suffix) { do_not_optimize(c.step()); };
+        }
+        {
+            const Window& w = p.window(Driver::rss, s);
+            Cycler<fsmh::rss::State, &fsmh::rss::step> c(p.setup, w.inputs, w.start.rss);
+            BENCHMARK("rss" + suffix) { do_not_optimize(c.step()); };
+        }
+        {
+            const Window& w = p.window(Driver::reg157, s);
+            Cycler<fsmh::reg157::State, &fsmh::reg157::step> c(p.setup, w.inputs, w.start.reg157);
+            BENCHMARK("reg157" + suffix) { do_not_optimize(c.step()); };
+        }
+        for (const Driver d : {Driver::any_cc_driver, Driver::any_rss, Driver::any_reg157}) {
             const Window& w = p.window(d, s);
             Cycler<fsmh::AnyState, &any_step> c(p.setup, w.inputs, w.start.any);
             BENCHMARK(std::string(fsmh_test::driver_name(d)) + suffix) { do_not_optimize(c.step()); };
