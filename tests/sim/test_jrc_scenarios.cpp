@@ -84,6 +84,20 @@ struct Check {
     bool ok;
 };
 
+/// A row's name for the diagnostics: scenario, model and case where the sample has them; the
+/// high cut-in sample has neither a scenario nor a case column and is named by its grid values.
+std::string row_name(const Row& ref) {
+    const auto cell = [&ref](const char* key) {
+        const auto it = ref.find(key);
+        return (it != ref.end()) ? it->second : std::string("?");
+    };
+    if (ref.count("scenario") != 0U) {
+        return cell("scenario") + " " + cell("model") + " case " + cell("case");
+    }
+    return cell("grid") + " " + cell("model") + " ego " + cell("ego_kmh") + " km/h, cut-in " + cell("cutin_kmh") +
+           " km/h, " + cell("long_dist") + " m, " + cell("lat_vel") + " m/s";
+}
+
 /// Compares one row; prints the disagreements. Returns true when all agree.
 bool agree(const Row& ref, const std::vector<Check>& checks) {
     std::string bad;
@@ -93,8 +107,7 @@ bool agree(const Row& ref, const std::vector<Check>& checks) {
         }
     }
     if (!bad.empty()) {
-        std::cerr << ref.at("scenario") << " " << ref.at("model") << " case " << ref.at("case") << ": differs in"
-                  << bad << "\n";
+        std::cerr << row_name(ref) << ": differs in" << bad << "\n";
     }
     return bad.empty();
 }
