@@ -110,7 +110,10 @@ RuleCheck rss_check_at(const Params& p, const Perception& in, const PairGeometry
         return make_check(RuleQuantity::none, R(0.0), R(0.0), Branch::gate_ahead);
     }
     const real_t d_long = rss_longitudinal_safe_distance_m(p, in.ego_speed_mps, in.target_speed_mps);
-    if (!(g.gap_m < d_long)) {
+    // Safe when the gap is not below d_long. A d_long that is not a number (both braking limits
+    // so small that both terms overflow: inf - inf, found by testing the range's corner) proves
+    // nothing: then the lateral test decides, as for a gap below it.
+    if (g.gap_m >= d_long) {
         return make_check(RuleQuantity::gap_m, g.gap_m, d_long, Branch::safe);
     }
     const real_t d_lat = rss_lateral_safe_distance_m(p, in.target_lat_speed_mps);

@@ -83,6 +83,32 @@ inline void check_model_command(const fsmh::Setup& setup, fsmh::Model model, con
     } else {
         require((c.phase != fsmh::Phase::nominal) && (c.why.reacted == 1U));
     }
+    // The decision agrees with the numbers the explanation gives (a NaN threshold proves nothing).
+    const double value = static_cast<double>(c.why.rule.value);
+    const double threshold = static_cast<double>(c.why.rule.threshold);
+    const fsmh::RuleQuantity q = c.why.rule.quantity;
+    if (model == fsmh::Model::rss) {
+        if (b == fsmh::Branch::safe) {
+            require((q == fsmh::RuleQuantity::gap_m) && (value >= threshold));
+        } else if (b == fsmh::Branch::unsafe) {
+            require((q == fsmh::RuleQuantity::lat_gap_m) && (value < threshold));
+        } else if (b == fsmh::Branch::gate_lateral) {
+            require((q == fsmh::RuleQuantity::lat_gap_m) && (value >= threshold));
+        } else {
+            // no target, ego ahead: nothing compared
+        }
+    } else {
+        // cc_driver and reg157: a TTC above the threshold is safe, at or below it (NaN too) unsafe.
+        if (b == fsmh::Branch::safe) {
+            require((q == fsmh::RuleQuantity::ttc_s) && (value > threshold));
+        } else if ((b == fsmh::Branch::unsafe) && (q == fsmh::RuleQuantity::ttc_s)) {
+            require(!(value > threshold));
+        } else if (b == fsmh::Branch::gate_lateral) {
+            require((q == fsmh::RuleQuantity::lat_gap_m) && (value > threshold));
+        } else {
+            // no target, ego ahead, or the immediate rule (quantity none)
+        }
+    }
     std::int32_t delay = setup.reg157_delay_ticks;
     double max_decel = static_cast<double>(p.reg157_decel_mps2);
     if (model == fsmh::Model::cc_driver) {

@@ -149,6 +149,9 @@ def main():
     write(prep, "refmodels_too_many_ticks", edits((0, 1e-4), (FIELD["reg157_reaction_time_s"], 10.0)) + tail)
     write(prep, "rss_brakes_tiny", edits((FIELD["rss_brake_min_mps2"], 1e-300),
                                          (FIELD["rss_lead_brake_max_mps2"], 1e-300)) + tail)
+    # both RSS braking limits at the smallest double: d_long = inf - inf (a lib/ finding, fixed)
+    write(prep, "rss_brakes_denorm", edits((FIELD["rss_brake_min_mps2"], 5e-324),
+                                           (FIELD["rss_lead_brake_max_mps2"], 5e-324)) + tail)
     write(prep, "rss_lat_accel_tiny", edits((FIELD["rss_lat_accel_max_mps2"], 5e-324)) + tail)
     write(prep, "cc_critical_ttc_zero", edits((FIELD["cc_critical_ttc_s"], 0.0)) + tail)
     write(prep, "cc_release_above_cap", edits((FIELD["cc_release_decel_mps2"], 20.0), (10, 1.0)) + tail)

@@ -316,6 +316,33 @@ TEST_CASE("rss_check: a gap equal to d_long and a lateral gap equal to d_lat are
                0.8125);
 }
 
+TEST_CASE("rss_check: an undefined d_long (inf - inf) is no proof of safety: the lateral test decides",
+          "[refmodels][rss]") {
+    // b_min = b_o = the smallest positive value (valid: the range is (0, 20]): 22.25^2/(2 b) and
+    // 10^2/(2 b) both overflow to inf, and d_long = inf - inf = NaN. A gap is not "not below" an
+    // undefined distance: 20 vs 10 m/s with a 5.7 m gap in the ego lane must stay unsafe.
+    Params p{};
+    p.rss_brake_min_mps2 = std::numeric_limits<real_t>::denorm_min();
+    p.rss_lead_brake_max_mps2 = std::numeric_limits<real_t>::denorm_min();
+    REQUIRE(fsmh::validate(p).status == fsmh::Status::ok);
+    CHECK(std::isnan(D(fsmh::rss_longitudinal_safe_distance_m(p, R(20.0), R(10.0)))));
+    // gap (10 - 2.15) - 2.15 = 5.7, lateral gap -1.9 < d_lat 0.8625 -> unsafe.
+    check_rule(fsmh::rss_check(p, scene(20.0, 10.0, 10.0, 0.0)), Branch::unsafe, RuleQuantity::lat_gap_m, -1.9,
+               0.8625);
+    // laterally clear (lateral gap 1.1 >= 0.8625): gate_lateral, as for any gap below d_long.
+    check_rule(fsmh::rss_check(p, scene(20.0, 10.0, 10.0, 3.0)), Branch::gate_lateral, RuleQuantity::lat_gap_m, 1.1,
+               0.8625);
+    // Only the ego's limit tiny: d_long = +inf, every gap is below it (unsafe in the lane); only the
+    // other's: d_long = -inf, every gap is safe.
+    Params q{};
+    q.rss_brake_min_mps2 = std::numeric_limits<real_t>::denorm_min();
+    check_rule(fsmh::rss_check(q, scene(20.0, 10.0, 10.0, 0.0)), Branch::unsafe, RuleQuantity::lat_gap_m, -1.9,
+               0.8625);
+    Params r{};
+    r.rss_lead_brake_max_mps2 = std::numeric_limits<real_t>::denorm_min();
+    check_rule(fsmh::rss_check(r, scene(20.0, 10.0, 10.0, 0.0)), Branch::safe, RuleQuantity::gap_m, 5.7, -kInfD);
+}
+
 // ============================================================== Reg157 ==
 
 TEST_CASE("reg157_check: no target, ego ahead, the 0.5 m lateral gate", "[refmodels][reg157]") {

@@ -44,6 +44,8 @@ real_t rss_longitudinal_safe_distance_m(const Params& p, real_t ego_speed_mps, r
 real_t rss_lateral_safe_distance_m(const Params& p, real_t other_lat_speed_mps) noexcept;
 /// RSS check: safe when the ego is ahead, or the gap is not below the
 /// longitudinal safe distance, or the lateral gap is not below the lateral one.
+/// A longitudinal safe distance that is not a number (inf - inf with extreme
+/// braking limits) does not make the gap safe: the lateral test decides.
 RuleCheck rss_check(const Params& p, const Perception& in) noexcept;
 
 /// Reg157's check (RiskRule::cut_in): safe when the ego is ahead; safe when the
