@@ -118,7 +118,8 @@ for k in need:
 assert {r["phase"] for r in rows} >= {"nominal", "perceiving", "lane_check", "evasive"}
 # Every perception field is in the trace; the simulator's target is 4.3 m x 1.9 m, both lanes free.
 for r in rows:
-    assert (r["target_length_m"], r["target_width_m"]) == ("4.3", "1.9"), r
+    # what the controller saw: 4.3 and 1.9 in its scalar (float32 prints 4.300000190734863)
+    assert abs(float(r["target_length_m"]) - 4.3) < 1e-6 and abs(float(r["target_width_m"]) - 1.9) < 1e-6, r
     assert (r["left_lane_free"], r["right_lane_free"]) == ("1", "1"), r
 print("trace ok:", len(rows), "ticks")
 PY

@@ -70,13 +70,21 @@ double num(const Row& r, const std::string& k) { return std::strtod(r.at(k).c_st
 int integer(const Row& r, const std::string& k) { return std::atoi(r.at(k).c_str()); }
 
 #if defined(FSMH_SCALAR_FLOAT)
-// float32: the controller computes in float; outcomes may differ at the knife
-// edge, values by float rounding. Counted and bounded, not exact.
+// float32: the controller computes in float. A perception at a knife edge of the
+// reference's double arithmetic (a lateral gap of 2e-16 m, a PFS of 1e-16) can
+// round to the other side of it in float, and the reaction then starts one tick
+// apart (a slow lateral approach: a few ticks), with what follows from that. Such a
+// row counts as a float edge (reported, not a mismatch) when its crash outcome agrees
+// and its reaction step is within three ticks; at most 1% of a sample's rows (at least
+// one) may go further (two high cut-in CC rows: one loses its grazing crash, one reacts
+// where the reference never does). Values get float's resolution.
 constexpr double kValueTol = 2e-3;
-constexpr int kAllowedMismatches = 8;
+int allowed_mismatches(int rows) { return (rows / 100 > 1) ? rows / 100 : 1; }
+constexpr bool kFloatEdges = true;
 #else
+constexpr bool kFloatEdges = false;
 constexpr double kValueTol = 1e-9;
-constexpr int kAllowedMismatches = 0;
+int allowed_mismatches(int /*rows*/) { return 0; }
 #endif
 
 struct Check {
@@ -98,13 +106,22 @@ std::string row_name(const Row& ref) {
            " km/h, " + cell("long_dist") + " m, " + cell("lat_vel") + " m/s";
 }
 
-/// Compares one row; prints the disagreements. Returns true when all agree.
-bool agree(const Row& ref, const std::vector<Check>& checks) {
+int g_float_edges = 0;  ///< rows of the current sample that are float edges (float32 builds)
+
+/// Compares one row; prints the disagreements. Returns true when all agree (or, in the float32
+/// build, when the row is a float edge: see kFloatEdges).
+bool agree(const Row& ref, const std::vector<Check>& checks, const fsmh_sim::CaseResult& got) {
     std::string bad;
     for (const Check& c : checks) {
         if (!c.ok) {
             bad += " " + c.what;
         }
+    }
+    if (!bad.empty() && kFloatEdges && (got.crash == (ref.at("crash") == "True")) &&
+        (std::abs(got.react_step - std::atoi(ref.at("react_step").c_str())) <= 3)) {
+        ++g_float_edges;
+        std::cerr << row_name(ref) << ": float edge, differs in" << bad << "\n";
+        return true;
     }
     if (!bad.empty()) {
         std::cerr << row_name(ref) << ": differs in" << bad << "\n";
@@ -178,7 +195,7 @@ int cut_in_sample(const std::string& file, const std::string& model, bool low, i
             c.push_back({"n_preroll", got.n_preroll == integer(ref, "n_preroll")});
             c.push_back({"large_ttc_step", got.large_ttc_step == integer(ref, "large_ttc_step")});
         }
-        mismatches += agree(ref, c) ? 0 : 1;
+        mismatches += agree(ref, c, got) ? 0 : 1;
         ++rows_checked;
     }
     return mismatches;
@@ -212,7 +229,7 @@ int cut_out_sample(const std::string& model, int& rows_checked, int& front_crash
         c.push_back({"jrc_CFS", close(got.jrc_cfs, num(ref, "jrc_CFS"))});
         c.push_back({"no min_ttc", !got.has_min_ttc && ref.at("min_ttc").empty()});
         front_crashes += got.other_crash ? 1 : 0;
-        mismatches += agree(ref, c) ? 0 : 1;
+        mismatches += agree(ref, c, got) ? 0 : 1;
         ++rows_checked;
     }
     return mismatches;
@@ -252,7 +269,7 @@ CarFollowingCounts car_following_sample(const std::string& model, bool own_gap) 
         c.push_back({"initial_distance", close(got.initial_distance_m, num(ref, "initial_distance"))});
         c.push_back({"no min_ttc", !got.has_min_ttc && ref.at("min_ttc").empty()});
         if (same_gap) {
-            n.mismatches += agree(ref, c) ? 0 : 1;
+            n.mismatches += agree(ref, c, got) ? 0 : 1;
         } else {
             ++n.knife_edge_rows;
             n.knife_edge_react_differs += (got.react_step != integer(ref, "react_step")) ? 1 : 0;
@@ -273,10 +290,12 @@ TEST_CASE("jrc parity: high cut-in, CC driver, RSS and Reg157 rows of the refere
     for (const char* model : {"CC_human_driver", "RSS", "Reg157"}) {
         INFO(model);
         int rows = 0;
+        g_float_edges = 0;
         const int bad = cut_in_sample("jrc_reference_sample.csv", model, false, rows);
         CHECK(rows == 200);
-        CHECK(bad <= kAllowedMismatches);
-        WARN("high cut-in " << model << ": " << rows << " rows, " << bad << " disagree");
+        CHECK(bad <= allowed_mismatches(rows));
+        WARN("high cut-in " << model << ": " << rows << " rows, " << bad << " disagree, " << g_float_edges
+                            << " float edges");
     }
 }
 
@@ -284,10 +303,12 @@ TEST_CASE("jrc parity: low cut-in, every model of the reference sample", "[jrc][
     for (const char* model : {"FSM", "CC_human_driver", "RSS", "Reg157"}) {
         INFO(model);
         int rows = 0;
+        g_float_edges = 0;
         const int bad = cut_in_sample("jrc_cut_in_low_sample.csv", model, true, rows);
         CHECK(rows == 149);
-        CHECK(bad <= kAllowedMismatches);
-        WARN("low cut-in " << model << ": " << rows << " rows, " << bad << " disagree");
+        CHECK(bad <= allowed_mismatches(rows));
+        WARN("low cut-in " << model << ": " << rows << " rows, " << bad << " disagree, " << g_float_edges
+                           << " float edges");
     }
 }
 
@@ -296,11 +317,13 @@ TEST_CASE("jrc parity: cut-out, every model of the reference sample", "[jrc][par
         INFO(model);
         int rows = 0;
         int front = 0;
+        g_float_edges = 0;
         const int bad = cut_out_sample(model, rows, front);
         CHECK(rows == 159);
         CHECK(front > 0);  // the sample exercises the cut-out vehicle hitting the stopped one
-        CHECK(bad <= kAllowedMismatches);
-        WARN("cut-out " << model << ": " << rows << " rows, " << bad << " disagree");
+        CHECK(bad <= allowed_mismatches(rows));
+        WARN("cut-out " << model << ": " << rows << " rows, " << bad << " disagree, " << g_float_edges
+                        << " float edges");
     }
 }
 
@@ -308,11 +331,13 @@ TEST_CASE("jrc parity: car-following with the reference's initial gap, every mod
           "[jrc][parity]") {
     for (const char* model : {"FSM", "CC_human_driver", "RSS"}) {
         INFO(model);
+        g_float_edges = 0;
         const CarFollowingCounts n = car_following_sample(model, false);
         CHECK(n.rows == 161);
         CHECK(n.knife_edge_rows == 0);
-        CHECK(n.mismatches <= kAllowedMismatches);
-        WARN("car-following " << model << " (reference gap): " << n.rows << " rows, " << n.mismatches << " disagree");
+        CHECK(n.mismatches <= allowed_mismatches(n.rows));
+        WARN("car-following " << model << " (reference gap): " << n.rows << " rows, " << n.mismatches
+                              << " disagree, " << g_float_edges << " float edges");
     }
 }
 
@@ -320,9 +345,10 @@ TEST_CASE("jrc parity: car-following with fsmh's own initial gap: only the numpy
           "[jrc][parity]") {
     for (const char* model : {"FSM", "CC_human_driver", "RSS"}) {
         INFO(model);
+        g_float_edges = 0;
         const CarFollowingCounts n = car_following_sample(model, true);
         CHECK(n.rows == 161);
-        CHECK(n.mismatches <= kAllowedMismatches);
+        CHECK(n.mismatches <= allowed_mismatches(n.rows));
         CHECK(n.knife_edge_outcome_differs == 0);
         if (std::string(model) == "FSM") {
             // The FSM starts at PFS's safe distance: the class is real for it (about one row in six
