@@ -119,13 +119,13 @@ Params dyadic_params() {
 
 Perception dyadic_scene(double ego_mps, double target_mps, double rel_x, double rel_y, double target_lat_mps = 0.0) {
     Perception in = scene(ego_mps, target_mps, rel_x, rel_y, target_lat_mps);
-    in.target_length_m = R(4.5);
-    in.target_width_m = R(2.0);
+    in.objects[0].length_m = R(4.5);
+    in.objects[0].width_m = R(2.0);
     return in;
 }
 
 Perception without_target(Perception in) {
-    in.target_present = 0U;
+    in.objects[0].valid = 0U;
     return in;
 }
 
@@ -153,7 +153,7 @@ TEST_CASE("cc_driver_check: no target, ego ahead, the lateral gate", "[refmodels
     // Lateral gap one step above 0: (nextafter(1.9) - 0.95) - 0.95 = ulp(1.9) > 0 -> still gated.
     {
         Perception in = scene(20.0, 10.0, 14.3, 0.0);
-        in.target_rel_y_m = std::nextafter(R(1.9), R(10.0));
+        in.objects[0].rel_y_m = std::nextafter(R(1.9), R(10.0));
         const RuleCheck c = fsmh::cc_driver_check(p, in);
         CHECK(c.branch == Branch::gate_lateral);
         CHECK(c.quantity == RuleQuantity::lat_gap_m);
