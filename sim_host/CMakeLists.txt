@@ -18,6 +18,12 @@ target_link_libraries(fsmh_sim PUBLIC fsmh::lib fsmh::can fsmh::ecu_core fsmh_po
 add_executable(fsmh-sim src/main.cpp)
 target_link_libraries(fsmh-sim PRIVATE fsmh_sim fsmh_warnings)
 
-# fsmh-report (host tool, /usr/bin/python3 + Debian's matplotlib/numpy/scipy): copied next to fsmh-sim,
-# which it runs for the illustrative case by default. Usage: fsmh-report SWEEP_DIR [--sim FSMH_SIM].
-configure_file(report/fsmh_report.py ${CMAKE_CURRENT_BINARY_DIR}/fsmh-report COPYONLY)
+# fsmh-report (host tool, /usr/bin/python3 + Debian's matplotlib/numpy/scipy): the entry script and its
+# fsmh_report package copied next to fsmh-sim, which it runs for the cut-in's illustrative case by default.
+# Usage: fsmh-report SWEEP_DIR [--sim FSMH_SIM], or fsmh-report DIR... --combined OUT.
+configure_file(report/fsmh-report ${CMAKE_CURRENT_BINARY_DIR}/fsmh-report COPYONLY)
+file(GLOB FSMH_REPORT_MODULES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report/fsmh_report/*.py)
+foreach(module ${FSMH_REPORT_MODULES})
+  get_filename_component(name ${module} NAME)
+  configure_file(${module} ${CMAKE_CURRENT_BINARY_DIR}/fsmh_report/${name} COPYONLY)
+endforeach()
