@@ -55,14 +55,19 @@ inline Metric unused_metric(Branch branch) noexcept {
     return m;
 }
 
-/// The documented fail-safe (controllers.hpp): a_x = -failsafe_decel, a_y = 0, phase fault.
-inline Command failsafe_command(const Setup& setup, std::uint16_t faults) noexcept {
-    Command c{};
+/// The documented fail-safe (controllers.hpp): a_x = -failsafe_decel, a_y = 0, phase fault,
+/// written into a zero-initialised Command.
+inline void set_failsafe(const Setup& setup, std::uint16_t faults, Command& c) noexcept {
     const real_t decel = (setup.valid != 0U) ? setup.params.failsafe_decel_mps2 : kFallbackFailsafeDecel;
     c.ax_mps2 = -decel;
     c.ay_mps2 = R(0.0);
     c.phase = Phase::fault;
     c.faults = faults;
+}
+
+inline Command failsafe_command(const Setup& setup, std::uint16_t faults) noexcept {
+    Command c{};
+    set_failsafe(setup, faults, c);
     return c;
 }
 

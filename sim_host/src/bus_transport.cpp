@@ -208,9 +208,7 @@ constexpr std::size_t kLoopbackCapacity = 4096U;
 fsmh_port::EcuConfig ecu_config_for(const SimConfig& config, std::size_t slots) {
     fsmh_port::EcuConfig ec;
     // The set's parameters with the scenario's risk rule; the ECU applies the per-model counting itself.
-    ec.params = (config.param_set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
-    ec.params.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(config.rate_hz));
-    ec.params.risk_rule = params_for(config).risk_rule;
+    ec.params = params_for_set(config);
     ec.slots = static_cast<std::uint8_t>(slots);
     ec.mode = fsmh_port::EcuMode::lockstep;
     return ec;

@@ -68,6 +68,8 @@ const char* kSweepHelp =
     "  --every K            run every K-th case only (reduced sweeps; default 1)\n"
     "  --param-set NAME     paper (default) or jrc\n"
     "  --lat-actuation M    unlimited (default with paper) or limited (J_y rate limit; default with jrc)\n"
+    "  --lat-completion C   latched (default: one completion to the clearance target) or reevaluated\n"
+    "                       (eq. 6 every tick, fsmh before issue 13: the a_y chatter; not over socketcan)\n"
     "  --transport T        ideal (default), codec, loopback or socketcan (see README: data path)\n"
     "  --bus IFACE          SocketCAN interface for --transport socketcan (fsmh-ecu --lockstep runs there)\n"
     "  --slots N            cases run side by side on the bus, 1..16 (default 16 for bus transports)\n"
@@ -88,7 +90,8 @@ const char* kCaseHelp =
     "               cut-out and car-following, optional: --initial-distance M (default: the model's own)\n"
     "  --model NAME         fsm, fsm-lc, fsm-h, cc-driver, rss or reg157\n"
     "  --trace FILE         write a per-tick CSV with every signal\n"
-    "  --dt S, --param-set NAME, --lat-actuation M, --transport T, --bus IFACE, --log FILE   as for sweep\n";
+    "  --dt S, --param-set NAME, --lat-actuation M, --lat-completion C, --transport T, --bus IFACE,\n"
+    "  --log FILE           as for sweep\n";
 
 bool parse_double(const std::string& text, double& out) {
     if (text.empty()) {
@@ -185,6 +188,7 @@ struct CommonOptions {
     double dt_s = 0.1;
     std::string param_set = "paper";
     std::string lat_actuation;  // empty: the param set's default
+    std::string lat_completion = "latched";
     std::string transport = "ideal";
     std::string bus;            // socketcan interface
     long long slots = 0;        // 0: default per transport
@@ -205,6 +209,10 @@ void add_common(OptionTable& t, CommonOptions& o) {
     });
     t.value("--lat-actuation", [&o](const std::string& v) {
         o.lat_actuation = v;
+        return std::string();
+    });
+    t.value("--lat-completion", [&o](const std::string& v) {
+        o.lat_completion = v;
         return std::string();
     });
     t.value("--transport", [&o](const std::string& v) {
@@ -253,6 +261,13 @@ std::string apply_common(const CommonOptions& o, SimConfig& config) {
     } else {
         return "--lat-actuation must be limited or unlimited, not '" + o.lat_actuation + "'";
     }
+    if (o.lat_completion == "latched") {
+        config.lat_completion_latched = 1U;
+    } else if (o.lat_completion == "reevaluated") {
+        config.lat_completion_latched = 0U;
+    } else {
+        return "--lat-completion must be latched or reevaluated, not '" + o.lat_completion + "'";
+    }
     return "";
 }
 
@@ -265,6 +280,10 @@ std::string transport_from(const CommonOptions& o, fsmh_sim::TransportFactory& f
     }
     if (kind == fsmh_sim::TransportKind::socketcan && o.bus.empty()) {
         return "--transport socketcan needs --bus IFACE (an fsmh-ecu --lockstep must run on it)";
+    }
+    if (kind == fsmh_sim::TransportKind::socketcan && o.lat_completion != "latched") {
+        // The external fsmh-ecu runs its parameter set's defaults; nothing on the wire configures it.
+        return "--lat-completion " + o.lat_completion + " is not available over socketcan (fsmh-ecu runs latched)";
     }
     if (kind != fsmh_sim::TransportKind::socketcan && !o.bus.empty()) {
         return "--bus is only for --transport socketcan";
@@ -627,10 +646,11 @@ int cmd_case(int argc, char** argv) {
     } else {
         std::printf("case: %s, %s; ", fsmh_sim::scenario_name(config.scenario), describe_case(rules, spec).c_str());
     }
-    std::printf("model %s, param set %s, dt %s s, lateral actuation %s, transport %s\n", fsmh::model_name(config.model),
-                fsmh_sim::param_set_name(config.param_set), fsmh_sim::format_double(1.0 / rate).c_str(),
+    std::printf("model %s, param set %s, dt %s s, lateral actuation %s, lateral completion %s, transport %s\n",
+                fsmh::model_name(config.model), fsmh_sim::param_set_name(config.param_set),
+                fsmh_sim::format_double(1.0 / rate).c_str(),
                 config.lat_actuation == fsmh_sim::LatActuation::limited ? "limited" : "unlimited",
-                transport_name.c_str());
+                fsmh_sim::lat_completion_name(config), transport_name.c_str());
     if (cut_in) {
         std::printf("cut-in starts at tick %d (t = %.2f s)\n", r.n_preroll, r.n_preroll / rate);
     } else {

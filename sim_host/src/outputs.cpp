@@ -89,6 +89,7 @@ struct ModelStats {
     int pfs_only = 0;
     int reacted = 0;
     int faulted = 0;
+    int ay_reversing = 0;  ///< cases whose a_y changes sign more than once within a manoeuvre
     std::vector<double> impact_rel;
     std::vector<double> switch_ttc;
 };
@@ -108,6 +109,7 @@ ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
         s.pfs_only += r.pfs_only ? 1 : 0;
         s.reacted += (r.react_step >= 0) ? 1 : 0;
         s.faulted += (r.faults_seen != 0U) ? 1 : 0;
+        s.ay_reversing += (r.ay_sign_changes_max > 1) ? 1 : 0;
         if (r.crash) {
             s.impact_rel.push_back(r.impact_speed_rel);
         }
@@ -245,10 +247,14 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
     j << "  \"rate_hz\": " << request.base.rate_hz << ",\n";
     j << "  \"lat_actuation\": \""
       << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited") << "\",\n";
+    j << "  \"lat_completion\": \"" << lat_completion_name(request.base) << "\",\n";
     j << "  \"transport\": \"" << meta.transport << "\",\n";
     j << "  \"definitions\": {\"impact_speed\": \"relative speed du at the first overlap\", "
          "\"switch_ttc\": \"bumper gap / du at the first evasive tick\", "
-         "\"pfs_only\": \"reacted, never steered, no crash\", \"quantiles\": \"linear interpolation\"},\n";
+         "\"pfs_only\": \"reacted, never steered, no crash\", "
+         "\"ay_sign_changes_over_1\": \"cases whose commanded a_y changes sign more than once within one lateral "
+         "manoeuvre (evasive ticks between instants of zero lateral speed)\", "
+         "\"quantiles\": \"linear interpolation\"},\n";
     j << "  \"models\": {\n";
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         const fsmh::Model model = request.models[m];
@@ -261,6 +267,7 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
         j << "      \"cfs_lc_steered\": " << s.cfs_lc_steered << ",\n";
         j << "      \"pfs_only\": " << s.pfs_only << ",\n";
         j << "      \"faulted\": " << s.faulted << ",\n";
+        j << "      \"ay_sign_changes_over_1\": " << s.ay_reversing << ",\n";
         j << "      \"by_" << speed_key << "\": [";
         bool first = true;
         for (const auto& kv : s.cases_by_ego) {
@@ -309,8 +316,8 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
     }
     o << ", " << request.cases.size() << " cases, param set " << param_set_name(request.base.param_set) << ", dt "
       << format_double(1.0 / static_cast<double>(request.base.rate_hz)) << " s, lateral actuation "
-      << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited") << ", transport "
-      << meta.transport << "\n";
+      << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited")
+      << ", lateral completion " << lat_completion_name(request.base) << ", transport " << meta.transport << "\n";
     std::vector<ModelStats> stats;
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         stats.push_back(stats_for(scenario, request.cases, result.results[m]));
@@ -365,8 +372,8 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
     }
     o << ", " << request.cases.size() << " cases, param set " << param_set_name(request.base.param_set) << ", dt "
       << format_double(1.0 / static_cast<double>(request.base.rate_hz)) << " s, lateral actuation "
-      << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited") << ", transport "
-      << meta.transport << "\n";
+      << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited")
+      << ", lateral completion " << lat_completion_name(request.base) << ", transport " << meta.transport << "\n";
     if (!paper) {
         o << "(paper columns are shown for reference only: they belong to the full 75,600-case paper grid)\n";
     }

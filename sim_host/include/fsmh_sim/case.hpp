@@ -53,6 +53,9 @@ struct SimConfig {
     std::int32_t rate_hz = 10;                   ///< 10 (JRC) or 100; dt = 1/rate_hz
     LatActuation lat_actuation = LatActuation::unlimited;
     double sensor_range_m = 500.0;               ///< targets farther than this (|dx|) are not perceived
+    /// fsmh::Params::lat_completion_latched for FSM-LC and FSM-H: 1 latched (default), 0 eq. 6
+    /// re-evaluated every tick (fsmh before issue 13; `fsmh-sim --lat-completion reevaluated`).
+    std::uint8_t lat_completion_latched = 1U;
     /// End the exchange with the reference once the rest of the case is inert
     /// (CaseRunner::inert()): the remaining ticks are run with the nominal
     /// command the reference would give. Outcomes are unchanged (tested on the
@@ -60,13 +63,17 @@ struct SimConfig {
     bool fast_forward = false;
 };
 
-/// The parameters a configuration runs with: param set, dt = 1/rate, the
-/// per-model delay counting of fsmh::params_for_model, and the scenario's risk
-/// rule for the CC driver and Reg157 (the reference's cut-in checks in the
-/// cut-in, its plain checks elsewhere).
+/// "latched" or "reevaluated" (SimConfig::lat_completion_latched; fsmh-sim --lat-completion).
+const char* lat_completion_name(const SimConfig& config);
+
+/// The parameter set with dt = 1/rate, the configuration's lateral completion and the
+/// scenario's risk rule for the CC driver and Reg157 (the reference's cut-in checks in the
+/// cut-in, its plain checks elsewhere), before the per-model delay counting (what an ECU is
+/// configured with).
+fsmh::Params params_for_set(const SimConfig& config);
+/// The parameters a model runs with: params_for_set() with fsmh::params_for_model's counting.
+fsmh::Params params_for(const SimConfig& config, fsmh::Model model);
 fsmh::Params params_for(const SimConfig& config);
-fsmh::Params params_for(ParamSet set, std::int32_t rate_hz, fsmh::Model model,
-                        ScenarioKind scenario = ScenarioKind::cut_in);
 
 /// What one case gives (cases.csv columns; docs/reference-simulation.md "Outputs per case").
 struct CaseResult {
@@ -88,6 +95,10 @@ struct CaseResult {
     std::int32_t switch_step = -1;  ///< first evasive tick
     double switch_ttc = 0.0;        ///< gap/du at switch_step (valid when switch_step >= 0)
     double min_brake_ax = 0.0;      ///< most negative commanded a_x
+    /// Most sign changes of the commanded a_y within one lateral manoeuvre (a run of
+    /// evasive ticks; a tick where the ego's lateral speed is back to 0, |v_y| <=
+    /// lat_stop_speed_mps, or has changed sign starts a new one; a_y = 0 ticks are skipped).
+    std::int32_t ay_sign_changes_max = 0;
     std::int32_t n_preroll = 0;
     std::int32_t n_samples = 0;
     std::uint16_t faults_seen = 0;

@@ -167,6 +167,9 @@ private:
     bool done_ = true;
     World w_;
     bool ego_reacted_ = false;
+    double lat_stop_speed_mps_ = 0.0;        ///< the model's end of a manoeuvre, for ay_sign_changes_max
+    std::int32_t manoeuvre_ay_sign_ = 0;     ///< sign of the last non-zero a_y of the current manoeuvre
+    std::int32_t manoeuvre_ay_changes_ = 0;  ///< its sign changes so far
     bool has_last_ = false;
     bool last_nominal_zero_ = false;  ///< the last command: phase nominal, no fault, a_x = a_y = 0
     /// Which explanation metrics are the model's max_pfs / max_cfs (nullptr: none, the rule models).

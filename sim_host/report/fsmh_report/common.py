@@ -49,6 +49,8 @@ def sweep_description(s, short=False):
     if not short:
         if "lat_actuation" in s:
             parts.append("lateral actuation %s" % s["lat_actuation"])
+        if "lat_completion" in s:
+            parts.append("lateral completion %s" % s["lat_completion"])
         if "transport" in s:
             parts.append("transport %s" % s["transport"])
     return ", ".join(parts)

@@ -32,6 +32,8 @@ def case_command(sim, model, trace_path, summary):
            "--trace", trace_path, "--dt", repr(float(summary["dt_s"])), "--param-set", summary["param_set"]]
     if isinstance(summary.get("lat_actuation"), str):
         cmd += ["--lat-actuation", summary["lat_actuation"]]
+    if isinstance(summary.get("lat_completion"), str):
+        cmd += ["--lat-completion", summary["lat_completion"]]
     return cmd
 
 
@@ -171,6 +173,7 @@ def case_text(case_info):
 def case_source(summary, sim_cmds):
     if not sim_cmds:
         return "traces given with --trace"
-    return ("fsmh-sim case for FSM, FSM-LC and FSM-H with param set %s, dt %s s%s (the sweep's settings)" %
+    return ("fsmh-sim case for FSM, FSM-LC and FSM-H with param set %s, dt %s s%s%s (the sweep's settings)" %
             (summary["param_set"], fmt_num(summary["dt_s"]),
-             ", lateral actuation %s" % summary["lat_actuation"] if "lat_actuation" in summary else ""))
+             ", lateral actuation %s" % summary["lat_actuation"] if "lat_actuation" in summary else "",
+             ", lateral completion %s" % summary["lat_completion"] if "lat_completion" in summary else ""))

@@ -72,8 +72,8 @@ def write(path, built, traces, events, case_info, sim_cmds):
     L.extend(md_run_lines(s, models))
     if sim_cmds:
         shown = case_command("fsmh-sim", "MODEL", "TRACE.csv", s)
-        L.append("- Illustrative case: `%s` for MODEL = fsm, fsm-lc, fsm-h (the sweep's parameter set, dt and "
-                 "lateral actuation), run with %s." % (" ".join(shown), sim_cmds[0][0]))
+        L.append("- Illustrative case: `%s` for MODEL = fsm, fsm-lc, fsm-h (the sweep's parameter set, dt, "
+                 "lateral actuation and lateral completion), run with %s." % (" ".join(shown), sim_cmds[0][0]))
     else:
         L.append("- Illustrative case: traces given with --trace: %s." %
                  ", ".join("%s = `%s`" % (LABEL[m], traces[m]["path"]) for m in FSM_FAMILY if m in traces))
