@@ -13,6 +13,7 @@ from .scenarios import COLOR, LABEL, LINESTYLE, MODELS
 # The first line of a combined report.md: how fsmh-report knows it may replace an existing OUT.
 COMBINED_MARK = "# fsmh combined report"
 FILE = "fig_combined_crash_rates.png"
+REPORT_MD = "report.md"
 TITLE = "Crash rate per model and scenario."
 # The figures of a sweep's report that the combined report shows, per scenario, in this order.
 KEY_FIGURES = {"cut-in": ["by_speed", "preventability"], "cut-out": ["by_speed", "cut_out"],
@@ -28,6 +29,11 @@ def slugs(sweeps):
         seen[base] = seen.get(base, 0) + 1
         out.append(base if seen[base] == 1 else "%s-%d" % (base, seen[base]))
     return out
+
+
+def sub_report(name):
+    """Where a sweep's own report.md is, relative to OUT."""
+    return "%s/%s" % (name, REPORT_MD)
 
 
 def row_label(sw):
@@ -47,7 +53,7 @@ def md_table(sweeps, models, names):
     head = ["scenario / grid", "param set", "dt (s)", "cases"] + [LABEL[m] for m in models]
     L = ["| " + " | ".join(head) + " |", "|---|---|---:|---:|" + "---:|" * len(models)]
     for (label, sw, vals), name in zip(table_rows(sweeps), names):
-        cells = ["[%s](%s/report.md)" % (label, name), sw.summary["param_set"], fmt_num(sw.summary["dt_s"]),
+        cells = ["[%s](%s)" % (label, sub_report(name)), sw.summary["param_set"], fmt_num(sw.summary["dt_s"]),
                  str(sw.summary["cases"])]
         for m in models:
             if m in vals:
@@ -112,8 +118,8 @@ def build(sweeps, staging, sim_path):
 
     L = ["%s: %d sweeps, %s\n" % (COMBINED_MARK, len(sweeps), model_list_text(models)), "## What was run\n"]
     for sw, name, b in zip(sweeps, names, built):
-        L.append("- [%s](%s/report.md): `%s`: %s; models %s; %d figures." % (
-            row_label(sw), name, sw.dir, sweep_description(sw.summary), model_list_text(sw.models),
+        L.append("- [%s](%s): `%s`: %s; models %s; %d figures." % (
+            row_label(sw), sub_report(name), sw.dir, sweep_description(sw.summary), model_list_text(sw.models),
             len(b.figures.files())))
     sets = sorted({sw.summary["param_set"] for sw in sweeps})
     dts = sorted({sw.summary["dt_s"] for sw in sweeps})
@@ -132,8 +138,8 @@ def build(sweeps, staging, sim_path):
     L.append("## Per scenario\n")
     for sw, name, b in zip(sweeps, names, built):
         L.append("### %s\n" % row_label(sw))
-        L.append("Sweep: %s. The full report: [%s/report.md](%s/report.md)%s.\n" % (
-            sweep_description(sw.summary), name, name,
+        L.append("Sweep: %s. The full report: [%s](%s)%s.\n" % (
+            sweep_description(sw.summary), sub_report(name), sub_report(name),
             "; left out there: " + "; ".join(w for w, _ in b.skipped) if b.skipped else ""))
         for key in KEY_FIGURES[sw.scenario.name]:
             if b.figures.has(key):
@@ -147,6 +153,6 @@ def build(sweeps, staging, sim_path):
     L.append("- Each sweep's figures and tables are in its own report; this one shows the crashes by speed and the "
              "scenario's own figure of each.")
     L.append("")
-    with open(os.path.join(staging, "report.md"), "w", encoding="utf-8") as f:
+    with open(os.path.join(staging, REPORT_MD), "w", encoding="utf-8") as f:
         f.write("\n".join(L))
     return 1 + sum(len(b.figures.files()) for b in built)

@@ -57,7 +57,7 @@ def draw(plt, summary, data, path, caption):
     ax.set_ylim(0, 1.02)
     ax.set_xlabel("minimum TTC over the case (s; 4 s cap)")
     ax.set_ylabel("cumulative fraction of cases")
-    ax.legend(loc="upper left", fontsize=8.5, framealpha=0.92)
+    ax.legend(loc="lower right", fontsize=8.5, framealpha=0.92)  # below the curves' plateau before the cap
     ax2.set_ylim(-0.1, TTC_CAP_S + 0.2)
     ax2.set_ylabel("minimum TTC (s)")
     for a in (ax, ax2):

@@ -112,8 +112,8 @@ def write(path, built, traces, events, case_info, sim_cmds):
                                                 ratio(pt.get(a, 0), pt.get(b, 0))))
         L.append("")
     if figs.has("table"):
-        L.append(figs.md("table"))
-    L.append(figs.md("by_speed"))
+        L.append(figs.embed("table"))
+    L.append(figs.embed("by_speed"))
 
     L.append("## Outcomes: braking only, steering\n")
     L.extend(md_outcomes(s, models))
@@ -143,17 +143,17 @@ def write(path, built, traces, events, case_info, sim_cmds):
 
     L.append("## Impact speed\n")
     L.extend(md_impact_table(models, stats, paper.get("median_impact_speed", {}) if with_paper else None))
-    L.append(figs.md("impact"))
+    L.append(figs.embed("impact"))
 
     if figs.has("switch"):
         L.append("## TTC at FSM-H's brake-to-steer switch\n")
         L.extend(md_switch_table(stats, paper.get("switch_ttc", {})))
-        L.append(figs.md("switch"))
+        L.append(figs.embed("switch"))
 
     L.append("## Minimum TTC\n")
     L.append(min_ttc_table(built))
     L.append("")
-    L.append(figs.md("min_ttc"))
+    L.append(figs.embed("min_ttc"))
 
     L.append("## The illustrative hard cut-in\n")
     ci = case_info
@@ -176,12 +176,12 @@ def write(path, built, traces, events, case_info, sim_cmds):
             ev["min_ax"], ev["max_abs_ay"],
             "—" if ev["collision"] is not None or ev["side_gap"] is None else "%.2f" % ev["side_gap"]))
     L.append("")
-    L.append(figs.md("timeseries"))
-    L.append(figs.md("trajectories"))
+    L.append(figs.embed("timeseries"))
+    L.append(figs.embed("trajectories"))
 
     L.append("## Where the crashes are\n")
-    L.append(figs.md("density"))
-    L.append(figs.md("preventability"))
+    L.append(figs.embed("density"))
+    L.append(figs.embed("preventability"))
     pv = stats.get("preventability")
     if pv:
         L.append(pv + "\n")

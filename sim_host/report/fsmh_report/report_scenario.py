@@ -28,16 +28,16 @@ def write(path, built):
     L.append("## Crashes by velocity\n")
     L.append(md_speed_table(s, "velocity km/h"))
     L.append("")
-    L.append(figs.md("by_speed"))
+    L.append(figs.embed("by_speed"))
 
     if sc.name == "cut-out":
         L.append("## Which vehicle the ego hit\n")
         L.append(cut_out_table(sw))
         L.append("")
-        L.append(figs.md("cut_out"))
+        L.append(figs.embed("cut_out"))
     else:
         L.append("## Crashes over the lead's deceleration and velocity\n")
-        L.append(figs.md("preventability"))
+        L.append(figs.embed("preventability"))
         L.append(stats["preventability"] + "\n")
         L.append(speed_difference_table(sw))
         L.append("")
@@ -47,16 +47,16 @@ def write(path, built):
 
     L.append("## Impact speed\n")
     L.extend(md_impact_table(models, stats, None))
-    L.append(figs.md("impact"))
+    L.append(figs.embed("impact"))
 
     if figs.has("switch"):
         L.append("## TTC at FSM-H's brake-to-steer switch\n")
         L.extend(md_switch_table(stats, {}))
-        L.append(figs.md("switch"))
+        L.append(figs.embed("switch"))
 
     if sc.name == "cut-out":
         L.append("## Crashes over velocity and front distance\n")
-        L.append(figs.md("preventability"))
+        L.append(figs.embed("preventability"))
         L.append(stats["preventability"] + "\n")
 
     L.extend(md_skipped(built.skipped))

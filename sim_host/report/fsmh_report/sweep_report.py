@@ -36,7 +36,7 @@ class Figures:
     def has(self, key):
         return key in self.items
 
-    def md(self, key):
+    def embed(self, key):
         from .markdown import md_figure
         f = self.items[key]
         if "number" not in f:
