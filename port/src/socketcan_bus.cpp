@@ -19,35 +19,25 @@
 #include <unistd.h>
 
 #include "fsmh_port/clock.hpp"
+#include "socket_support.hpp"
 
 namespace fsmh_port {
 
 namespace {
 
-constexpr std::int64_t kNsPerSec = 1000000000;
 constexpr std::uint32_t kSffMask = 0x7FFU;
 
-// ---- Linux header macros, isolated: CMSG_* expand to C-style casts and
-// mixed-sign arithmetic that -Wold-style-cast / -Wsign-conversion reject.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wold-style-cast"
-#pragma GCC diagnostic ignored "-Wsign-conversion"
-#pragma GCC diagnostic ignored "-Wconversion"
-#pragma GCC diagnostic ignored "-Wcast-align"
-#pragma GCC diagnostic ignored "-Wcast-qual"
-constexpr std::size_t cmsg_space(std::size_t payload) noexcept { return CMSG_SPACE(payload); }
-cmsghdr* cmsg_first(msghdr* m) noexcept { return CMSG_FIRSTHDR(m); }
-cmsghdr* cmsg_next(msghdr* m, cmsghdr* c) noexcept { return CMSG_NXTHDR(m, c); }
-const unsigned char* cmsg_data(const cmsghdr* c) noexcept { return CMSG_DATA(c); }
-std::size_t cmsg_payload_len(const cmsghdr* c) noexcept {
-    const std::size_t hdr = CMSG_LEN(0);
-    return (c->cmsg_len > hdr) ? (c->cmsg_len - hdr) : 0U;
-}
-#pragma GCC diagnostic pop
+using detail::cmsg_data;
+using detail::cmsg_first;
+using detail::cmsg_next;
+using detail::cmsg_payload_len;
+using detail::cmsg_space;
+using detail::get_int_opt;
+using detail::set_int_opt;
+using detail::to_timespec;
 
-// Control buffer per received message: timestamp (timespec, or the 64-bit
-// __kernel_timespec of SO_TIMESTAMPNS_NEW) + drop counter (u32).
-constexpr std::size_t kCtrlBytes = cmsg_space(2U * sizeof(std::int64_t)) + cmsg_space(sizeof(std::uint32_t));
+// Control buffer per received message: timestamp + drop counter (u32).
+constexpr std::size_t kCtrlBytes = detail::kTimestampCtrlBytes + cmsg_space(sizeof(std::uint32_t));
 
 bool is_valid_tx(const fsmh_can::Frame& f) noexcept { return (f.id <= kSffMask) && (f.dlc <= fsmh_can::kMaxDlc); }
 
@@ -58,27 +48,7 @@ void to_can_frame(const fsmh_can::Frame& f, can_frame& cf) noexcept {
     std::memcpy(cf.data, f.data.data(), f.dlc);
 }
 
-int set_int_opt(int fd, int level, int name, int value) noexcept {
-    return setsockopt(fd, level, name, &value, sizeof(value));
-}
-
-int get_int_opt(int fd, int level, int name) noexcept {
-    int value = 0;
-    socklen_t len = sizeof(value);
-    if (getsockopt(fd, level, name, &value, &len) != 0) {
-        return -1;
-    }
-    return value;
-}
-
 std::string errno_text(int err) { return std::string(std::strerror(err)); }
-
-timespec to_timespec(std::int64_t ns) noexcept {
-    timespec ts{};
-    ts.tv_sec = static_cast<time_t>(ns / kNsPerSec);
-    ts.tv_nsec = static_cast<long>(ns % kNsPerSec);
-    return ts;
-}
 
 }  // namespace
 
@@ -427,21 +397,10 @@ BusStatus SocketCanBus::try_receive(TimedFrame& out) {
             std::int64_t stamp = 0;
             msghdr* h = &m.msg_hdr;
             for (cmsghdr* c = cmsg_first(h); c != nullptr; c = cmsg_next(h, c)) {
-                if (c->cmsg_level != SOL_SOCKET) {
+                if (detail::cmsg_timestamp_ns(c, stamp) || (c->cmsg_level != SOL_SOCKET)) {
                     continue;
                 }
-                const std::size_t plen = cmsg_payload_len(c);
-                if ((c->cmsg_type == SCM_TIMESTAMPNS) && (plen >= sizeof(timespec))) {
-                    timespec ts{};
-                    std::memcpy(&ts, cmsg_data(c), sizeof(ts));
-                    stamp = static_cast<std::int64_t>(ts.tv_sec) * kNsPerSec + static_cast<std::int64_t>(ts.tv_nsec);
-#if defined(SO_TIMESTAMPNS_NEW)
-                } else if ((c->cmsg_type == SO_TIMESTAMPNS_NEW) && (plen >= 2U * sizeof(std::int64_t))) {
-                    std::int64_t v[2] = {0, 0};
-                    std::memcpy(v, cmsg_data(c), sizeof(v));
-                    stamp = v[0] * kNsPerSec + v[1];
-#endif
-                } else if ((c->cmsg_type == SO_RXQ_OVFL) && (plen >= sizeof(std::uint32_t))) {
+                if ((c->cmsg_type == SO_RXQ_OVFL) && (cmsg_payload_len(c) >= sizeof(std::uint32_t))) {
                     std::memcpy(&kernel_drops_, cmsg_data(c), sizeof(kernel_drops_));
                 }
             }
