@@ -7,6 +7,9 @@
 // on an absolute-deadline CLOCK_MONOTONIC clock, counts overruns, and tries
 // SCHED_FIFO + mlockall (one warning line when not permitted). Errors: one line
 // on stderr, exit 2 (arguments) or 1 (bus). Counters are printed on exit.
+// Host timing run (scripts/timing.sh): --bus unix:NAME (real time only) runs the
+// same loop over an AF_UNIX datagram bus (unix_dgram_bus.hpp), no kernel CAN
+// needed; --stats FILE writes the loop's timing histograms (timing_stats.hpp).
 #include <algorithm>
 #include <cerrno>
 #include <csignal>
@@ -21,6 +24,8 @@
 #include "fsmh_port/ecu_core.hpp"
 #include "fsmh_port/ecu_loop.hpp"
 #include "fsmh_port/socketcan_bus.hpp"
+#include "fsmh_port/timing_stats.hpp"
+#include "fsmh_port/unix_dgram_bus.hpp"
 
 namespace {
 
@@ -35,7 +40,8 @@ int usage_error(const std::string& msg) {
 const char* kHelp =
     "usage: fsmh-ecu --bus IFACE [--lockstep | --period-ms N] [options]\n"
     "\n"
-    "  --bus IFACE          SocketCAN interface (e.g. vcan0, can0)\n"
+    "  --bus IFACE          SocketCAN interface (e.g. vcan0, can0), or unix:NAME: an AF_UNIX datagram bus\n"
+    "                       to fsmh-stimulus --bus unix:NAME (real time only; no kernel CAN needed)\n"
     "  --lockstep           step each slot when its FSMH_Sync frame arrives (default)\n"
     "  --period-ms N        real time: step every N ms on an absolute-deadline clock\n"
     "  --param-set NAME     paper (default) or jrc\n"
@@ -45,6 +51,8 @@ const char* kHelp =
     "  --timeout-cycles N   a message is stale after N of its cycle times (default 3)\n"
     "  --idle-exit-s S      exit after S seconds without any frame (default: run until SIGINT/SIGTERM)\n"
     "  --duration-s S       exit after S seconds\n"
+    "  --stats FILE         real time: write wake-up jitter, cycle and frame-in to frame-out latency\n"
+    "                       histograms as JSON to FILE (atomically) and print them in one line\n"
     "  --quiet              no counter summary on exit\n";
 
 bool parse_long(const char* text, long& out) {
@@ -84,6 +92,7 @@ int main(int argc, char** argv) {
     double idle_exit_s = 0.0;
     double duration_s = 0.0;
     bool quiet = false;
+    std::string stats_path;
     fsmh::Model model = fsmh::Model::fsm_h;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -135,6 +144,8 @@ int main(int argc, char** argv) {
             if (!parse_double(v, duration_s) || !(duration_s > 0.0)) {
                 return usage_error("--duration-s needs a positive number of seconds");
             }
+        } else if (a == "--stats") {
+            stats_path = v;
         } else if (a == "--model") {
             const std::string m = v;
             if (m == "fsm") {
@@ -152,6 +163,21 @@ int main(int argc, char** argv) {
     }
     if (iface.empty()) {
         return usage_error("--bus IFACE is required");
+    }
+    const bool unix_bus = iface.rfind("unix:", 0) == 0;
+    if (unix_bus && lockstep) {
+        return usage_error("--bus unix:NAME runs in real time only (--period-ms N)");
+    }
+    if (!stats_path.empty() && lockstep) {
+        return usage_error("--stats FILE needs real time (--period-ms N)");
+    }
+    std::unique_ptr<fsmh_port::RealtimeStats> stats;
+    if (!stats_path.empty()) {
+        stats = std::make_unique<fsmh_port::RealtimeStats>();
+        std::string stats_error;
+        if (!stats->begin(stats_path, stats_error)) {
+            return usage_error(stats_error);
+        }
     }
     if (rate_hz == 0) {
         rate_hz = lockstep ? 10 : (1000 / period_ms);
@@ -174,15 +200,18 @@ int main(int argc, char** argv) {
     // their 16 slots, plus unknown ids there, which are counted).
     const fsmh_port::SocketCanBus::Filter filters[1] = {{0x100U, 0x700U}};
     fsmh_port::SocketCanBus bus;
+    fsmh_port::UnixDgramBus ubus;
+    fsmh_port::Bus& io = unix_bus ? static_cast<fsmh_port::Bus&>(ubus) : bus;
     std::string error;
-    if (!bus.open(iface.c_str(), filters, 1U, error)) {
+    if (unix_bus ? !ubus.open(iface.c_str() + 5, fsmh_port::UnixDgramBus::End::ecu, error)
+                 : !bus.open(iface.c_str(), filters, 1U, error)) {
         std::fprintf(stderr, "fsmh-ecu: %s\n", error.c_str());
         return 1;
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
-    auto loop = std::make_unique<fsmh_port::EcuLoop>(bus, *core);
+    auto loop = std::make_unique<fsmh_port::EcuLoop>(io, *core);
     auto latency = std::make_unique<fsmh_port::LatencyLog>();
     latency->count = 0U;
     const std::int64_t start = fsmh_port::monotonic_ns();
@@ -223,6 +252,9 @@ int main(int argc, char** argv) {
         }
         const std::int64_t period_ns = period_ms * 1000000;
         std::int64_t deadline = fsmh_port::monotonic_ns() + period_ns;
+        if (stats) {
+            stats->start(warning, deadline - period_ns);
+        }
         while (g_stop == 0) {
             (void)fsmh_port::sleep_until_ns(deadline);
             const std::int64_t now = fsmh_port::monotonic_ns();
@@ -231,12 +263,15 @@ int main(int argc, char** argv) {
             }
             loop->cycle(now, latency.get(), bus_failed);
             if (bus_failed) {
-                std::fprintf(stderr, "fsmh-ecu: bus %s failed: %s\n", iface.c_str(), std::strerror(bus.last_error()));
+                std::fprintf(stderr, "fsmh-ecu: bus %s failed: %s\n", iface.c_str(), std::strerror(io.last_error()));
                 status = 1;
                 break;
             }
             deadline += period_ns;
             const std::int64_t after = fsmh_port::monotonic_ns();
+            if (stats) {
+                stats->record_cycle(deadline - period_ns, now, after, *latency);  // takes the latency samples
+            }
             if (after > deadline) {
                 // Missed one or more deadlines: count each and resynchronise to the next one.
                 while (after > deadline) {
@@ -255,6 +290,22 @@ int main(int argc, char** argv) {
                          "fsmh-ecu: real time %ld ms: %zu cycles with fresh input; frame-in to frame-out latency "
                          "median %.1f us, p99 %.1f us, max %.1f us; overruns %u\n",
                          period_ms, v.size(), at(0.5), at(0.99), at(1.0), core->counters().overruns);
+        }
+        if (stats) {
+            fsmh_port::RealtimeStats::Totals totals;
+            totals.tool = "fsmh-ecu";
+            totals.bus = iface;
+            totals.period_ms = period_ms;
+            totals.counters = core->counters();
+            totals.frames_sent = loop->frames_sent();
+            totals.bus_tx_dropped = unix_bus ? ubus.no_peer_drop_count() + ubus.peer_full_drop_count() : 0U;
+            totals.bus_rx_rejected = unix_bus ? ubus.rejected_count() : bus.rejected_count();
+            std::string stats_error;
+            if (!stats->write_json(totals, stats_error)) {
+                std::fprintf(stderr, "fsmh-ecu: %s\n", stats_error.c_str());
+                status = 1;
+            }
+            std::fprintf(stderr, "%s\n", stats->summary(totals).c_str());
         }
     }
     if (!quiet) {

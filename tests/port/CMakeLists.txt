@@ -1,7 +1,8 @@
 # Tests of the OS-facing port backends (port/: fsmh_port_os, fsmh-replay).
 #
-# test_port       loopback bus, candump log format, clock, fsmh-replay argument
-#                 errors: no CAN needed, discovered per test case (label "port").
+# test_port       loopback bus, AF_UNIX datagram bus, candump log format, clock,
+#                 timing statistics, fsmh-replay argument errors: no CAN needed,
+#                 discovered per test case (label "port").
 # test_port_vcan  SocketCAN on a real vcan0 and can-utils compatibility: run as
 #                 one ctest test through scripts/with-vcan (native vcan0, else
 #                 User-Mode Linux, else exit 77 = skipped), label "vcan".
@@ -14,13 +15,15 @@ set(FSMH_ALLOC_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../alloc)
 
 add_executable(test_port
   test_loopback.cpp
+  test_unix_dgram.cpp
   test_candump.cpp
   test_clock.cpp
+  test_timing_stats.cpp
   test_replay_cli.cpp
   port_test_support.cpp
   ${FSMH_ALLOC_DIR}/counting_alloc.cpp)
 target_include_directories(test_port PRIVATE ${FSMH_ALLOC_DIR})
-target_link_libraries(test_port PRIVATE fsmh_port_os Catch2::Catch2WithMain fsmh_warnings)
+target_link_libraries(test_port PRIVATE fsmh_port_os fsmh_timing Catch2::Catch2WithMain fsmh_warnings)
 target_compile_definitions(test_port PRIVATE
   FSMH_REPLAY_EXE="$<TARGET_FILE:fsmh-replay>"
   FSMH_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}")
