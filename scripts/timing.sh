@@ -51,6 +51,10 @@ mkdir -p "$out"
 
 status=0
 reports=()
+ecu_pid=""
+stim_pid=""
+# Interrupted: stop the two processes this script started (by their pids).
+trap 'for p in $ecu_pid $stim_pid; do kill "$p" 2>/dev/null || true; done; exit 130' INT TERM
 for rate in $rates; do
     if ! [[ "$rate" =~ ^[1-9][0-9]*$ ]] || (( 1000 % rate != 0 )); then
         echo "timing.sh: rate '$rate' Hz does not divide 1000" >&2
@@ -77,6 +81,8 @@ for rate in $rates; do
     wait "$ecu_pid" || ecu_rc=$?
     stim_rc=0
     wait "$stim_pid" || stim_rc=$?
+    ecu_pid=""
+    stim_pid=""
     cat "$out/ecu_${rate}hz.err" "$out/stimulus_${rate}hz.err"
     if [[ $ecu_rc -ne 0 || $stim_rc -ne 0 ]]; then
         echo "timing.sh: $rate Hz: fsmh-ecu exit $ecu_rc, fsmh-stimulus exit $stim_rc" >&2
