@@ -11,7 +11,9 @@ corpus/prepare  fuzz_prepare: parameter edits (field, IEEE double) and a percept
 corpus/decode   every fuzz_decode_<Msg>: mode, id/slot, DLC, 8 data bytes
 corpus/planted  fuzz_planted (the runner's self-test): an input that crashes it
 The seeds are deterministic: running this twice writes the same bytes. Files named
-regression_* are reproducers of past findings, kept by hand (this script leaves them alone).
+regression_* are reproducers of past findings, kept by hand; files named by a 40-digit
+SHA-1 were added by scripts/fuzz-long.sh (a long campaign's new coverage, minimised
+with libFuzzer's -merge=1). This script leaves both alone.
 """
 import os
 import random
