@@ -1,15 +1,21 @@
 // fsmh — helpers shared by the socket backends of fsmh_port::Bus
 // (socketcan_bus.cpp, unix_dgram_bus.cpp): the <sys/socket.h> control-message
-// macros behind functions, integer socket options, timespec conversion and the
-// receive timestamp of a message. Private to port/src.
+// macros behind functions, integer socket options, timespec conversion, the
+// receive timestamp of a message, the batched non-blocking receive and the
+// wait for readability until a CLOCK_MONOTONIC deadline. Private to port/src.
 #pragma once
 
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <ctime>
 
+#include <poll.h>
 #include <sys/socket.h>
+
+#include "fsmh_port/bus.hpp"
+#include "fsmh_port/clock.hpp"
 
 namespace fsmh_port::detail {
 
@@ -79,6 +85,75 @@ inline bool cmsg_timestamp_ns(const cmsghdr* c, std::int64_t& stamp_ns) noexcept
     }
 #endif
     return false;
+}
+
+/// The error behind a poll() answer without POLLIN (POLLERR/POLLHUP/POLLNVAL):
+/// the socket's pending error (reading it clears it), else EBADF or EIO.
+inline int poll_error(int fd, short revents) noexcept {
+    int soerr = get_int_opt(fd, SOL_SOCKET, SO_ERROR);
+    if (soerr <= 0) {
+        soerr = ((revents & POLLNVAL) != 0) ? EBADF : EIO;
+    }
+    return soerr;
+}
+
+/// ppoll() `fd` for POLLIN until CLOCK_MONOTONIC reaches deadline_ns (a past
+/// deadline polls once without waiting; EINTR restarts with the time left).
+/// ok: readable; timeout; error with `err` set.
+inline BusStatus poll_readable_until(int fd, std::int64_t deadline_ns, int& err) noexcept {
+    for (;;) {
+        std::int64_t remaining = deadline_ns - monotonic_ns();
+        if (remaining < 0) {
+            remaining = 0;
+        }
+        const timespec ts = to_timespec(remaining);
+        pollfd p{};
+        p.fd = fd;
+        p.events = POLLIN;
+        const int r = ::ppoll(&p, 1U, &ts, nullptr);
+        if (r > 0) {
+            if ((p.revents & POLLIN) != 0) {
+                return BusStatus::ok;
+            }
+            err = poll_error(fd, p.revents);
+            return BusStatus::error;
+        }
+        if (r == 0) {
+            return BusStatus::timeout;
+        }
+        if (errno != EINTR) {
+            err = errno;
+            return BusStatus::error;
+        }
+        if (remaining == 0) {
+            return BusStatus::timeout;
+        }
+    }
+}
+
+/// One recvmmsg(MSG_DONTWAIT) of up to `n` messages, restarted after EINTR
+/// (each call counted in `syscalls`). ok with `received` > 0; would_block when
+/// nothing is waiting; error with `err` set.
+inline BusStatus receive_batch(int fd, mmsghdr* msgs, std::size_t n, std::size_t& received, int& err,
+                               std::uint64_t& syscalls) noexcept {
+    received = 0U;
+    for (;;) {
+        ++syscalls;
+        const int r = ::recvmmsg(fd, msgs, static_cast<unsigned int>(n), MSG_DONTWAIT, nullptr);
+        if (r > 0) {
+            received = static_cast<std::size_t>(r);
+            return BusStatus::ok;
+        }
+        const int e = (r == 0) ? EAGAIN : errno;
+        if (e == EINTR) {
+            continue;
+        }
+        if ((e == EAGAIN) || (e == EWOULDBLOCK)) {
+            return BusStatus::would_block;
+        }
+        err = e;
+        return BusStatus::error;
+    }
 }
 
 }  // namespace fsmh_port::detail

@@ -363,22 +363,9 @@ BusStatus SocketCanBus::refill() noexcept {
         b.rx_msgs[k].msg_hdr.msg_controllen = kCtrlBytes;
         b.rx_msgs[k].msg_hdr.msg_flags = 0;
     }
-    for (;;) {
-        ++rx_syscalls_;
-        const int r = ::recvmmsg(fd_, b.rx_msgs, static_cast<unsigned int>(kRxBatch), MSG_DONTWAIT, nullptr);
-        if (r > 0) {
-            rx_count_ = static_cast<std::size_t>(r);
-            return BusStatus::ok;
-        }
-        const int err = (r == 0) ? EAGAIN : errno;
-        if (err == EINTR) {
-            continue;
-        }
-        if ((err == EAGAIN) || (err == EWOULDBLOCK)) {
-            return BusStatus::would_block;
-        }
-        return fail(err);
-    }
+    int err = 0;
+    const BusStatus s = detail::receive_batch(fd_, b.rx_msgs, kRxBatch, rx_count_, err, rx_syscalls_);
+    return (s == BusStatus::error) ? fail(err) : s;
 }
 
 BusStatus SocketCanBus::try_receive(TimedFrame& out) {
@@ -433,38 +420,9 @@ BusStatus SocketCanBus::wait_until(std::int64_t deadline_ns) {
     if (rx_pos_ < rx_count_) {
         return BusStatus::ok;
     }
-    for (;;) {
-        std::int64_t remaining = deadline_ns - monotonic_ns();
-        if (remaining < 0) {
-            remaining = 0;
-        }
-        const timespec ts = to_timespec(remaining);
-        pollfd p{};
-        p.fd = fd_;
-        p.events = POLLIN;
-        const int r = ::ppoll(&p, 1U, &ts, nullptr);
-        if (r > 0) {
-            if ((p.revents & POLLIN) != 0) {
-                return BusStatus::ok;
-            }
-            // POLLERR/POLLHUP/POLLNVAL: report (and clear) the socket error.
-            int soerr = get_int_opt(fd_, SOL_SOCKET, SO_ERROR);
-            if (soerr <= 0) {
-                soerr = ((p.revents & POLLNVAL) != 0) ? EBADF : EIO;
-            }
-            return fail(soerr);
-        }
-        if (r == 0) {
-            return BusStatus::timeout;
-        }
-        const int err = errno;
-        if (err != EINTR) {
-            return fail(err);
-        }
-        if (remaining == 0) {
-            return BusStatus::timeout;
-        }
-    }
+    int err = 0;
+    const BusStatus s = detail::poll_readable_until(fd_, deadline_ns, err);
+    return (s == BusStatus::error) ? fail(err) : s;
 }
 
 }  // namespace fsmh_port
@@ -487,11 +445,7 @@ BusStatus SocketCanBus::wait_for_ns(std::int64_t timeout_ns) {
         if ((p.revents & POLLIN) != 0) {
             return BusStatus::ok;
         }
-        int soerr = get_int_opt(fd_, SOL_SOCKET, SO_ERROR);
-        if (soerr <= 0) {
-            soerr = ((p.revents & POLLNVAL) != 0) ? EBADF : EIO;
-        }
-        return fail(soerr);
+        return fail(detail::poll_error(fd_, p.revents));  // POLLERR/POLLHUP/POLLNVAL: the socket error
     }
     if (r == 0) {
         return BusStatus::timeout;

@@ -5,12 +5,10 @@
 #include <cstring>
 #include <new>
 
-#include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
 
-#include "fsmh_port/clock.hpp"
 #include "socket_support.hpp"
 
 namespace fsmh_port {
@@ -270,30 +268,20 @@ BusStatus UnixDgramBus::refill() noexcept {
         b.rx_msgs[k].msg_hdr.msg_controllen = detail::kTimestampCtrlBytes;
         b.rx_msgs[k].msg_hdr.msg_flags = 0;
     }
-    for (;;) {
-        ++rx_syscalls_;
-        const int r = ::recvmmsg(fd_, b.rx_msgs, static_cast<unsigned int>(kRxDatagrams), MSG_DONTWAIT, nullptr);
-        if (r > 0) {
-            rx_msgs_ = static_cast<std::size_t>(r);
-            for (std::size_t k = 0U; k < rx_msgs_; ++k) {
-                std::int64_t stamp = 0;
-                msghdr* h = &b.rx_msgs[k].msg_hdr;
-                for (cmsghdr* c = detail::cmsg_first(h); c != nullptr; c = detail::cmsg_next(h, c)) {
-                    (void)detail::cmsg_timestamp_ns(c, stamp);
-                }
-                b.rx_stamp[k] = stamp;
-            }
-            return BusStatus::ok;
-        }
-        const int err = (r == 0) ? EAGAIN : errno;
-        if (err == EINTR) {
-            continue;
-        }
-        if ((err == EAGAIN) || (err == EWOULDBLOCK)) {
-            return BusStatus::would_block;
-        }
-        return fail(err);
+    int err = 0;
+    const BusStatus s = detail::receive_batch(fd_, b.rx_msgs, kRxDatagrams, rx_msgs_, err, rx_syscalls_);
+    if (s != BusStatus::ok) {
+        return (s == BusStatus::error) ? fail(err) : s;
     }
+    for (std::size_t k = 0U; k < rx_msgs_; ++k) {
+        std::int64_t stamp = 0;
+        msghdr* h = &b.rx_msgs[k].msg_hdr;
+        for (cmsghdr* c = detail::cmsg_first(h); c != nullptr; c = detail::cmsg_next(h, c)) {
+            (void)detail::cmsg_timestamp_ns(c, stamp);
+        }
+        b.rx_stamp[k] = stamp;
+    }
+    return BusStatus::ok;
 }
 
 BusStatus UnixDgramBus::try_receive(TimedFrame& out) {
@@ -344,37 +332,9 @@ BusStatus UnixDgramBus::wait_until(std::int64_t deadline_ns) {
     if (rx_msg_ < rx_msgs_) {
         return BusStatus::ok;
     }
-    for (;;) {
-        std::int64_t remaining = deadline_ns - monotonic_ns();
-        if (remaining < 0) {
-            remaining = 0;
-        }
-        const timespec ts = detail::to_timespec(remaining);
-        pollfd p{};
-        p.fd = fd_;
-        p.events = POLLIN;
-        const int r = ::ppoll(&p, 1U, &ts, nullptr);
-        if (r > 0) {
-            if ((p.revents & POLLIN) != 0) {
-                return BusStatus::ok;
-            }
-            int soerr = detail::get_int_opt(fd_, SOL_SOCKET, SO_ERROR);
-            if (soerr <= 0) {
-                soerr = ((p.revents & POLLNVAL) != 0) ? EBADF : EIO;
-            }
-            return fail(soerr);
-        }
-        if (r == 0) {
-            return BusStatus::timeout;
-        }
-        const int err = errno;
-        if (err != EINTR) {
-            return fail(err);
-        }
-        if (remaining == 0) {
-            return BusStatus::timeout;
-        }
-    }
+    int err = 0;
+    const BusStatus s = detail::poll_readable_until(fd_, deadline_ns, err);
+    return (s == BusStatus::error) ? fail(err) : s;
 }
 
 }  // namespace fsmh_port
