@@ -14,10 +14,11 @@
 // repetitions.
 //
 // Phase: the stimulus waits for the ECU's first frame (it sends FSMH_EcuStatus
-// every cycle), then sends each tick a fraction --lead (default 0.5) of a
-// period before the ECU's next deadline, on absolute CLOCK_MONOTONIC
-// deadlines; so the ECU's frame-in to frame-out latency is about lead x period
-// plus its wake-up and cycle time. SCHED_FIFO 40 (below fsmh-ecu's 50) and
+// every cycle) and takes its kernel time as the ECU's deadline (it is later by
+// the ECU's wake-up and cycle time), then sends each tick a fraction --lead
+// (default 0.5) of a period before the next such deadline, on absolute
+// CLOCK_MONOTONIC deadlines; so the ECU's frame-in to frame-out latency is
+// about lead x period (a little less) plus its wake-up and cycle time. SCHED_FIFO 40 (below fsmh-ecu's 50) and
 // mlockall are tried, with one warning line when refused.
 //
 // Ends after --duration-s, on SIGINT/SIGTERM, or when the ECU has sent nothing
