@@ -150,7 +150,7 @@ bool side_free(const Params& p, const Perception& in, std::int8_t side, std::uin
 /// The lateral metrics of the whole perception for a latched side (0: none latched yet):
 /// every valid object is evaluated (with the JRC gate) for its escape side (the latched
 /// one, else away from it), and the threat is the object with the largest CFS-LC, then
-/// PFS-LC, then the smaller bumper gap, then the lower index. One object: exactly the
+/// PFS-LC, then past the threat gate before gated, then the smaller bumper gap, then the lower index. One object: exactly the
 /// single-target metrics.
 struct LateralPick {
     Metric pfs_lc;
@@ -160,6 +160,62 @@ struct LateralPick {
     std::uint8_t overlap;
 };
 
+/// One object's lateral metrics (the JRC gate first: a gated object's metrics are 0 with the
+/// gate's branch).
+struct LateralCandidate {
+    Metric pfs_lc;
+    Metric cfs_lc;
+    real_t gap_m;
+    bool threatening;
+};
+
+LateralCandidate lateral_candidate(const Setup& s, const Perception& in, const Object& o, const PairGeometry& g,
+                                   const LateralView& view, bool with_pfs_lc) noexcept {
+    const Params& p = s.params;
+    LateralCandidate c{};
+    c.gap_m = g.gap_m;
+    const Branch gate = threat_gate(p, g, in.ego_speed_mps, o.speed_mps);
+    c.threatening = (gate == Branch::ramp);
+    c.pfs_lc = unused_metric(Branch::not_evaluated);
+    if (!c.threatening) {
+        c.cfs_lc = unused_metric(gate);
+        c.cfs_lc.dist_m = g.gap_m;
+        if (with_pfs_lc) {
+            c.pfs_lc = unused_metric(gate);
+            c.pfs_lc.dist_m = g.gap_m;
+        }
+    } else {
+        c.cfs_lc = cfs_lc_positive_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m, view.remaining_m,
+                                          view.speed_escape_mps);
+        if (with_pfs_lc) {
+            c.pfs_lc = pfs_lc_metric(s, in.ego_speed_mps, o.speed_mps, g.gap_m);
+        }
+    }
+    return c;
+}
+
+/// The ranking of lateral candidates: CFS-LC, then PFS-LC, then an object past the threat gate
+/// before a gated one (a car keeping its lane beside the ego does not outrank a cut-in whose
+/// metrics are still 0), then the smaller gap; a full tie keeps the earlier (lower) slot.
+bool outranks(const LateralCandidate& c, const LateralCandidate& best) noexcept {
+    if (c.cfs_lc.value > best.cfs_lc.value) {
+        return true;
+    }
+    if (c.cfs_lc.value < best.cfs_lc.value) {
+        return false;
+    }
+    if (c.pfs_lc.value > best.pfs_lc.value) {
+        return true;
+    }
+    if (c.pfs_lc.value < best.pfs_lc.value) {
+        return false;
+    }
+    if (c.threatening != best.threatening) {
+        return c.threatening;
+    }
+    return c.gap_m < best.gap_m;
+}
+
 LateralPick pick_lateral(const Setup& s, const Perception& in, std::int8_t latched_sign, bool with_pfs_lc) noexcept {
     const Params& p = s.params;
     LateralPick pick{};
@@ -167,7 +223,7 @@ LateralPick pick_lateral(const Setup& s, const Perception& in, std::int8_t latch
     pick.pfs_lc = unused_metric(with_pfs_lc ? Branch::no_target : Branch::not_evaluated);
     pick.cfs_lc = unused_metric(Branch::no_target);
     pick.view = view_for_side(p, in, (latched_sign != 0) ? latched_sign : p.escape_side_if_centred);
-    real_t best_gap = kInf;
+    LateralCandidate best{};
     const detail::ObjectSpan span = detail::valid_span(in);
     for (std::size_t k = span.first; k < span.end; ++k) {
         const Object& o = in.objects[k];
@@ -177,33 +233,13 @@ LateralPick pick_lateral(const Setup& s, const Perception& in, std::int8_t latch
         const LateralView view = view_for_side(p, in, (latched_sign != 0) ? latched_sign : side_away_from(p, o));
         const PairGeometry g = pair_geometry(p, in, o);
         pick.overlap = static_cast<std::uint8_t>(pick.overlap | g.overlap);
-        const Branch gate = threat_gate(p, g, in.ego_speed_mps, o.speed_mps);
-        Metric pfs_lc = unused_metric(Branch::not_evaluated);
-        Metric cfs_lc{};
-        if (gate != Branch::ramp) {
-            cfs_lc = unused_metric(gate);
-            cfs_lc.dist_m = g.gap_m;
-            if (with_pfs_lc) {
-                pfs_lc = unused_metric(gate);
-                pfs_lc.dist_m = g.gap_m;
-            }
-        } else {
-            cfs_lc = cfs_lc_positive_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m, view.remaining_m,
-                                            view.speed_escape_mps);
-            if (with_pfs_lc) {
-                pfs_lc = pfs_lc_metric(s, in.ego_speed_mps, o.speed_mps, g.gap_m);
-            }
-        }
-        bool better = (pick.object == kNoObject) || (cfs_lc.value > pick.cfs_lc.value);
-        if (!better && !(cfs_lc.value < pick.cfs_lc.value)) {
-            better = (pfs_lc.value > pick.pfs_lc.value) || (!(pfs_lc.value < pick.pfs_lc.value) && (g.gap_m < best_gap));
-        }
-        if (better) {
-            pick.pfs_lc = pfs_lc;
-            pick.cfs_lc = cfs_lc;
+        const LateralCandidate c = lateral_candidate(s, in, o, g, view, with_pfs_lc);
+        if ((pick.object == kNoObject) || outranks(c, best)) {
+            best = c;
+            pick.pfs_lc = c.pfs_lc;
+            pick.cfs_lc = c.cfs_lc;
             pick.view = view;
             pick.object = static_cast<std::uint8_t>(k);
-            best_gap = g.gap_m;
         }
     }
     return pick;
@@ -358,7 +394,12 @@ LateralTick begin_lateral_tick(const Setup& s, const Perception& in, bool with_p
     const std::uint8_t stage_before = state.stage;
     advance_stage(s, active, state.stage, state.stage_ticks);
     if ((stage_before == kStageIdle) && (state.stage != kStageIdle)) {
-        state.escape_sign = t.pick.view.escape_sign;  // latch the side at the trigger
+        // Latch the side at the trigger: away from the lateral threat, or, when no lateral metric
+        // is positive (FSM-H triggered by PFS alone), away from PFS's object, the one that triggered.
+        const bool lateral_trigger = (c.why.pfs_lc.value > R(0.0)) || nonzero(c.why.cfs_lc.value);
+        state.escape_sign = (!lateral_trigger && (c.why.pfs_object != kNoObject))
+                                ? side_away_from(s.params, in.objects[c.why.pfs_object])
+                                : t.pick.view.escape_sign;
     }
     c.why.ticks_left = ticks_left_in_stage(s, state.stage, state.stage_ticks);
     c.ax_mps2 = R(0.0);
@@ -554,18 +595,26 @@ struct FsmHBraking {
 /// A reacting tick (stage 3, paper Fig. 3): CFS-LC fired and a side is free: steer, braking
 /// removed at once (PFS-LC does not steer FSM-H); no side free: brake like the FSM, escalating
 /// with CFS up to b_max (eq. 3 with the JRC ramp and cap; docs/models.md "Escape feasibility");
-/// else brake with eq. 7 while PFS > 0.
+/// else brake with eq. 7 while PFS > 0. Once braking like the FSM, a side that becomes free is
+/// taken only while the escape is still feasible, CFS-LC < 1 [decision]: a manoeuvre begun
+/// past its unsafe distance (and braking removed for it) would trade a braking that may still
+/// avoid the collision for an escape that cannot.
 FsmHBraking fsm_h_reacting(const Setup& setup, const Perception& in, State& state, LateralTick& t, Command& c,
                            FsmHBraking b) noexcept {
     const Params& p = setup.params;
-    const real_t a_escape = steer_escape(setup, in, false, state, t, c);
+    const bool committed = (state.fsm_like != 0U) && (state.steering == kSteerNone) &&
+                           !(c.why.cfs_lc.value < R(1.0));
+    const real_t a_escape = committed ? R(0.0) : steer_escape(setup, in, false, state, t, c);
     if (state.steering != kSteerNone) {
         c.phase = Phase::evasive;
         c.ay_mps2 = a_escape * ((t.pick.view.escape_sign > 0) ? R(1.0) : R(-1.0));
         state.decel_mps2 = R(0.0);
+        state.fsm_like = 0U;
         return b;
     }
-    if (no_side_free(p, in, t)) {
+    const bool none_free = no_side_free(p, in, t);
+    if (committed || none_free) {
+        c.why.brake_committed = (committed && !none_free) ? 1U : 0U;
         if (c.why.pfs_object != kNoObject) {
             const Object& o = in.objects[c.why.pfs_object];
             const PairGeometry g = pair_geometry(p, in, o);
@@ -581,8 +630,10 @@ FsmHBraking fsm_h_reacting(const Setup& setup, const Perception& in, State& stat
             b.brake = true;
             b.fsm_like = true;
         }
+        state.fsm_like = b.fsm_like ? 1U : 0U;
         return b;
     }
+    state.fsm_like = 0U;
     if (c.why.pfs.value > R(0.0)) {
         c.phase = Phase::braking;
         b.brake = true;

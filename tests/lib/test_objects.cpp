@@ -215,3 +215,78 @@ TEST_CASE("reference models: unsafe if any object is; the explanation names it",
     in.objects[3].valid = 0U;
     CHECK(fsmh::rss_check(s.params, in).branch == fsmh::Branch::safe);
 }
+
+TEST_CASE("FSM-H: once braking like the FSM, a side that opens is taken only while the escape is feasible",
+          "[objects][fsm_h][traffic]") {
+    // As above: the car alongside blocks the right side and FSM-H brakes like the FSM. Then the
+    // car is gone (the right side is free again). docs/models.md "Escape feasibility" [decision]:
+    // with CFS-LC = 1 (the gap below its unsafe distance du (tau + t_ev)) FSM-H keeps braking
+    // (brake_committed); with CFS-LC < 1 it steers as on a free road.
+    const fsmh::Setup s = setup_default();
+    const fsmh::Params& p = s.params;
+    const double du = 20.0;
+    // CFS-LC's distances for the whole clearance from lateral rest (the kinematics are tested in
+    // test_kinematics.cpp): safe du (tau + t_comf), unsafe du (tau + t_ev).
+    const double t_comf = static_cast<double>(fsmh::time_to_cover_s(p.lat_clearance_m, R(0.0), p.a_y_comf_mps2, p.lat_jerk_mps3));
+    const double t_ev = static_cast<double>(fsmh::time_to_cover_s(p.lat_clearance_m, R(0.0), p.a_y_evasive_mps2, p.lat_jerk_mps3));
+    const double unsafe_m = du * (0.75 + t_ev);
+    const double safe_m = du * (0.75 + t_comf);
+    REQUIRE(30.0 < unsafe_m);  // gap 30: CFS-LC = 1
+    Perception in = ego_at(30.0);
+    in.objects[0] = car(34.3, 1.0, 10.0);
+    in.objects[1] = car(0.0, -3.5, 30.0);
+    fsmh::fsm_h::State st{};
+    fsmh::fsm_h::reset(st);
+    Command c{};
+    for (int k = 0; k < 14; ++k) {
+        c = fsmh::fsm_h::step(s, in, st);
+    }
+    REQUIRE(c.phase == Phase::braking);
+    REQUIRE(c.why.escape_blocked == 1U);
+    CHECK(c.why.brake_committed == 0U);  // blocked, not committed
+    // The car alongside leaves; the cut-in still at gap 30 (CFS-LC = 1): keep braking.
+    in.objects[1].valid = 0U;
+    fsmh::fsm_h::State committed_state = st;
+    c = fsmh::fsm_h::step(s, in, committed_state);
+    CHECK(c.phase == Phase::braking);
+    CHECK(c.why.escape_blocked == 0U);
+    CHECK(c.why.brake_committed == 1U);
+    CHECK(static_cast<double>(c.why.cfs_lc.value) == Approx(1.0).margin(kTol));
+    CHECK(static_cast<double>(c.ay_mps2) == Approx(0.0).margin(kTol));
+    CHECK(static_cast<double>(c.ax_mps2) < -4.0);  // eq. 3's escalation, beyond b_comf
+    // Had the lane opened with the cut-in between CFS-LC's distances (0 < CFS-LC < 1): steer right,
+    // braking removed at once.
+    in.objects[0].rel_x_m = R(4.3 + (safe_m + unsafe_m) / 2.0);
+    fsmh::fsm_h::State feasible_state = st;
+    c = fsmh::fsm_h::step(s, in, feasible_state);
+    CHECK(static_cast<double>(c.why.cfs_lc.value) == Approx(0.5).margin(1e-3));
+    CHECK(c.phase == Phase::evasive);
+    CHECK(c.why.brake_committed == 0U);
+    CHECK(static_cast<double>(c.ay_mps2) < 0.0);
+    CHECK(static_cast<double>(c.ax_mps2) == Approx(0.0).margin(kTol));
+}
+
+TEST_CASE("lateral pick: a cut-in past the gate outranks a nearer car keeping its lane; the side is away from it",
+          "[objects][fsm_h][traffic]") {
+    // Ego 20 m/s. Slot 0: a cut-in 40 m ahead (rel_x 44.3), 3 m to the left, coming over at 1 m/s,
+    // 5 m/s. Its lateral gap 3 - 1.9 = 1.1 m closes in 1.1 s, before it is passed (48.6 m / 15 m/s
+    // = 3.2 s): past the gate. PFS: d' = 40 - 2 = 38 below S = 20*0.75 + 400/8 - 25/14 + 2 = 65.2:
+    // positive, FSM-H triggers. CFS-LC: 0 (the gap exceeds du (tau + t_comf) = 15 (0.75 + t_comf),
+    // t_comf < 1.7 s for 2.2 m at 3 m/s^2). Slot 1: a car 8 m ahead in the right lane at the ego's
+    // speed: gated (not closing laterally) with a smaller gap (3.7 m). Both lateral metrics tie at 0;
+    // the threat is the cut-in, and the escape side latched at the trigger is away from it: right.
+    const fsmh::Setup s = setup_default();
+    Perception in = ego_at(20.0);
+    in.objects[0] = car(44.3, 3.0, 5.0, -1.0);
+    in.objects[1] = car(8.0, -3.5, 20.0);
+    fsmh::fsm_h::State st{};
+    fsmh::fsm_h::reset(st);
+    const Command first = fsmh::fsm_h::step(s, in, st);
+    CHECK(static_cast<double>(first.why.pfs.value) > 0.0);
+    CHECK(first.why.pfs_object == 0U);
+    CHECK(static_cast<double>(first.why.cfs_lc.value) == Approx(0.0).margin(kTol));
+    CHECK(first.why.lat_object == 0U);
+    CHECK(first.phase == Phase::perceiving);
+    const Command next = fsmh::fsm_h::step(s, in, st);
+    CHECK(next.why.escape_sign == -1);
+}

@@ -59,6 +59,8 @@ struct State {
     std::int8_t escape_sign;
     std::uint8_t steering;         ///< 1 once steering started, until v_y is back to 0
     std::uint8_t reacted;
+    std::uint8_t fsm_like;         ///< 1 after a tick of FSM-like braking (no side free), until its demand is 0
+    std::array<std::uint8_t, 3> reserved;  ///< zero
 };
 void reset(State& state) noexcept;
 Command step(const Setup& setup, const Perception& in, State& state) noexcept;

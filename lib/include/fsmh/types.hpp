@@ -170,7 +170,11 @@ struct Explanation {
     std::uint8_t lat_object;       ///< the threat of the lateral metrics (why.pfs_lc, why.cfs_lc)
     std::uint8_t rule_object;      ///< the object of why.rule
     std::uint8_t blocking_object;  ///< an object found in the escape corridor of the escape side
-    std::array<std::uint8_t, 3> reserved;  ///< zero
+    /// FSM-H: 1 while it keeps braking like the FSM after finding no side free, although a side
+    /// is free again, because the escape is no longer feasible (CFS-LC = 1; docs/models.md
+    /// "Escape feasibility"). 0 otherwise and for the other models.
+    std::uint8_t brake_committed;
+    std::array<std::uint8_t, 2> reserved;  ///< zero
 };
 
 struct Command {
