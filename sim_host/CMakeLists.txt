@@ -5,11 +5,13 @@ add_library(fsmh_sim STATIC
   src/world.cpp
   src/runner.cpp
   src/scenario_cut_in.cpp
+  src/scenario_cut_in_occupied.cpp
   src/scenario_cut_out.cpp
   src/scenario_car_following.cpp
   src/grids.cpp
   src/sweep.cpp
   src/outputs.cpp
+  src/outputs_occupied.cpp
   src/trace.cpp
   src/bus_transport.cpp)
 target_include_directories(fsmh_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

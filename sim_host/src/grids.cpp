@@ -107,6 +107,48 @@ std::vector<CaseSpec> grid_paper(std::uint64_t seed) {
     return cases;
 }
 
+std::vector<CaseSpec> occupancy_settings() {
+    std::vector<CaseSpec> settings;
+    settings.emplace_back();  // free: occupied_lanes 0 (dx, dv unused, 0)
+    const double dx_m[] = {-20.0, -8.0, 0.0, 8.0, 20.0};
+    const double dv_kmh[] = {-10.0, 0.0, 10.0};
+    for (double lanes : {1.0, 2.0}) {
+        for (double dx : dx_m) {
+            for (double dv : dv_kmh) {
+                CaseSpec c;
+                c.occupied_lanes = lanes;
+                c.occupant_dx_m = dx;
+                c.occupant_dv_kmh = dv;
+                settings.push_back(c);
+            }
+        }
+    }
+    return settings;
+}
+
+std::vector<CaseSpec> grid_cut_in_occupied(std::uint64_t seed, std::size_t per_pair) {
+    const std::vector<CaseSpec> paper = grid_paper(seed);
+    constexpr std::size_t kPaperPerPair = 1200U;
+    const std::size_t take = std::min(per_pair, kPaperPerPair);
+    const std::vector<CaseSpec> settings = occupancy_settings();
+    std::vector<CaseSpec> cases;
+    cases.reserve((paper.size() / kPaperPerPair) * take * settings.size());
+    // Setting-major: each setting's block holds the same cut-ins in the paper grid's order.
+    for (const CaseSpec& setting : settings) {
+        for (std::size_t k = 0; k < paper.size(); ++k) {
+            if (k % kPaperPerPair >= take) {
+                continue;
+            }
+            CaseSpec c = paper[k];
+            c.occupied_lanes = setting.occupied_lanes;
+            c.occupant_dx_m = setting.occupant_dx_m;
+            c.occupant_dv_kmh = setting.occupant_dv_kmh;
+            cases.push_back(c);
+        }
+    }
+    return cases;
+}
+
 std::vector<CaseSpec> grid_cut_out_jrc() {
     std::vector<CaseSpec> cases;
     const std::vector<double> lat = numpy_arange(0.1, 3.1, 0.2);
@@ -138,7 +180,15 @@ std::vector<CaseSpec> grid_car_following_jrc() {
 }
 
 std::string grid_names(ScenarioKind scenario) {
-    return (scenario == ScenarioKind::cut_in) ? "paper, jrc-high or jrc-low" : "jrc";
+    switch (scenario) {
+        case ScenarioKind::cut_in:
+            return "paper, jrc-high or jrc-low";
+        case ScenarioKind::cut_in_occupied:
+            return "occupied";
+        default:
+            break;
+    }
+    return "jrc";
 }
 
 bool grid_by_name(ScenarioKind scenario, const std::string& name, std::uint64_t seed, std::vector<CaseSpec>& cases,
@@ -156,6 +206,12 @@ bool grid_by_name(ScenarioKind scenario, const std::string& name, std::uint64_t 
         }
         if (name == "jrc-low") {
             cases = grid_jrc_low();
+            return true;
+        }
+    } else if (scenario == ScenarioKind::cut_in_occupied) {
+        if (name == "occupied") {
+            cases = grid_cut_in_occupied(seed);
+            seeded = true;
             return true;
         }
     } else if (name == "jrc") {

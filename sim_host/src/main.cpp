@@ -53,12 +53,14 @@ const char* kTopHelp =
 const char* kSweepHelp =
     "usage: fsmh-sim sweep [--scenario S] (--grid NAME | --cases FILE) --out DIR [options]\n"
     "\n"
-    "  --scenario S         cut-in (default), cut-out or car-following\n"
+    "  --scenario S         cut-in (default), cut-out, car-following or cut-in-occupied\n"
     "  --grid NAME          cut-in: paper (75,600 seeded cases), jrc-high (14,040) or jrc-low (15,930);\n"
-    "                       cut-out: jrc (5,850); car-following: jrc (1,121)\n"
+    "                       cut-out: jrc (5,850); car-following: jrc (1,121);\n"
+    "                       cut-in-occupied: occupied (97,650 seeded: 3,150 paper cut-ins x 31 occupancies)\n"
     "  --cases FILE         CSV with the scenario's case columns (extra columns ignored): cut-in\n"
     "                       ego_kmh,cutin_kmh,long_dist,lat_vel; cut-out velocity,front_distance,lateral_velocities;\n"
-    "                       car-following max_deceleration,velocity\n"
+    "                       car-following max_deceleration,velocity; cut-in-occupied the cut-in's and\n"
+    "                       occupied_lanes,occupant_dx,occupant_dv\n"
     "  --models LIST        comma-separated: fsm,fsm-lc,fsm-h,cc-driver,rss,reg157, or all\n"
     "                       (default: fsm,fsm-lc,fsm-h)\n"
     "  --out DIR            output directory (created if missing): cases.csv, summary.json, report.txt\n"
@@ -83,8 +85,10 @@ const char* kSweepHelp =
 const char* kCaseHelp =
     "usage: fsmh-sim case [--scenario S] <case values> --model NAME [options]\n"
     "\n"
-    "  --scenario S         cut-in (default), cut-out or car-following\n"
+    "  --scenario S         cut-in (default), cut-out, car-following or cut-in-occupied\n"
     "  case values, cut-in:        --ego KMH --cutin KMH --dist M --lat MPS (cut-in lateral speed, 0: none)\n"
+    "               cut-in-occupied: the cut-in's and --occupied-lanes N (0 none, 1 the escape lane,\n"
+    "                              2 both adjacent lanes) --occupant-dx M --occupant-dv KMH\n"
     "               cut-out:       --velocity KMH --front-distance M --lateral-velocity MPS (< 0)\n"
     "               car-following: --max-deceleration G --velocity KMH\n"
     "               cut-out and car-following, optional: --initial-distance M (default: the model's own)\n"
@@ -288,6 +292,10 @@ std::string transport_from(const CommonOptions& o, fsmh_sim::TransportFactory& f
     if (kind != fsmh_sim::TransportKind::socketcan && !o.bus.empty()) {
         return "--bus is only for --transport socketcan";
     }
+    if (kind != fsmh_sim::TransportKind::ideal && o.scenario == "cut-in-occupied") {
+        // The wire's Perception carries one object until the multiplexed object messages land.
+        return "--scenario cut-in-occupied runs with --transport ideal only (the wire carries one object)";
+    }
     const bool wire = (kind == fsmh_sim::TransportKind::loopback || kind == fsmh_sim::TransportKind::socketcan);
     if (!o.log_path.empty() && !wire) {
         return "--log needs a bus transport (loopback or socketcan)";
@@ -462,7 +470,7 @@ int cmd_sweep(int argc, char** argv) {
         }
     }
     if (meta.has_seed) {
-        std::cerr << "fsmh-sim: paper grid seed " << meta.seed << "\n";
+        std::cerr << "fsmh-sim: grid " << meta.grid << ", seed " << meta.seed << "\n";
     }
     const fsmh_sim::SweepResult result = fsmh_sim::run_sweep(req);
     if (!result.error.empty()) {
@@ -638,8 +646,8 @@ int cmd_case(int argc, char** argv) {
         }
     }
     const double rate = static_cast<double>(config.rate_hz);
-    const bool cut_in = config.scenario == fsmh_sim::ScenarioKind::cut_in;
-    if (cut_in) {
+    const bool cut_in = fsmh_sim::is_cut_in_family(config.scenario);
+    if (config.scenario == fsmh_sim::ScenarioKind::cut_in) {
         std::printf("case: ego %s km/h, cut-in %s km/h, gap %s m, lateral %s m/s; ",
                     fsmh_sim::format_double(spec.ego_kmh).c_str(), fsmh_sim::format_double(spec.cutin_kmh).c_str(),
                     fsmh_sim::format_double(spec.long_dist_m).c_str(), fsmh_sim::format_double(spec.lat_vel_mps).c_str());

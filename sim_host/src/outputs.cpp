@@ -76,7 +76,7 @@ int paper_index(fsmh::Model m) { return (static_cast<int>(m) < 3) ? static_cast<
 
 /// The speed a scenario's tables are keyed by: the ego speed (cut-in), the common velocity (others).
 double speed_of(ScenarioKind scenario, const CaseSpec& c) {
-    return (scenario == ScenarioKind::cut_in) ? c.ego_kmh : c.velocity_kmh;
+    return is_cut_in_family(scenario) ? c.ego_kmh : c.velocity_kmh;
 }
 
 struct ModelStats {
@@ -199,6 +199,8 @@ std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
         out += ",crash_with,crash_front,crash_front_step,initial_distance,first_control_step,end_step,jrc_pfs,jrc_cfs";
     } else if (scenario == ScenarioKind::car_following) {
         out += ",crash_with,initial_distance,speed_difference,end_step";
+    } else if (scenario == ScenarioKind::cut_in_occupied) {
+        out += ",crash_with";
     } else {
         // the cut-in's columns are the original ones: its only other vehicle is the cut-in
     }
@@ -221,6 +223,8 @@ std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
             } else if (scenario == ScenarioKind::car_following) {
                 out += ',' + crash_with + ',' + format_double(r.initial_distance_m) + ',' +
                        format_double(r.speed_difference) + ',' + std::to_string(r.end_step);
+            } else if (scenario == ScenarioKind::cut_in_occupied) {
+                out += ',' + crash_with;
             } else {
                 // cut-in: no extra columns
             }
@@ -233,7 +237,8 @@ std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
 std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {
     std::ostringstream j;
     const bool cut_in = request.base.scenario == ScenarioKind::cut_in;
-    const char* speed_key = cut_in ? "ego_kmh" : "velocity_kmh";
+    const bool occupied = request.base.scenario == ScenarioKind::cut_in_occupied;
+    const char* speed_key = is_cut_in_family(request.base.scenario) ? "ego_kmh" : "velocity_kmh";
     j << "{\n";
     j << "  \"scenario\": \"" << scenario_name(request.base.scenario) << "\",\n";
     j << "  \"grid\": \"" << meta.grid << "\",\n";
@@ -284,7 +289,10 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
           << ", \"q3\": " << json_number(quantile(s.switch_ttc, 0.75)) << "}\n";
         j << "    }" << ((m + 1U < request.models.size()) ? "," : "") << "\n";
     }
-    j << (cut_in ? "  },\n" : "  }\n");
+    j << ((cut_in || occupied) ? "  },\n" : "  }\n");
+    if (occupied) {
+        j << "  \"occupancy\": " << occupancy_json(request, result) << "\n";
+    }
     if (cut_in) {
         j << "  \"paper\": {\"crashes_by_ego_kmh\": {";
         for (int k = 0; k < 7; ++k) {
@@ -311,6 +319,9 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
     std::ostringstream o;
     const ScenarioKind scenario = request.base.scenario;
     o << "fsmh-sim sweep: scenario " << scenario_name(scenario) << ", grid " << meta.grid;
+    if (meta.has_seed) {
+        o << " (seed " << meta.seed << ")";
+    }
     if (meta.every > 1) {
         o << ", every " << meta.every << "th case";
     }
@@ -322,8 +333,12 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         stats.push_back(stats_for(scenario, request.cases, result.results[m]));
     }
-    o << "\nCrashes by velocity (ego and " << ((scenario == ScenarioKind::cut_out) ? "cut-out vehicle" : "lead")
-      << ", km/h)\n";
+    if (scenario == ScenarioKind::cut_in_occupied) {
+        o << "\nCrashes by ego speed (km/h; every occupancy setting)\n";
+    } else {
+        o << "\nCrashes by velocity (ego and " << ((scenario == ScenarioKind::cut_out) ? "cut-out vehicle" : "lead")
+          << ", km/h)\n";
+    }
     char line[512];
     std::snprintf(line, sizeof(line), "%-8s %6s", "km/h", "cases");
     o << line;
@@ -351,6 +366,9 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
     o << "\n\nMedian impact speed (relative, m/s)\n";
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         o << "  " << model_label(request.models[m]) << ": " << fmt(quantile(stats[m].impact_rel, 0.5), 2) << "\n";
+    }
+    if (scenario == ScenarioKind::cut_in_occupied) {
+        o << occupancy_report(request, result);
     }
     return o.str();
 }

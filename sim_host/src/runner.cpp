@@ -23,6 +23,8 @@ const char* scenario_name(ScenarioKind kind) {
             return "cut-out";
         case ScenarioKind::car_following:
             return "car-following";
+        case ScenarioKind::cut_in_occupied:
+            return "cut-in-occupied";
     }
     return "?";
 }
@@ -49,7 +51,7 @@ fsmh::Params params_for_set(const SimConfig& config) {
     p.lat_completion_latched = config.lat_completion_latched;
     // The reference runs the CC driver and Reg157 with their cut-in checks in the cut-in and
     // with their plain checks (every reported target is a risk) in the other scenarios.
-    p.risk_rule = (config.scenario == ScenarioKind::cut_in) ? fsmh::RiskRule::cut_in : fsmh::RiskRule::immediate;
+    p.risk_rule = is_cut_in_family(config.scenario) ? fsmh::RiskRule::cut_in : fsmh::RiskRule::immediate;
     return p;
 }
 
@@ -86,6 +88,7 @@ bool IdealTransport::exchange(std::size_t count, const std::uint8_t* active, con
 const ScenarioRules& cut_in_rules();
 const ScenarioRules& cut_out_rules();
 const ScenarioRules& car_following_rules();
+const ScenarioRules& cut_in_occupied_rules();
 
 const ScenarioRules& scenario_rules(ScenarioKind kind) {
     switch (kind) {
@@ -93,6 +96,8 @@ const ScenarioRules& scenario_rules(ScenarioKind kind) {
             return cut_out_rules();
         case ScenarioKind::car_following:
             return car_following_rules();
+        case ScenarioKind::cut_in_occupied:
+            return cut_in_occupied_rules();
         default:
             break;
     }
@@ -196,23 +201,29 @@ void CaseRunner::make_perception(std::size_t target) {
     const std::size_t i = i_;
     const std::size_t prev = (i == 0) ? (w_.n_samples - 1) : (i - 1);  // Python v[-1] at i = 0
     const Track& e = w_.ego;
-    const Track& o = w_.others[target];
     fsmh::Perception in{};
     in.ego_speed_mps = static_cast<fsmh::real_t>(e.vx[i]);
     in.ego_accel_mps2 = static_cast<fsmh::real_t>((e.vx[i] - e.vx[prev]) * rate_);
     in.ego_lat_pos_m = static_cast<fsmh::real_t>(e.y[i]);
     in.ego_lat_speed_mps = static_cast<fsmh::real_t>(e.vy[i]);
-    // Sensor model: a target beyond the sensor's range is not reported. The
-    // default range (500 m) exceeds every distance at which a metric can be
-    // non-zero in these scenarios, so `ideal` still matches the reference.
-    in.objects[0].valid = (std::fabs(o.x[i] - e.x[i]) <= config_.sensor_range_m) ? 1U : 0U;
-    in.objects[0].rel_x_m = static_cast<fsmh::real_t>(o.x[i] - e.x[i]);
-    in.objects[0].rel_y_m = static_cast<fsmh::real_t>(o.y[i] - e.y[i]);
-    in.objects[0].speed_mps = static_cast<fsmh::real_t>(o.vx[i]);
-    in.objects[0].lat_speed_mps = static_cast<fsmh::real_t>(o.vy[i]);
-    in.objects[0].length_m = static_cast<fsmh::real_t>(o.length_m);
-    in.objects[0].width_m = static_cast<fsmh::real_t>(o.width_m);
-    in.left_lane_free = 1U;
+    // Slot 0: the vehicle reacted to; with traffic, every other vehicle after it in vehicle order.
+    const std::size_t n_objects = rules_->traffic() ? w_.n_others : 1U;
+    for (std::size_t slot = 0; slot < n_objects; ++slot) {
+        const std::size_t k = (slot == 0U) ? target : ((slot <= target) ? slot - 1U : slot);
+        const Track& o = w_.others[k];
+        fsmh::Object& obj = in.objects[slot];
+        // Sensor model: a vehicle beyond the sensor's range is not reported. The default range
+        // (500 m) exceeds every distance at which a metric can be non-zero in these scenarios,
+        // so `ideal` still matches the reference.
+        obj.valid = (std::fabs(o.x[i] - e.x[i]) <= config_.sensor_range_m) ? 1U : 0U;
+        obj.rel_x_m = static_cast<fsmh::real_t>(o.x[i] - e.x[i]);
+        obj.rel_y_m = static_cast<fsmh::real_t>(o.y[i] - e.y[i]);
+        obj.speed_mps = static_cast<fsmh::real_t>(o.vx[i]);
+        obj.lat_speed_mps = static_cast<fsmh::real_t>(o.vy[i]);
+        obj.length_m = static_cast<fsmh::real_t>(o.length_m);
+        obj.width_m = static_cast<fsmh::real_t>(o.width_m);
+    }
+    in.left_lane_free = 1U;  // the lanes' occupancy comes from the object list (docs/models.md "Escape feasibility")
     in.right_lane_free = 1U;
     in_ = in;
 }
@@ -319,16 +330,28 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     e.x[i + 1] = e.x[i] + e.vx[i + 1] / rate;
     e.y[i + 1] = e.y[i] + e.vy[i + 1] / rate;
 
-    // Step 4: collision with the vehicle reacted to, on the positions at index i.
+    // Step 4: collision with the vehicle reacted to, on the positions at index i (with traffic:
+    // with any vehicle, the first in vehicle order; the trace's overlap is the reacted-to one's).
     const bool overlap = footprints_overlap(e.x[i] - o.x[i], e.y[i] - o.y[i], e.length_m, e.width_m, o.length_m,
                                             o.width_m);
-    if (overlap && !r.crash) {
+    std::int32_t hit = (overlap && !rules_->traffic()) ? target_ : -1;
+    if (rules_->traffic() && !r.crash) {
+        for (std::size_t k = 0; k < w_.n_others && hit < 0; ++k) {
+            const Track& other = w_.others[k];
+            if (footprints_overlap(e.x[i] - other.x[i], e.y[i] - other.y[i], e.length_m, e.width_m, other.length_m,
+                                   other.width_m)) {
+                hit = static_cast<std::int32_t>(k);
+            }
+        }
+    }
+    if (hit >= 0 && !r.crash) {
+        const Track& other = w_.others[static_cast<std::size_t>(hit)];
         r.crash = true;
         r.crash_step = idx;
-        r.crash_with = target_;
-        r.crash_type = (e.x[i] > o.x[i]) ? 1 : 2;
+        r.crash_with = hit;
+        r.crash_type = (e.x[i] > other.x[i]) ? 1 : 2;
         r.impact_speed_ego = e.vx[i];
-        r.impact_speed_rel = e.vx[i] - o.vx[i];
+        r.impact_speed_rel = e.vx[i] - other.vx[i];
     }
     if (r.has_min_ttc) {
         accumulate_ttc(i);  // sample i is final: the ego's was written at i-1, the others' are open loop

@@ -67,7 +67,9 @@ std::string trace_csv(const std::vector<TraceRow>& rows) {
         "cfs_lc,cfs_lc_dist_m,cfs_lc_safe_m,cfs_lc_unsafe_m,cfs_lc_branch,"
         "lat_remaining_m,lat_stop_comf_m,lat_stop_evasive_m,brake_demand_mps2,ticks_left,escape_sign,"
         "escape_blocked,reacted,overlap,"
-        "rule_value,rule_threshold,rule_quantity,rule_branch,large_ttc,called,target\n";
+        "rule_value,rule_threshold,rule_quantity,rule_branch,large_ttc,called,target,"
+        "pfs_object,cfs_object,lat_object,rule_object,blocking_object,brake_committed,n_objects,"
+        "obj1_rel_x_m,obj1_rel_y_m,obj1_speed_mps,obj2_rel_x_m,obj2_rel_y_m,obj2_speed_mps\n";
     for (const TraceRow& r : rows) {
         const fsmh::Command& c = r.command;
         out += std::to_string(r.index);
@@ -101,7 +103,28 @@ std::string trace_csv(const std::vector<TraceRow>& rows) {
         out += ',' + format_double(static_cast<double>(c.why.rule.value)) + ',' +
                format_double(static_cast<double>(c.why.rule.threshold)) + ',' + rule_quantity_name(c.why.rule.quantity) +
                ',' + branch_name(c.why.rule.branch) + ',' + std::to_string(c.why.rule.large_ttc) + ',' +
-               (r.called ? "1" : "0") + ',' + std::to_string(r.target) + '\n';
+               (r.called ? "1" : "0") + ',' + std::to_string(r.target);
+        // Which object slot decided each part (-1: none), and the objects beyond slot 0 (traffic).
+        for (std::uint8_t slot : {c.why.pfs_object, c.why.cfs_object, c.why.lat_object, c.why.rule_object,
+                                  c.why.blocking_object}) {
+            out += ',' + ((slot == fsmh::kNoObject) ? std::string("-1") : std::to_string(slot));
+        }
+        out += ',' + std::to_string(c.why.brake_committed);
+        int n_objects = 0;
+        for (const fsmh::Object& o : r.perception.objects) {
+            n_objects += (o.valid != 0U) ? 1 : 0;
+        }
+        out += ',' + std::to_string(n_objects);
+        for (std::size_t slot = 1; slot <= 2; ++slot) {
+            const fsmh::Object& o = r.perception.objects[slot];
+            if (o.valid != 0U) {
+                out += ',' + format_double(static_cast<double>(o.rel_x_m)) + ',' +
+                       format_double(static_cast<double>(o.rel_y_m)) + ',' + format_double(static_cast<double>(o.speed_mps));
+            } else {
+                out += ",,,";
+            }
+        }
+        out += '\n';
     }
     return out;
 }

@@ -9,7 +9,7 @@ target_compile_definitions(test_sim PRIVATE FSMH_TEST_DATA_DIR="${FSMH_TEST_DATA
 catch_discover_tests(test_sim TEST_PREFIX "sim: " PROPERTIES LABELS "sim")
 
 # End-to-end command-line checks (need /usr/bin/python3 for the CSV/JSON checks).
-foreach(mode reduced-sweep threads case-file trace errors)
+foreach(mode reduced-sweep threads case-file trace errors occupied)
   add_test(NAME "sim: cli ${mode}"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${mode} $<TARGET_FILE:fsmh-sim> ${FSMH_TEST_DATA_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_${mode})

@@ -173,6 +173,55 @@ errors)
   "$sim" case --help | grep -q -- '--trace FILE' || fail "case --help"
   echo "errors: every bad invocation gave one line and the right exit code"
   ;;
+occupied)
+  # The occupied cut-in, every 100th case of its grid (977 cases: ~31 per occupancy setting).
+  "$sim" sweep --scenario cut-in-occupied --grid occupied --every 100 --out "$work/o" --threads 2 --quiet \
+    >"$work/report.txt" || fail "occupied sweep failed"
+  grep -q 'Crashes by occupancy of the adjacent lanes' "$work/report.txt" || fail "no occupancy table printed"
+  "$py" - "$work/o" <<'PY' || exit 1
+import csv, json, sys
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/cases.csv")))
+s = json.load(open(d + "/summary.json"))
+assert s["scenario"] == "cut-in-occupied" and s["grid"] == "occupied" and s["seed"] == 157, s["grid"]
+n = s["cases"]
+assert n == 977, n                          # ceil(97650 / 100)
+head = list(rows[0].keys())
+assert head[:8] == ["model", "ego_kmh", "cutin_kmh", "long_dist", "lat_vel", "occupied_lanes", "occupant_dx",
+                    "occupant_dv"], head
+assert head[-2:] == ["crash_with", "case_id"], head
+occ = s["occupancy"]
+assert len(occ) == 31, len(occ)             # every setting of the grid is present
+assert sum(o["cases"] for o in occ) == n
+for m in ["fsm", "fsm-lc", "fsm-h"]:
+    mr = [r for r in rows if r["model"] == m]
+    assert len(mr) == n
+    for r in mr:
+        crash = r["crash"] == "True"
+        assert (r["crash_with"] != "") == crash
+        assert r["crash_with"] in ("", "cut_in", "right_lane", "left_lane"), r["crash_with"]
+        if r["occupied_lanes"] == "0":
+            assert r["crash_with"] in ("", "cut_in")
+        if r["occupied_lanes"] == "1":
+            assert r["crash_with"] != "left_lane"
+        if m == "fsm":                       # FSM never leaves its lane: only the cut-in can be hit
+            assert r["crash_with"] in ("", "cut_in")
+    total = sum(o["crashes"][m] for o in occ)
+    assert total == sum(r["crash"] == "True" for r in mr) == s["models"][m]["crashes"], m
+    with_occ = sum(o["crashes_with_occupant"][m] for o in occ)
+    assert with_occ == sum(r["crash_with"] in ("right_lane", "left_lane") for r in mr), m
+print("occupied: %d cases, 31 settings, crash_with consistent" % n)
+PY
+  expect_error 2 "$sim" sweep --scenario cut-in-occupied --grid paper --out "$work/e"
+  expect_error 2 "$sim" sweep --scenario cut-in-occupied --grid occupied --transport codec --out "$work/e"
+  expect_error 2 "$sim" case --scenario cut-in-occupied --ego 100 --cutin 60 --dist 20 --lat 1 --occupied-lanes 3 \
+    --occupant-dx 0 --occupant-dv 0 --model fsm-h
+  expect_error 2 "$sim" case --scenario cut-in-occupied --ego 100 --cutin 60 --dist 20 --lat 1 --model fsm-h
+  "$sim" case --scenario cut-in-occupied --ego 100 --cutin 60 --dist 20 --lat 1 --occupied-lanes 1 --occupant-dx 0 \
+    --occupant-dv 0 --model fsm-lc --trace "$work/t.csv" >"$work/case.txt" || fail "occupied case failed"
+  grep -q 'COLLISION.*with cut_in' "$work/case.txt" || fail "FSM-LC with the escape lane blocked should hit the cut-in"
+  head -1 "$work/t.csv" | grep -q 'blocking_object,brake_committed,n_objects,obj1_rel_x_m' || fail "trace lacks the object columns"
+  ;;
 full-sweep)
   # The full 75,600-case paper sweep, all three models (label slow; seconds here).
   "$sim" sweep --grid paper --out "$work/full" --threads 2 --quiet | tee "$work/report.txt" || fail "full sweep failed"

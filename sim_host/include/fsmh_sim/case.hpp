@@ -15,10 +15,18 @@ enum class ScenarioKind : std::uint8_t {
     cut_in = 0,         ///< a vehicle cuts in from the adjacent lane (high and low speed grids)
     cut_out = 1,        ///< the lead vehicle changes lanes and reveals a stopped vehicle
     car_following = 2,  ///< the lead vehicle brakes to a stop
+    /// fsmh's extension (docs/reference-simulation.md "The occupied cut-in"): the cut-in
+    /// exactly, with vehicles in the adjacent lanes (the escape lane, or both).
+    cut_in_occupied = 3,
 };
-constexpr std::uint8_t kScenarioCount = 3U;
-const char* scenario_name(ScenarioKind kind);  ///< "cut-in", "cut-out", "car-following"
+constexpr std::uint8_t kScenarioCount = 4U;
+/// "cut-in", "cut-out", "car-following", "cut-in-occupied"
+const char* scenario_name(ScenarioKind kind);
 bool parse_scenario(const std::string& text, ScenarioKind& kind);
+/// The cut-in family (cut-in, cut-in-occupied): same world, risk rule and per-ego-speed tables.
+inline bool is_cut_in_family(ScenarioKind kind) {
+    return (kind == ScenarioKind::cut_in) || (kind == ScenarioKind::cut_in_occupied);
+}
 
 /// One case of a logical scenario, in the units of the published case lists.
 /// Each scenario reads its own fields (ScenarioRules::columns() names them).
@@ -38,6 +46,10 @@ struct CaseSpec {
     /// default): the model's own distance function, as the reference computes it; a case list may
     /// give it (optional column initial_distance), e.g. the reference's own value.
     double initial_distance_m = std::numeric_limits<double>::quiet_NaN();
+    // cut-in-occupied: the cut-in's four fields and the adjacent lanes' occupants.
+    double occupied_lanes = 0.0;   ///< 0 none, 1 the escape lane (right, away from the cut-in), 2 both adjacent lanes
+    double occupant_dx_m = 0.0;    ///< each occupant's centre minus the ego's, along the road, when the cut-in starts
+    double occupant_dv_kmh = 0.0;  ///< each occupant's constant speed minus the ego's initial speed
 };
 
 enum class ParamSet : std::uint8_t { jrc = 0, paper = 1 };

@@ -34,6 +34,17 @@ std::vector<CaseSpec> grid_cut_out_jrc();
 /// 19 x 59 = 1,121 cases.
 std::vector<CaseSpec> grid_car_following_jrc();
 
+/// cut-in-occupied occupied (docs/reference-simulation.md "The occupied cut-in"): the first
+/// `per_pair` cases of every (ego, cut-in) speed pair of grid_paper(seed) (a subset of the paper
+/// grid, case for case), each under the occupancy settings of occupancy_settings(). With
+/// per_pair 50: 3,150 cut-ins x 31 settings = 97,650 cases.
+std::vector<CaseSpec> grid_cut_in_occupied(std::uint64_t seed, std::size_t per_pair = 50U);
+
+/// The occupancy settings of the occupied grid, as (occupied_lanes, occupant_dx, occupant_dv):
+/// the free road first, then the escape lane, then both adjacent lanes, each with dx in
+/// {-20, -8, 0, 8, 20} m and dv in {-10, 0, 10} km/h.
+std::vector<CaseSpec> occupancy_settings();
+
 constexpr std::uint64_t kDefaultPaperSeed = 157U;
 
 /// The named grid of a scenario (cut-in: paper, jrc-high, jrc-low; cut-out and car-following:

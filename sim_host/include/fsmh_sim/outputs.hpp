@@ -33,6 +33,14 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
 /// numbers and the ratios beside it), then the paper's other figures.
 std::string report_text(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta);
 
+/// cut-in-occupied: the crash tables by occupancy setting and by ego speed per occupancy group
+/// (free, escape lane, both lanes), and which vehicle was hit (outputs_occupied.cpp).
+std::string occupancy_report(const SweepRequest& request, const SweepResult& result);
+/// cut-in-occupied: the summary.json member "occupancy" (a JSON array, no trailing newline).
+std::string occupancy_json(const SweepRequest& request, const SweepResult& result);
+/// "free", "escape lane" or "both lanes" with "dx -8 m, dv +10 km/h" for a case's setting.
+std::string occupancy_label(const CaseSpec& spec);
+
 /// Write `text` to `path` through a temporary file in the same directory and
 /// rename(2), so an interrupted run leaves no half-written file.
 bool write_file_atomic(const std::string& path, const std::string& text, std::string& error);

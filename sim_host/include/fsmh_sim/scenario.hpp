@@ -59,6 +59,11 @@ public:
                             CaseResult& result) const = 0;
     /// Whether the reference computes min TTC for this scenario (the cut-in only).
     virtual bool has_min_ttc() const = 0;
+    /// False (the reference's scenarios): the ego perceives and can hit only the vehicle it
+    /// reacts to at each index. True (traffic, fsmh's occupied cut-in): it perceives every other
+    /// vehicle within sensor range (the one it reacts to in object slot 0, the others after it
+    /// in vehicle order) and a collision with any of them counts (the first in vehicle order).
+    virtual bool traffic() const { return false; }
 };
 
 const ScenarioRules& scenario_rules(ScenarioKind kind);
