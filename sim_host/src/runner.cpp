@@ -148,6 +148,7 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     ego_reacted_ = false;
     has_last_ = false;
     last_nominal_zero_ = false;
+    in_ = fsmh::Perception{};
     // Telemetry of the metrics (max_pfs / max_cfs per model, see README); the regulation's
     // rule-based models have none (the reference writes PFS/CFS for the FSM only).
     switch (config.model) {
@@ -201,7 +202,8 @@ void CaseRunner::make_perception(std::size_t target) {
     const std::size_t i = i_;
     const std::size_t prev = (i == 0) ? (w_.n_samples - 1) : (i - 1);  // Python v[-1] at i = 0
     const Track& e = w_.ego;
-    fsmh::Perception in{};
+    // Written in place: start() cleared in_, and a case fills the same slots at every call.
+    fsmh::Perception& in = in_;
     in.ego_speed_mps = static_cast<fsmh::real_t>(e.vx[i]);
     in.ego_accel_mps2 = static_cast<fsmh::real_t>((e.vx[i] - e.vx[prev]) * rate_);
     in.ego_lat_pos_m = static_cast<fsmh::real_t>(e.y[i]);
@@ -225,7 +227,6 @@ void CaseRunner::make_perception(std::size_t target) {
     }
     in.left_lane_free = 1U;  // the lanes' occupancy comes from the object list (docs/models.md "Escape feasibility")
     in.right_lane_free = 1U;
-    in_ = in;
 }
 
 void CaseRunner::record(std::size_t i, std::int32_t target, bool called, const fsmh::Command& cmd, bool overlap) {
@@ -623,7 +624,10 @@ std::size_t CaseRunner::skip_quiet_prefix() {
     // per index, so the loop stops at the first index that does not (checked exactly, per index).
     while (k + 1U < w_.n_loop) {
         const double gap = (o.x[k] - e.x[k]) - length;
-        if (!(gap > threshold_m + kMargin_m)) {
+        // Quiet at k: too far for any triggering metric, or (ego still behind the cut-in car's
+        // rear) the JRC threat gate is closed, so every metric is 0 whatever the distance.
+        const bool quiet = (gap > threshold_m + kMargin_m) || ((gap > kMargin_m) && threat_gate_closed(k));
+        if (!quiet) {
             break;
         }
         // The nominal step of the loop (profile speed followed: u_e; no lateral motion).
@@ -647,6 +651,37 @@ std::size_t CaseRunner::skip_quiet_prefix() {
     r_.first_control_step = 0;  // the first call would have been at index 0
     run_to_next_call();
     return k;
+}
+
+bool CaseRunner::threat_gate_closed(std::size_t k) const {
+    // fsmh::threat_gate (docs/models.md "Threat gating") for the cut-in car at sample k of the
+    // nominal prefix, from the world's values in double, with margins that cover the rounding
+    // of the perception to real_t (float32 included): closed only when it is closed by far.
+    const Track& e = w_.ego;
+    const Track& o = w_.others[0];
+    const fsmh::Params& p = setup_.params;
+    if (!is_zero(e.vy[k])) {
+        return false;  // the nominal prefix has a laterally still ego; anything else steps
+    }
+    const double dy = o.y[k] - e.y[k];
+    const double lat_gap_m =
+        (std::fabs(dy) - static_cast<double>(p.ego_width_m) / 2.0) - o.width_m / 2.0;
+    if (!(lat_gap_m > 1e-3)) {
+        return false;
+    }
+    // Laterally still ego: the closing speed is the car's lateral speed towards the ego.
+    const double closing_mps = (dy < 0.0) ? o.vy[k] : -o.vy[k];
+    if (closing_mps < 0.0 || is_zero(closing_mps)) {
+        return true;  // not approaching laterally: gate_lateral (the sign survives rounding)
+    }
+    const double du = e.vx[k] - o.vx[k];
+    if (!(du > 1e-3)) {
+        return false;  // equal or opening speeds: the gate's pass time is infinite or negative
+    }
+    const double gross_m =
+        (std::fabs(o.x[k] - e.x[k]) + static_cast<double>(p.ego_length_m) / 2.0) + o.length_m / 2.0;
+    const double pass_s = gross_m / du + static_cast<double>(p.gate_time_margin_s);
+    return lat_gap_m / closing_mps > pass_s * (1.0 + 1e-4) + 1e-3;
 }
 
 void CaseRunner::settle() {

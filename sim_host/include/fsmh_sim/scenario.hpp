@@ -149,12 +149,15 @@ public:
     void settle();
     /// The fast path, right after start() (cut-in, FSM, FSM-LC, FSM-H, reset controller): run the
     /// leading indices at which the controller is provably inactive without stepping it. Inactive
-    /// means every metric that can trigger the model is 0 whatever its threat gate says: the gap
-    /// exceeds each metric's safe distance for the constant speeds of the approach, by a margin
-    /// far above rounding; the controller would return nominal and keep its reset state, so the
+    /// means every metric that can trigger the model is 0: the gap exceeds each metric's safe
+    /// distance for the constant speeds of the approach, or the ego is behind the car and the JRC
+    /// threat gate is closed (threat_gate_closed), each by a margin far above rounding (float32
+    /// included); the controller would return nominal and keep its reset state, so the
     /// ego keeps its speed. Those samples' TTC is bounded from below and computed in finish() only
     /// if the bound does not already exceed the case's minimum. Returns the indices skipped.
     std::size_t skip_quiet_prefix();
+    /// The JRC threat gate is closed for the cut-in car at prefix sample k, by a safe margin.
+    bool threat_gate_closed(std::size_t k) const;
     const World& world() const { return w_; }
 
 private:
