@@ -17,7 +17,7 @@ REPORT_MD = "report.md"
 TITLE = "Crash rate per model and scenario."
 # The figures of a sweep's report that the combined report shows, per scenario, in this order.
 KEY_FIGURES = {"cut-in": ["by_speed", "preventability"], "cut-out": ["by_speed", "cut_out"],
-               "car-following": ["by_speed", "preventability"]}
+               "car-following": ["by_speed", "preventability"], "cut-in-occupied": ["by_speed", "occupancy"]}
 
 
 def slugs(sweeps):

@@ -9,7 +9,7 @@ TITLE = "Impact speed distribution."
 # Drawing order: the lateral models on top of the braking-only references.
 ORDER = ["fsm-h", "fsm-lc", "fsm", "cc-driver", "rss", "reg157"]
 # Whose speed Δu subtracts from the ego's: in the cut-out the ego may hit either of two vehicles.
-DU_OTHER = {"cut-in": "cut-in", "cut-out": "other", "car-following": "lead"}
+DU_OTHER = {"cut-in": "cut-in", "cut-out": "other", "car-following": "lead", "cut-in-occupied": "other"}
 
 
 def caption(scenario, models, with_paper, run, mlist):
@@ -36,6 +36,9 @@ def caption(scenario, models, with_paper, run, mlist):
     if scenario.name == "cut-out":
         text += (" The vehicle hit is the cut-out vehicle (frozen where it hit the stopped car) or the stopped car: "
                  "both stand still, so Δu is the ego's own speed.")
+    if scenario.name == "cut-in-occupied":
+        text += (" The vehicle hit is the cut-in or a vehicle in an adjacent lane (cases.csv crash_with); every "
+                 "occupancy setting is pooled.")
     if "fsm-lc" in models:
         text += " FSM-LC never brakes, so its impact speeds are initial relative speeds."
     return text + " Sweep: %s; models %s." % (run, mlist)

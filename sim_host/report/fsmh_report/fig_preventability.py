@@ -13,20 +13,23 @@ from .scenarios import COLOR, LABEL
 
 FILE = "fig5_preventability_map.png"
 TITLE = {"cut-in": "Preventability map.", "cut-out": "Crash-rate map over velocity and front distance.",
-         "car-following": "Crash-rate map over the lead's deceleration and velocity."}
+         "car-following": "Crash-rate map over the lead's deceleration and velocity.",
+         "cut-in-occupied": "Preventability map over every occupancy setting."}
 # Distinct values kept as they are before the axis is binned; the cut-in keeps the paper figure's 20.
-MAX_UNIQUE = {"cut-in": 20, "cut-out": 40, "car-following": 60}
+MAX_UNIQUE = {"cut-in": 20, "cut-out": 40, "car-following": 60, "cut-in-occupied": 20}
 SUPTITLE = {"cut-in": "Preventability map: crash rate (%) per (ego speed, cut-in speed) pair; "
                       "grey '–': no cases in the cell",
             "cut-out": "Crash-rate map of the cut-out: crash rate (%) of the ego per (velocity, front distance) "
                        "pair; grey: no cases in the cell",
             "car-following": "Crash-rate map of the car-following: crash rate (%) per (lead's deceleration, "
-                             "velocity) pair; grey: no cases in the cell"}
+                             "velocity) pair; grey: no cases in the cell",
+            "cut-in-occupied": "Preventability map of the occupied cut-in: crash rate (%) per (ego speed, cut-in "
+                               "speed) pair, every occupancy setting pooled; grey '–': no cases in the cell"}
 
 
 # How the worst cell is named (rows, then columns).
 WHERE = {"cut-in": "ego %g / cut-in %g km/h", "cut-out": "velocity %g km/h / front distance %g m",
-         "car-following": "deceleration %.2f g / velocity %g km/h"}
+         "car-following": "deceleration %.2f g / velocity %g km/h", "cut-in-occupied": "ego %g / cut-in %g km/h"}
 
 
 def caption(scenario, run, mlist):
@@ -35,6 +38,11 @@ def caption(scenario, run, mlist):
                 "model, one colour scale; each cell pools the grid's initial gaps and lateral speeds for "
                 "that pair; grey cells have no cases (the paper grid has only cut-in speeds below the "
                 "ego speed). Sweep: %s; models %s." % (run, mlist))
+    if scenario.name == "cut-in-occupied":
+        return ("Crash rate (%% of the cell's cases, a crash with any vehicle) per (ego speed, cut-in speed) pair "
+                "in %s, one panel per model, one colour scale; each cell pools the initial gaps, lateral speeds "
+                "and every occupancy setting of the adjacent lanes (the occupancy figure splits them); grey cells "
+                "have no cases. Sweep: %s; models %s." % (scenario.title, run, mlist))
     if scenario.name == "cut-out":
         return ("Crash rate of the ego (%% of the cell's cases, a crash with either vehicle) per (velocity, front "
                 "distance) pair in %s, one panel per model, one colour scale; each cell pools the cut-out "
@@ -112,7 +120,7 @@ def draw(plt, summary, data, path, caption, scenario):
         vmin = 1e-9
     im = None
     xstep, ystep = (1, 1) if with_text else (tick_step(ncell), tick_step(len(egos)))
-    nd = 1 if scenario.name == "cut-in" else 2  # tick labels: decelerations need two decimals
+    nd = 1 if scenario.name in ("cut-in", "cut-in-occupied") else 2  # tick labels: decelerations need two decimals
     for c, m in enumerate(models):
         ax = panels[c]
         r = np.ma.masked_invalid(rates[m])

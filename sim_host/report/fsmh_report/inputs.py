@@ -10,7 +10,7 @@ import os
 
 from .common import name_list, scenario_of
 from .errors import ReportError
-from .scenarios import MODELS, PHASES, SCENARIO_NAMES, SCENARIOS, TRACE_COLUMNS
+from .scenarios import CUT_IN_FAMILY, MODELS, OCCUPANCY_GROUPS, OCCUPANTS, PHASES, SCENARIO_NAMES, SCENARIOS, TRACE_COLUMNS
 
 BOOL_COLUMNS = ["crash", "steered", "pfs_only", "cfs_lc_steered"]
 OUTCOME_NUMERIC = ["impact_speed_rel", "react_step", "switch_ttc", "min_ttc"]
@@ -90,6 +90,8 @@ def load_summary(sweep_dir):
             if not isinstance(e, dict) or not all(isinstance(e.get(k), (int, float)) for k in
                                                   (scenario.by_speed_key, "cases", "crashes")):
                 raise ReportError("%s: models.%s.%s has a malformed entry" % (path, m, scenario.by_key))
+    if scenario.name == "cut-in-occupied":
+        check_occupancy_summary(path, s)
     if "paper" in s:
         p = s["paper"]
         ok = (isinstance(p, dict) and isinstance(p.get("crashes_by_ego_kmh"), dict)
@@ -101,9 +103,71 @@ def load_summary(sweep_dir):
     return s
 
 
+def check_occupancy_summary(path, s):
+    """summary.json 'occupancy' of an occupied cut-in: one entry per setting, crashes per model of the sweep."""
+    occ = s.get("occupancy")
+    if not isinstance(occ, list) or not occ:
+        raise ReportError("%s lacks 'occupancy' (an occupied cut-in's crashes per occupancy setting)" % path)
+    for e in occ:
+        ok = (isinstance(e, dict) and all(isinstance(e.get(k), (int, float)) and not isinstance(e.get(k), bool)
+                                          for k in ("occupied_lanes", "occupant_dx", "occupant_dv", "cases"))
+              and e["occupied_lanes"] in OCCUPANCY_GROUPS
+              and all(isinstance(e.get(k), dict) and set(e[k]) == set(s["models"])
+                      and all(isinstance(v, int) and not isinstance(v, bool) for v in e[k].values())
+                      for k in ("crashes", "crashes_with_occupant")))
+        if not ok:
+            raise ReportError("%s: 'occupancy' has a malformed entry" % path)
+
+
+def occupancy_key(lanes, dx, dv):
+    """An occupancy setting as summary.json and the report key it: (lanes, dx m, dv km/h); (0, 0, 0) when free."""
+    lanes = int(lanes)
+    return (0, 0.0, 0.0) if lanes == 0 else (lanes, float(dx), float(dv))
+
+
+def check_occupancy_cases(path, summary, data):
+    """summary.json's crashes per occupancy setting must be cases.csv's (else they are not the same sweep)."""
+    import numpy as np
+    for e in summary["occupancy"]:
+        key = occupancy_key(e["occupied_lanes"], e["occupant_dx"], e["occupant_dv"])
+        for m, d in data.items():
+            sel = setting_mask(d, key)
+            n, k = int(np.sum(sel)), int(np.sum(d["crash"][sel]))
+            w = int(np.sum(np.isin(d["crash_with"][sel], OCCUPANTS)))
+            if (n, k, w) != (e["cases"], e["crashes"][m], e["crashes_with_occupant"][m]):
+                raise ReportError("cases.csv and summary.json disagree for %s at occupancy %s (cases, crashes, with an "
+                                  "occupant: %d, %d, %d vs %d, %d, %d): not the same sweep" %
+                                  (m, key, n, k, w, e["cases"], e["crashes"][m], e["crashes_with_occupant"][m]))
+    listed = {occupancy_key(e["occupied_lanes"], e["occupant_dx"], e["occupant_dv"]) for e in summary["occupancy"]}
+    for m, d in data.items():
+        bad = ~np.isin(d["occupied_lanes"], list(OCCUPANCY_GROUPS))
+        if np.any(bad):
+            raise ReportError("%s: %s has occupied_lanes %g (0, 1 or 2 expected)" %
+                              (path, m, d["occupied_lanes"][np.flatnonzero(bad)[0]]))
+        settings = np.unique(np.stack([d["occupied_lanes"], d["occupant_dx"], d["occupant_dv"]], axis=1), axis=0)
+        for lanes, dx, dv in settings:
+            if occupancy_key(lanes, dx, dv) not in listed:
+                raise ReportError("%s has occupancy %s, which summary.json's 'occupancy' lacks: not the same sweep" %
+                                  (path, occupancy_key(lanes, dx, dv)))
+
+
+def setting_mask(d, key):
+    """The cases of one model's data at an occupancy setting (a free road: dx and dv do not matter)."""
+    lanes, dx, dv = key
+    if lanes == 0:
+        return d["occupied_lanes"] == 0
+    return (d["occupied_lanes"] == lanes) & (d["occupant_dx"] == dx) & (d["occupant_dv"] == dv)
+
+
 def header_scenarios(header):
-    """The scenarios whose grid columns are all in a cases.csv header."""
-    return [n for n in SCENARIO_NAMES if all(c in header for c in SCENARIOS[n].grid_columns)]
+    """The scenarios whose grid columns are all in a cases.csv header, the most specific only.
+
+    The occupied cut-in's columns include the cut-in's: a header with all of them is an occupied cut-in's,
+    not both scenarios'.
+    """
+    found = [n for n in SCENARIO_NAMES if all(c in header for c in SCENARIOS[n].grid_columns)]
+    return [n for n in found if not any(o != n and set(SCENARIOS[n].grid_columns) < set(SCENARIOS[o].grid_columns)
+                                        for o in found)]
 
 
 def read_csv_columns(path, name, required, want, check_header=None, check_row=None, hint=""):
@@ -229,7 +293,7 @@ def load_cases(sweep_dir, summary):
         d["crash"] = d["crash"] == 1.0
         for c in sc.extra_bool:
             d[c] = d[c] == 1.0
-        if sc.name == "cut-in":
+        if sc.name in CUT_IN_FAMILY:
             d["rel_kmh"] = d["ego_kmh"] - d["cutin_kmh"]
         data[m] = d
 
@@ -244,6 +308,8 @@ def load_cases(sweep_dir, summary):
         if nrows != smodels[m]["cases"] or ncrash != smodels[m]["crashes"]:
             raise ReportError("cases.csv and summary.json disagree for %s (%d cases, %d crashes vs %d, %d): "
                               "not the same sweep" % (m, nrows, ncrash, smodels[m]["cases"], smodels[m]["crashes"]))
+    if sc.name == "cut-in-occupied":
+        check_occupancy_cases(path, summary, data)
     return data
 
 

@@ -1,4 +1,5 @@
-"""report.md of a cut-out or car-following sweep (the cut-in has its own, report_cut_in)."""
+"""report.md of a cut-out or car-following sweep (the cut-in and the occupied cut-in have their own,
+report_cut_in and report_occupied)."""
 
 from .common import pct
 from .markdown import (md_impact_table, md_notes, md_outcomes, md_run_lines, md_skipped, md_speed_table,

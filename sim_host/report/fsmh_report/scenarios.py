@@ -1,7 +1,7 @@
 """Models, scenario families and the fixed numbers the report uses.
 
 The scenarios and their cases.csv columns are fsmh-sim's (README "fsmh-sim", docs/reference-simulation.md
-"Outputs per case", "What the cut-out records", "What car-following records").
+"Outputs per case", "What the cut-out records", "What car-following records", "The occupied cut-in").
 """
 
 # Every model fsmh-sim runs, in its canonical order (the order of tables and legends).
@@ -69,8 +69,21 @@ SCENARIOS = {
         "velocity_kmh", "velocity of the ego and the lead (km/h)", "lead", ["lead"],
         ("max_deceleration", "lead's deceleration (g)"), ("velocity", "velocity (km/h)"),
         extra_numeric=["initial_distance", "speed_difference"]),
+    # fsmh's extension, not the reference's (docs/reference-simulation.md "The occupied cut-in"): the cut-in with
+    # vehicles in the adjacent lanes; the escape lane is the right lane.
+    "cut-in-occupied": Scenario(
+        "cut-in-occupied", "the UN R157 cut-in with the escape lane occupied",
+        ["ego_kmh", "cutin_kmh", "long_dist", "lat_vel", "occupied_lanes", "occupant_dx", "occupant_dv"],
+        ["crash_with"], "ego_kmh", "by_ego_kmh", "ego_kmh", "ego speed (km/h)", "cut-in",
+        ["cut_in", "right_lane", "left_lane"], ("ego_kmh", "ego speed (km/h)"), ("cutin_kmh", "cut-in speed (km/h)")),
 }
-SCENARIO_NAMES = ["cut-in", "cut-out", "car-following"]
+SCENARIO_NAMES = ["cut-in", "cut-out", "car-following", "cut-in-occupied"]
+# The scenarios that are the cut-in's world (its grid columns, its figures over gap and relative speed, min TTC).
+CUT_IN_FAMILY = ["cut-in", "cut-in-occupied"]
+# The occupied cut-in's vehicles besides the cut-in (cases.csv crash_with), and its occupancy groups
+# (cases.csv occupied_lanes: 0 none, 1 the escape lane, 2 both adjacent lanes).
+OCCUPANTS = ["right_lane", "left_lane"]
+OCCUPANCY_GROUPS = {0: "free", 1: "escape lane", 2: "both lanes"}
 # A summary.json without a "scenario" key comes from a sweep before the other scenarios existed.
 DEFAULT_SCENARIO = "cut-in"
 

@@ -2,20 +2,21 @@
 
 The cut-in keeps the paper's figures (the illustrative case, collision density, impact speed, switch
 TTC, preventability map, Table II) and adds the comparison of every model by ego speed and the minimum
-TTC; the cut-out and the car-following get the figures their data allow, and report.md says which
-figures are left out and why.
+TTC; the cut-out, the car-following and the occupied cut-in get the figures their data allow (the
+occupied cut-in the cut-in's over every occupancy, and its crashes per occupancy of the escape lane),
+and report.md says which figures are left out and why.
 """
 
 import os
 import shutil
 
 from . import (fig_crash_table, fig_crashes_by_speed, fig_cut_out, fig_density, fig_impact, fig_min_ttc,
-               fig_preventability, fig_switch, fig_timeseries, fig_trajectories)
+               fig_occupancy, fig_preventability, fig_switch, fig_timeseries, fig_trajectories)
 from .common import model_list_text, quantiles, sweep_description
 from .illustrative import case_source, case_text, get_traces, infer_case, trace_events
 from .paper import paper_applies
 from .plotting import pyplot
-from .scenarios import FSM_FAMILY, LABEL, LATERAL_MODELS
+from .scenarios import CUT_IN_FAMILY, FSM_FAMILY, LABEL, LATERAL_MODELS
 
 # Figure numbers of the cut-in report (the paper sweep's report keeps its numbering; 7 and 8 are new).
 CUT_IN_NUMBERS = {"timeseries": 1, "trajectories": "1b", "density": 2, "impact": 3, "switch": 4, "preventability": 5,
@@ -71,6 +72,8 @@ def build(sweep, staging, trace_specs=None, sim_path=None):
     """Draws every figure the sweep allows into staging and writes staging/report.md."""
     s, data, sc, models = sweep.summary, sweep.data, sweep.scenario, sweep.models
     cut_in = sc.name == "cut-in"
+    occupied = sc.name == "cut-in-occupied"
+    cut_in_world = sc.name in CUT_IN_FAMILY  # the cut-in's grid columns and min TTC
     run = sweep_description(s)
     mlist = model_list_text(models)
     with_paper = paper_applies(s)
@@ -107,6 +110,12 @@ def build(sweep, staging, trace_specs=None, sim_path=None):
         figs.add("trajectories", fig_trajectories, fig_trajectories.caption(ctext, csrc, run))
         fig_trajectories.draw(plt, traces, events, path(fig_trajectories), figs.items["trajectories"]["caption"])
         figs.add("density", fig_density, fig_density.caption(run, mlist))
+        fig_density.draw(plt, s, data, path(fig_density), figs.items["density"]["caption"], notes)
+    elif occupied:
+        skipped.append(("The illustrative case (Figures 1 and 1b of a cut-in report)",
+                        "the paper's illustrative case is the cut-in on a free road (130 vs 50 km/h, 50 m, 1 m/s): "
+                        "the cut-in report has it."))
+        figs.add("density", fig_density, fig_density.caption(run, mlist) + " Every occupancy setting pooled.")
         fig_density.draw(plt, s, data, path(fig_density), figs.items["density"]["caption"], notes)
     else:
         skipped.append(("The illustrative case (Figures 1 and 1b of a cut-in report)",
@@ -146,14 +155,18 @@ def build(sweep, staging, trace_specs=None, sim_path=None):
                         "summary.json has no 'paper' block." if "paper" not in s else
                         "none of the paper's models (FSM, FSM-LC, FSM-H) is in this sweep." if not pmodels else
                         "the paper's Table II has ego speeds 70–130 km/h, this sweep %s." % ego_speed_range(s)))
+    elif occupied:
+        skipped.append(("A comparison with the paper", "the paper has no occupied escape lane; it reports the cut-in "
+                        "on a free road only."))
     else:
         skipped.append(("A comparison with the paper", "the paper reports the cut-in only."))
 
     figs.add("by_speed", fig_crashes_by_speed, fig_crashes_by_speed.caption(sc, models, run, mlist))
     fig_crashes_by_speed.draw(plt, s, path(fig_crashes_by_speed), figs.items["by_speed"]["caption"], sc)
 
-    if cut_in:
-        figs.add("min_ttc", fig_min_ttc, fig_min_ttc.caption(run, mlist))
+    if cut_in_world:
+        figs.add("min_ttc", fig_min_ttc, fig_min_ttc.caption(run, mlist) +
+                 (" Every occupancy setting pooled; the TTC is the one with the cut-in vehicle." if occupied else ""))
         fig_min_ttc.draw(plt, s, data, path(fig_min_ttc), figs.items["min_ttc"]["caption"])
     else:
         skipped.append(("The minimum TTC", "the reference computes no TTC in the %s, so cases.csv's min_ttc is "
@@ -161,6 +174,9 @@ def build(sweep, staging, trace_specs=None, sim_path=None):
     if sc.name == "cut-out":
         figs.add("cut_out", fig_cut_out, fig_cut_out.caption(run, mlist))
         fig_cut_out.draw(plt, s, data, path(fig_cut_out), figs.items["cut_out"]["caption"])
+    if occupied:
+        figs.add("occupancy", fig_occupancy, fig_occupancy.caption(run, mlist))
+        fig_occupancy.draw(plt, s, data, path(fig_occupancy), figs.items["occupancy"]["caption"])
 
     for m in models:
         if s["models"][m]["crashes"] == 0:
@@ -177,6 +193,9 @@ def build(sweep, staging, trace_specs=None, sim_path=None):
     if cut_in:
         from .report_cut_in import write
         write(md, built, traces, events, case_info, sim_cmds)
+    elif occupied:
+        from .report_occupied import write
+        write(md, built)
     else:
         from .report_scenario import write
         write(md, built)
