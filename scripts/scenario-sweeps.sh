@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Every UN R157 scenario family of the public JRC reference, all six models, the `jrc` parameter set,
-# and one combined report:
+# then fsmh's occupied cut-in (FSM, FSM-LC and FSM-H, the `paper` set: the lateral models need its
+# unlimited lateral actuation, README "Known limits"), and one combined report:
 #   OUT/cut-in-jrc-high, OUT/cut-in-jrc-low, OUT/cut-out-jrc, OUT/car-following-jrc   (fsmh-sim sweeps)
+#   OUT/cut-in-occupied-occupied                                                      (fsmh-sim sweep)
 #   OUT/report/report.md   the crash table across models and scenarios, each sweep's report beside it
 # usage: scripts/scenario-sweeps.sh OUT [--every K] [--build DIR] [--threads N]
 #   --every K    every K-th case of each grid only (a quick look; default: the full grids)
@@ -40,4 +42,9 @@ for spec in "cut-in jrc-high" "cut-in jrc-low" "cut-out jrc" "car-following jrc"
   echo "scenario-sweeps.sh: $1 $2: $d (crash table in $d.txt)"
   dirs+=("$d")
 done
+d=$out/cut-in-occupied-occupied
+"$sim" sweep --scenario cut-in-occupied --grid occupied --models fsm,fsm-lc,fsm-h --param-set paper --every "$every" \
+  --threads "$threads" --out "$d" --quiet >"$d.txt"
+echo "scenario-sweeps.sh: cut-in-occupied occupied: $d (crash tables in $d.txt)"
+dirs+=("$d")
 /usr/bin/python3 "$report" "${dirs[@]}" --combined "$out/report" --sim "$sim"

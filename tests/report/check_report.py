@@ -6,6 +6,8 @@ usage: check_report.py figures REPORT_DIR FIG.png ...     every figure a plausib
        check_report.py absent REPORT_DIR FIG.png ...      none of these figures written or embedded
        check_report.py speed-table REPORT_MD SWEEP_DIR    the crash table by speed equals cases.csv's counts
        check_report.py cut-out-table REPORT_MD SWEEP_DIR  the cut-out's "which vehicle" table equals cases.csv's
+       check_report.py occupancy-table REPORT_MD SWEEP_DIR  the occupied cut-in's tables per occupancy setting and
+                                                          of whom the ego hit equal cases.csv's counts
        check_report.py combined OUT SWEEP_DIR ...         the combined table equals every cases.csv's counts
 Prints what it checked; exits 1 with a line "FAIL: ..." on the first mismatch.
 """
@@ -148,6 +150,64 @@ def cmd_cut_out_table(report_md, sweep_dir):
     print("ok: %s: the cut-out table of %d models equals cases.csv's counts" % (report_md, checked))
 
 
+GROUPS = {0: "free", 1: "escape lane", 2: "both lanes"}
+
+
+def signed(v):
+    return "0" if v == 0 else "%+g" % v
+
+
+def cmd_occupancy_table(report_md, sweep_dir):
+    rows = read_cases(sweep_dir)
+    md = open(report_md, encoding="utf-8").read()
+    models = [m for m in LABEL if any(r["model"] == m for r in rows)]
+    # Per model and setting (lanes, dx, dv; a free road's dx and dv do not matter): cases, crashes, into an
+    # occupant; per model and lanes: cases, crashes, into the cut-in, the right-lane and the left-lane vehicle.
+    by_setting = defaultdict(lambda: [0, 0, 0])
+    by_group = defaultdict(lambda: [0, 0, 0, 0, 0])
+    for r in rows:
+        lanes = int(float(r["occupied_lanes"]))
+        key = (lanes, 0.0, 0.0) if lanes == 0 else (lanes, float(r["occupant_dx"]), float(r["occupant_dv"]))
+        crash = r["crash"] == "True"
+        s = by_setting[(r["model"],) + key]
+        g = by_group[(r["model"], lanes)]
+        s[0] += 1
+        g[0] += 1
+        if crash:
+            s[1] += 1
+            g[1] += 1
+            s[2] += r["crash_with"] in ("right_lane", "left_lane")
+            g[{"cut_in": 2, "right_lane": 3, "left_lane": 4}[r["crash_with"]]] += 1
+    table = table_after(md, "### Crashes per occupancy setting")
+    checked = 0
+    settings = sorted({k[1:] for k in by_setting})
+    if len(table) - 2 != len(settings):
+        fail("%s: %d occupancy settings in the table, %d in cases.csv" % (report_md, len(table) - 2, len(settings)))
+    for cells, key in zip(table[2:], settings):
+        lanes, dx, dv = key
+        want = [GROUPS[lanes], "—" if lanes == 0 else signed(dx), "—" if lanes == 0 else signed(dv),
+                str(by_setting[(models[0],) + key][0])]
+        for m in models:
+            n, k, occ = by_setting[(m,) + key]
+            want += ["%d (%s)" % (k, rate(k, n)), str(occ)]
+        if cells != want:
+            fail("%s: occupancy row %s: table %s, cases.csv %s" % (report_md, key, cells, want))
+        checked += 1
+    table = table_after(md, "### Whom the ego hit")
+    want_rows = []
+    for m in models:
+        for lanes in sorted(l for (mm, l) in by_group if mm == m):
+            n, k, cut, right, left = by_group[(m, lanes)]
+            if cut + right + left != k:
+                fail("%s: %s: crash_with does not account for every crash" % (sweep_dir, m))
+            want_rows.append([LABEL[m], GROUPS[lanes], str(n), "%d (%s)" % (k, rate(k, n)), str(cut), str(right),
+                              str(left)])
+    if table[2:] != want_rows:
+        fail("%s: the table of whom the ego hit is %s, cases.csv gives %s" % (report_md, table[2:], want_rows))
+    print("ok: %s: %d occupancy settings and %d (model, occupancy) rows of whom the ego hit equal cases.csv's "
+          "counts" % (report_md, checked, len(want_rows)))
+
+
 def cmd_combined(out, sweep_dirs):
     md = open(os.path.join(out, "report.md"), encoding="utf-8").read()
     table = table_after(md, "## Crashes per model and scenario")
@@ -162,8 +222,8 @@ def cmd_combined(out, sweep_dirs):
         link = re.match(r"\[([^\]]+)\]\(([^)]+)\)", cells[0])
         if not link or not os.path.isfile(os.path.join(out, link.group(2))):
             fail("combined row '%s' does not link to an existing sweep report" % cells[0])
-        scenario = "cut-in" if "ego_kmh" in rows[0] else ("cut-out" if "front_distance" in rows[0] else
-                                                          "car-following")
+        scenario = ("cut-in-occupied" if "occupied_lanes" in rows[0] else "cut-in" if "ego_kmh" in rows[0] else
+                    "cut-out" if "front_distance" in rows[0] else "car-following")
         if not link.group(1).startswith(scenario + " / "):
             fail("combined row '%s' is not the %s sweep %s" % (cells[0], scenario, d))
         for m, label in LABEL.items():
@@ -195,6 +255,8 @@ def main(argv):
         cmd_speed_table(args[0], args[1])
     elif cmd == "cut-out-table":
         cmd_cut_out_table(args[0], args[1])
+    elif cmd == "occupancy-table":
+        cmd_occupancy_table(args[0], args[1])
     elif cmd == "combined":
         cmd_combined(args[0], args[1:])
     else:

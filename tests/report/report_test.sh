@@ -8,9 +8,14 @@
 #   scenarios small cut-out and car-following sweeps of all six models: each scenario's figures (valid PNG,
 #             embedded), the figures it has no data for absent and named in report.md, the crash tables equal
 #             to cases.csv's counts, every caption naming scenario, grid, parameter set, dt and case count
-#   combined  scripts/scenario-sweeps.sh --every 40 (every scenario, all six models): the combined table equals
+#   combined  scripts/scenario-sweeps.sh --every 40 (every scenario, all six models, and the occupied cut-in with
+#             FSM, FSM-LC and FSM-H): the combined table equals
 #             every cases.csv's counts, every sweep's report and figures present (the low-speed cut-in's without
 #             Table II), OUT replaced on a second run, the inputs untouched
+#   occupied  the occupied cut-in: a hand-written sweep (fixtures/occupied) whose occupancy tables must hold the rows
+#             counted by hand (fixtures/occupied/expected_rows.md), its bad variants refused; then a real reduced
+#             sweep (--every 50: the 31 settings, one cut-in per speed pair each) whose tables equal cases.csv's
+#             counts, with the occupancy figure and the cut-in figures that apply, the others named as left out
 #   scenario-errors  a wrong scenario key, a scenario's missing columns, mixed scenarios in one directory,
 #             bad --combined uses: exit != 0, one stderr line, no report
 set -u
@@ -35,6 +40,10 @@ low_cut_in_figs=(fig1_illustrative_timeseries.png fig1b_illustrative_trajectorie
                  fig3_impact_speed.png fig4_switch_ttc.png fig5_preventability_map.png fig7_crashes_by_speed.png
                  fig8_min_ttc.png)
 low_cut_in_absent=(fig6_crash_table.png fig9_cut_out_vehicles.png)
+occupied_figs=(fig2_collision_density.png fig3_impact_speed.png fig4_switch_ttc.png fig5_preventability_map.png
+               fig7_crashes_by_speed.png fig8_min_ttc.png fig10_occupancy.png)
+occupied_absent=(fig1_illustrative_timeseries.png fig1b_illustrative_trajectories.png fig6_crash_table.png
+                 fig9_cut_out_vehicles.png)
 
 # No staging or old-report directory may be left in a sweep directory.
 no_leftovers() {
@@ -228,13 +237,18 @@ combined)
   bdir=$(cd "$(dirname "$sim")/.." && pwd)
   bash "$root/scripts/scenario-sweeps.sh" "$work/out" --every 40 --build "$bdir" >"$work/out.txt" \
     2>"$work/err.txt" || fail "scenario-sweeps.sh failed: $(tail -n 3 "$work/err.txt")"
-  sweeps=("$work/out/cut-in-jrc-high" "$work/out/cut-in-jrc-low" "$work/out/cut-out-jrc" "$work/out/car-following-jrc")
+  sweeps=("$work/out/cut-in-jrc-high" "$work/out/cut-in-jrc-low" "$work/out/cut-out-jrc" "$work/out/car-following-jrc"
+          "$work/out/cut-in-occupied-occupied")
   $check combined "$work/out/report" "${sweeps[@]}" || exit 1
   $check figures "$work/out/report" fig_combined_crash_rates.png cut-in-jrc-high/fig7_crashes_by_speed.png \
     cut-in-jrc-high/fig5_preventability_map.png cut-in-jrc-low/fig7_crashes_by_speed.png \
     cut-out-jrc/fig7_crashes_by_speed.png cut-out-jrc/fig9_cut_out_vehicles.png \
-    car-following-jrc/fig7_crashes_by_speed.png car-following-jrc/fig5_preventability_map.png || exit 1
+    car-following-jrc/fig7_crashes_by_speed.png car-following-jrc/fig5_preventability_map.png \
+    cut-in-occupied-occupied/fig7_crashes_by_speed.png cut-in-occupied-occupied/fig10_occupancy.png || exit 1
   $check figures "$work/out/report/cut-in-jrc-high" "${figures[@]}" || exit 1
+  $check figures "$work/out/report/cut-in-occupied-occupied" "${occupied_figs[@]}" || exit 1
+  $check occupancy-table "$work/out/report/cut-in-occupied-occupied/report.md" "$work/out/cut-in-occupied-occupied" ||
+    exit 1
   $check figures "$work/out/report/cut-in-jrc-low" "${low_cut_in_figs[@]}" || exit 1
   $check absent "$work/out/report/cut-in-jrc-low" "${low_cut_in_absent[@]}" || exit 1
   for h in "- The crash table next to the paper's Table II: the paper's Table II has ego speeds 70–130 km/h" \
@@ -260,6 +274,72 @@ combined)
   $check combined "$work/out/report" "${sweeps[@]}" || exit 1
   no_leftovers "$work/out"
   echo "combined: the table equals every cases.csv, every figure present, the report replaced on the second run"
+  ;;
+occupied)
+  # 1. The hand-written sweep: no fsmh-sim needed (no illustrative case).
+  fx=$here/fixtures/occupied
+  mk() { rm -rf "$work/$1"; mkdir -p "$work/$1"; cp "$fx/cases.csv" "$fx/summary.json" "$work/$1/"; }
+  mk hand
+  "$py" "$script" "$work/hand" >"$work/out.txt" 2>"$work/err.txt" || fail "report of the fixture failed: $(cat "$work/err.txt")"
+  [ ! -s "$work/err.txt" ] || fail "report printed on stderr: $(cat "$work/err.txt")"
+  no_leftovers "$work/hand"
+  md=$work/hand/report/report.md
+  n=0
+  while IFS= read -r line; do
+    grep -qxF -- "$line" "$md" || fail "report.md of the fixture lacks the hand-counted line: $line"
+    n=$((n + 1))
+  done <"$fx/expected_rows.md"
+  [ "$n" -ge 30 ] || fail "only $n expected lines read from $fx/expected_rows.md"
+  echo "ok: the fixture's report.md has all $n hand-counted lines"
+  $check occupancy-table "$md" "$work/hand" || exit 1
+  $check speed-table "$md" "$work/hand" || exit 1
+  $check figures "$work/hand/report" "${occupied_figs[@]}" || exit 1
+  $check absent "$work/hand/report" "${occupied_absent[@]}" || exit 1
+  for h in "# fsmh sweep report: FSM, FSM-LC and FSM-H in the UN R157 cut-in with the escape lane occupied" \
+           "## Crashes by occupancy of the escape lane" "- The illustrative case" "- A comparison with the paper"; do
+    grep -qF -- "$h" "$md" || fail "the fixture's report.md lacks '$h'"
+  done
+  # Bad variants of the fixture: each refused with one line naming the problem, no report.
+  edit_json() {  # edit_json DIR PYTHON_STATEMENT_ON_s
+    "$py" -c 'import json,sys; s=json.load(open(sys.argv[1])); exec(sys.argv[2]); json.dump(s, open(sys.argv[1], "w"))' \
+      "$work/$1/summary.json" "$2"
+  }
+  mk no_occupancy; edit_json no_occupancy 'del s["occupancy"]'
+  expect_error_saying "lacks 'occupancy'" "$work/no_occupancy" "$py" "$script" "$work/no_occupancy"
+  mk occupancy_count; edit_json occupancy_count 's["occupancy"][3]["crashes"]["fsm-h"] = 1'
+  expect_error_saying "disagree for fsm-h at occupancy (2, 0.0, 0.0)" "$work/occupancy_count" "$py" "$script" \
+    "$work/occupancy_count"
+  mk occupant_count; edit_json occupant_count 's["occupancy"][1]["crashes_with_occupant"]["fsm-lc"] = 0'
+  expect_error_saying "disagree for fsm-lc at occupancy (1, -20.0, 10.0)" "$work/occupant_count" "$py" "$script" \
+    "$work/occupant_count"
+  mk setting_missing; edit_json setting_missing 'del s["occupancy"][2]'
+  expect_error_saying "which summary.json's 'occupancy' lacks" "$work/setting_missing" "$py" "$script" \
+    "$work/setting_missing"
+  mk bad_vehicle; sed -i '0,/,right_lane,/s//,lorry,/' "$work/bad_vehicle/cases.csv"
+  expect_error_saying "a crash with crash_with 'lorry'" "$work/bad_vehicle" "$py" "$script" "$work/bad_vehicle"
+  mk three_lanes; sed -i '2s/^fsm,70,40,20,1,0,/fsm,70,40,20,1,3,/' "$work/three_lanes/cases.csv"
+  expect_error_saying "occupied_lanes 3" "$work/three_lanes" "$py" "$script" "$work/three_lanes"
+  mk cut_in_cases
+  "$py" -c 'import csv,sys; r=list(csv.reader(open(sys.argv[1]))); drop=[r[0].index(c) for c in ("occupied_lanes","occupant_dx","occupant_dv","crash_with")]; csv.writer(open(sys.argv[1], "w", newline=""), lineterminator="\n").writerows([[v for i, v in enumerate(x) if i not in drop] for x in r])' \
+    "$work/cut_in_cases/cases.csv"
+  expect_error_saying "holds a cut-in sweep" "$work/cut_in_cases" "$py" "$script" "$work/cut_in_cases"
+  mk as_cut_in; edit_json as_cut_in 's["scenario"] = "cut-in"'
+  expect_error_saying "holds a cut-in-occupied sweep" "$work/as_cut_in" "$py" "$script" "$work/as_cut_in" --sim "$sim"
+  # 2. A real reduced sweep: every 50th case is one cut-in per speed pair in each of the 31 settings.
+  "$sim" sweep --scenario cut-in-occupied --grid occupied --every 50 --models fsm,fsm-lc,fsm-h --threads 2 \
+    --out "$work/s" --quiet >/dev/null 2>"$work/sweep_err.txt" || fail "occupied sweep failed: $(cat "$work/sweep_err.txt")"
+  "$py" "$script" "$work/s" --sim "$sim" >"$work/out.txt" 2>"$work/err.txt" || fail "report failed: $(cat "$work/err.txt")"
+  [ ! -s "$work/err.txt" ] || fail "report printed on stderr: $(cat "$work/err.txt")"
+  no_leftovers "$work/s"
+  $check figures "$work/s/report" "${occupied_figs[@]}" || exit 1
+  $check absent "$work/s/report" "${occupied_absent[@]}" || exit 1
+  $check occupancy-table "$work/s/report/report.md" "$work/s" || exit 1
+  $check speed-table "$work/s/report/report.md" "$work/s" || exit 1
+  ncap=$(grep -c '^\*Figure ' "$work/s/report/report.md")
+  [ "$ncap" -eq "${#occupied_figs[@]}" ] || fail "$ncap captions for ${#occupied_figs[@]} figures"
+  [ "$(grep '^\*Figure ' "$work/s/report/report.md" | grep -F 'scenario cut-in-occupied' | grep -F 'grid occupied' |
+       grep -cF '1953 cases')" -eq "$ncap" ] || fail "not every caption names scenario cut-in-occupied, grid occupied, 1953 cases"
+  echo "occupied: the hand-counted tables, the bad inputs refused, the reduced sweep's tables = cases.csv"
   ;;
 scenario-errors)
   sweep_all cut-out jrc 40 "$work/co"

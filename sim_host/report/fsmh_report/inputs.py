@@ -128,6 +128,11 @@ def occupancy_key(lanes, dx, dv):
 def check_occupancy_cases(path, summary, data):
     """summary.json's crashes per occupancy setting must be cases.csv's (else they are not the same sweep)."""
     import numpy as np
+    for m, d in data.items():
+        bad = ~np.isin(d["occupied_lanes"], list(OCCUPANCY_GROUPS))
+        if np.any(bad):
+            raise ReportError("%s: %s has occupied_lanes %g (0, 1 or 2 expected)" %
+                              (path, m, d["occupied_lanes"][np.flatnonzero(bad)[0]]))
     for e in summary["occupancy"]:
         key = occupancy_key(e["occupied_lanes"], e["occupant_dx"], e["occupant_dv"])
         for m, d in data.items():
@@ -140,10 +145,6 @@ def check_occupancy_cases(path, summary, data):
                                   (m, key, n, k, w, e["cases"], e["crashes"][m], e["crashes_with_occupant"][m]))
     listed = {occupancy_key(e["occupied_lanes"], e["occupant_dx"], e["occupant_dv"]) for e in summary["occupancy"]}
     for m, d in data.items():
-        bad = ~np.isin(d["occupied_lanes"], list(OCCUPANCY_GROUPS))
-        if np.any(bad):
-            raise ReportError("%s: %s has occupied_lanes %g (0, 1 or 2 expected)" %
-                              (path, m, d["occupied_lanes"][np.flatnonzero(bad)[0]]))
         settings = np.unique(np.stack([d["occupied_lanes"], d["occupant_dx"], d["occupant_dv"]], axis=1), axis=0)
         for lanes, dx, dv in settings:
             if occupancy_key(lanes, dx, dv) not in listed:
