@@ -24,20 +24,10 @@ Params params_paper() noexcept {
 
 namespace {
 
-struct RangeRule {
-    const char* name;
-    real_t Params::*field;
-    real_t lo;
-    real_t hi;
-    bool lo_inclusive;
-    bool hi_inclusive;
-};
-
 // One row per real-valued field, in declaration order: the first failing row
 // is the one validate() names. Bounds mirror the table in params.hpp.
 // constexpr: a read-only table, not state (no mutable statics anywhere in lib/).
-constexpr std::size_t kRangeRuleCount = 36;
-constexpr std::array<RangeRule, kRangeRuleCount> kRangeRules{{
+constexpr std::array<ParamField, kParamFieldCount> kParamFields{{
     {"dt_s", &Params::dt_s, R(1e-4), R(1.0), true, true},
     {"tau_s", &Params::tau_s, R(0.0), R(10.0), true, true},
     {"tau_check_lane_s", &Params::tau_check_lane_s, R(0.0), R(10.0), true, true},
@@ -76,16 +66,7 @@ constexpr std::array<RangeRule, kRangeRuleCount> kRangeRules{{
     {"reg157_ttc_margin_s", &Params::reg157_ttc_margin_s, R(0.0), R(10.0), true, true},
 }};
 // A row left out would be zero-initialised (a null member pointer): the last row must be a real one.
-static_assert(kRangeRules[kRangeRuleCount - 1U].field != nullptr, "kRangeRuleCount does not match the rows");
-
-bool in_range(real_t v, const RangeRule& r) noexcept {
-    if (!is_finite(v)) {
-        return false;
-    }
-    const bool lo_ok = r.lo_inclusive ? (v >= r.lo) : (v > r.lo);
-    const bool hi_ok = r.hi_inclusive ? (v <= r.hi) : (v < r.hi);
-    return lo_ok && hi_ok;
-}
+static_assert(kParamFields[kParamFieldCount - 1U].member != nullptr, "kParamFieldCount does not match the rows");
 
 bool counting_ok(DelayCounting c) noexcept {
     return (c == DelayCounting::exact) || (c == DelayCounting::jrc_float);
@@ -93,12 +74,23 @@ bool counting_ok(DelayCounting c) noexcept {
 
 }  // namespace
 
+const std::array<ParamField, kParamFieldCount>& param_fields() noexcept { return kParamFields; }
+
+bool in_range(real_t value, const ParamField& field) noexcept {
+    if (!is_finite(value)) {
+        return false;
+    }
+    const bool lo_ok = field.lo_inclusive ? (value >= field.lo) : (value > field.lo);
+    const bool hi_ok = field.hi_inclusive ? (value <= field.hi) : (value < field.hi);
+    return lo_ok && hi_ok;
+}
+
 ValidationResult validate(const Params& p) noexcept {
     // The first failing row, in declaration order, is the one validate() names.
-    for (const RangeRule& rule : kRangeRules) {
+    for (const ParamField& field : kParamFields) {
         // cppcheck-suppress useStlAlgorithm ; std::find_if's iterator type clashes with clang-tidy's auto checks (misra_notes D-05)
-        if (!in_range(p.*(rule.field), rule)) {
-            return {Status::out_of_range, rule.name};
+        if (!in_range(p.*(field.member), field)) {
+            return {Status::out_of_range, field.name};
         }
     }
     if (!counting_ok(p.tau_counting)) {

@@ -63,6 +63,9 @@
 // a_y_comf < a_y_evasive; every delay converts to at most kMaxDelayTicks.
 #pragma once
 
+#include <array>
+#include <cstddef>
+
 #include "fsmh/scalar.hpp"
 
 namespace fsmh {
@@ -160,6 +163,24 @@ struct ValidationResult {
 };
 
 constexpr std::int32_t kMaxDelayTicks = 100000;
+
+/// One real-valued Params field and its documented range (the table at the top of this file):
+/// `lo`/`hi` with "[" (inclusive) or "(" (exclusive) ends. validate() checks these rows in
+/// declaration order, before the enum/flag fields and the cross-field rules, and names the first
+/// failing one; a host tool may use the table to set any real-valued field by its name.
+struct ParamField {
+    const char* name;      ///< the member's name, e.g. "tau_check_lane_s"
+    real_t Params::*member;
+    real_t lo;
+    real_t hi;
+    bool lo_inclusive;
+    bool hi_inclusive;
+};
+constexpr std::size_t kParamFieldCount = 36U;
+/// Every real-valued field of Params, in declaration order: a constexpr, read-only table (no state).
+const std::array<ParamField, kParamFieldCount>& param_fields() noexcept;
+/// Whether `value` lies in the field's documented range (finite, within its bounds).
+bool in_range(real_t value, const ParamField& field) noexcept;
 
 ValidationResult validate(const Params& params) noexcept;
 
