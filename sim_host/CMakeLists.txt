@@ -11,12 +11,22 @@ add_library(fsmh_sim STATIC
   src/sweep.cpp
   src/outputs.cpp
   src/trace.cpp
-  src/bus_transport.cpp)
+  src/bus_transport.cpp
+  src/overrides.cpp
+  src/sensor.cpp
+  src/study.cpp
+  src/study_writer.cpp
+  src/distribute.cpp)
 target_include_directories(fsmh_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fsmh_sim PUBLIC fsmh::lib fsmh::can fsmh::ecu_core fsmh_port_os Threads::Threads PRIVATE fsmh_warnings)
 
-add_executable(fsmh-sim src/main.cpp)
-target_link_libraries(fsmh-sim PRIVATE fsmh_sim fsmh_warnings)
+# The command line, shared by fsmh-sim (one process) and fsmh-sim-mpi (MPI ranks, sim_host/mpi/): each
+# executable adds the process group it runs in (src/process_single.cpp or mpi/process_mpi.cpp).
+add_library(fsmh_sim_cli OBJECT src/main.cpp src/cli_options.cpp src/cli_study.cpp)
+target_link_libraries(fsmh_sim_cli PUBLIC fsmh_sim PRIVATE fsmh_warnings)
+
+add_executable(fsmh-sim src/process_single.cpp)
+target_link_libraries(fsmh-sim PRIVATE fsmh_sim_cli fsmh_sim fsmh_warnings)
 
 # fsmh-report (host tool, /usr/bin/python3 + Debian's matplotlib/numpy/scipy): the entry script and its
 # fsmh_report package copied next to fsmh-sim, which it runs for the cut-in's illustrative case by default.

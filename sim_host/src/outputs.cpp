@@ -79,20 +79,7 @@ double speed_of(ScenarioKind scenario, const CaseSpec& c) {
     return (scenario == ScenarioKind::cut_in) ? c.ego_kmh : c.velocity_kmh;
 }
 
-struct ModelStats {
-    std::map<double, int> cases_by_ego;
-    std::map<double, int> crashes_by_ego;
-    int cases = 0;
-    int crashes = 0;
-    int steered = 0;
-    int cfs_lc_steered = 0;
-    int pfs_only = 0;
-    int reacted = 0;
-    int faulted = 0;
-    int ay_reversing = 0;  ///< cases whose a_y changes sign more than once within a manoeuvre
-    std::vector<double> impact_rel;
-    std::vector<double> switch_ttc;
-};
+}  // namespace
 
 ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
                       const std::vector<CaseResult>& results) {
@@ -119,6 +106,8 @@ ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
     }
     return s;
 }
+
+namespace {
 
 double mean_of(const std::vector<double>& v) {
     if (v.empty()) {
@@ -249,6 +238,7 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
       << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited") << "\",\n";
     j << "  \"lat_completion\": \"" << lat_completion_name(request.base) << "\",\n";
     j << "  \"transport\": \"" << meta.transport << "\",\n";
+    j << study_json_lines(request);
     j << "  \"definitions\": {\"impact_speed\": \"relative speed du at the first overlap\", "
          "\"switch_ttc\": \"bumper gap / du at the first evasive tick\", "
          "\"pfs_only\": \"reacted, never steered, no crash\", "
@@ -318,6 +308,7 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
       << format_double(1.0 / static_cast<double>(request.base.rate_hz)) << " s, lateral actuation "
       << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited")
       << ", lateral completion " << lat_completion_name(request.base) << ", transport " << meta.transport << "\n";
+    o << study_report_lines(request);
     std::vector<ModelStats> stats;
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         stats.push_back(stats_for(scenario, request.cases, result.results[m]));
@@ -374,6 +365,7 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
       << format_double(1.0 / static_cast<double>(request.base.rate_hz)) << " s, lateral actuation "
       << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited")
       << ", lateral completion " << lat_completion_name(request.base) << ", transport " << meta.transport << "\n";
+    o << study_report_lines(request);
     if (!paper) {
         o << "(paper columns are shown for reference only: they belong to the full 75,600-case paper grid)\n";
     }

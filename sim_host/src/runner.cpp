@@ -6,6 +6,7 @@
 
 #include "fsmh/kinematics.hpp"
 #include "fsmh_sim/geometry.hpp"
+#include "fsmh_sim/overrides.hpp"
 #include "fsmh_sim/scenario.hpp"
 
 namespace fsmh_sim {
@@ -50,6 +51,7 @@ fsmh::Params params_for_set(const SimConfig& config) {
     // The reference runs the CC driver and Reg157 with their cut-in checks in the cut-in and
     // with their plain checks (every reported target is a risk) in the other scenarios.
     p.risk_rule = (config.scenario == ScenarioKind::cut_in) ? fsmh::RiskRule::cut_in : fsmh::RiskRule::immediate;
+    apply_overrides(config.overrides, p);
     return p;
 }
 
@@ -110,10 +112,10 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     config_ = config;
     trace_ = trace;
     rate_ = static_cast<double>(config.rate_hz);
-    // The Setup depends on these four fields only: prepare once for a run of cases that share them.
+    // The Setup depends on these fields only: prepare once for a run of cases that share them.
     if (setup_.valid == 0U || prepared_.param_set != config.param_set || prepared_.rate_hz != config.rate_hz ||
         prepared_.model != config.model || prepared_.scenario != config.scenario ||
-        prepared_.lat_completion_latched != config.lat_completion_latched) {
+        prepared_.lat_completion_latched != config.lat_completion_latched || prepared_.overrides != config.overrides) {
         (void)fsmh::prepare(params_for(config), setup_);
         prepared_ = config;
     }

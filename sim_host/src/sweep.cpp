@@ -16,12 +16,21 @@ TransportFactory ideal_transport_factory() {
     };
 }
 
+std::size_t partition_jobs(std::size_t total, Partition partition) {
+    const std::size_t count = std::max<std::size_t>(partition.count, 1U);
+    return (partition.index < total) ? (total - partition.index + count - 1U) / count : 0U;
+}
+
 SweepResult run_sweep(const SweepRequest& request) {
     SweepResult out;
     const std::size_t n_cases = request.cases.size();
     const std::size_t n_models = request.models.size();
     out.results.assign(n_models, std::vector<CaseResult>(n_cases));
-    const std::size_t total = n_cases * n_models;
+    // The jobs of this partition: the k-th is job index + k * count (Partition).
+    const std::size_t total = partition_jobs(n_cases * n_models, request.partition);
+    const std::size_t job_first = request.partition.index;
+    const std::size_t job_stride = std::max<std::uint32_t>(request.partition.count, 1U);
+    const bool sensed = request.sensor.active();
     std::atomic<std::size_t> next{0};
     std::atomic<std::size_t> done{0};
     std::atomic<bool> failed{false};
@@ -50,18 +59,23 @@ SweepResult run_sweep(const SweepRequest& request) {
         std::vector<std::int32_t> ticks(n_slots, 0);
         std::vector<fsmh::Perception> in(n_slots);
         std::vector<fsmh::Command> cmds(n_slots);
+        std::vector<Sensor> sensors(sensed ? n_slots : 0U);
         // Take the next job into slot k; a case without any control call finishes at once.
         auto load = [&](std::size_t k) {
             for (;;) {
-                const std::size_t job = next.fetch_add(1);
-                if (job >= total || failed.load()) {
+                const std::size_t nth = next.fetch_add(1);
+                if (nth >= total || failed.load()) {
                     active[k] = 0U;
                     return;
                 }
+                const std::size_t job = job_first + nth * job_stride;
                 SimConfig config = request.base;
                 config.model = request.models[job / n_cases];
                 job_of[k] = job;
                 runners[k].start(request.cases[job % n_cases], config, nullptr);
+                if (sensed) {
+                    sensors[k].start(request.sensor, case_key(config.scenario, request.cases[job % n_cases]));
+                }
                 if (!runners[k].done()) {
                     transport->begin_case(k, config.model);
                     active[k] = 1U;
@@ -78,7 +92,7 @@ SweepResult run_sweep(const SweepRequest& request) {
             bool any = false;
             for (std::size_t k = 0; k < n_slots; ++k) {
                 if (active[k] != 0U) {
-                    in[k] = runners[k].perception();
+                    in[k] = sensed ? sensors[k].see(runners[k].perception()) : runners[k].perception();
                     ticks[k] = runners[k].tick();
                     any = true;
                 }
@@ -99,7 +113,7 @@ SweepResult run_sweep(const SweepRequest& request) {
                     continue;
                 }
                 runners[k].apply(cmds[k]);
-                if (request.base.fast_forward && runners[k].inert()) {
+                if (request.base.fast_forward && !sensed && runners[k].inert()) {
                     runners[k].fast_forward();
                 }
                 if (runners[k].done()) {
@@ -117,16 +131,28 @@ SweepResult run_sweep(const SweepRequest& request) {
         const ModelSetups setups(request.base);
         CaseRunner runner;
         fsmh::AnyState state{};
+        Sensor sensor;
         for (;;) {
-            const std::size_t job = next.fetch_add(1);
-            if (job >= total) {
+            const std::size_t nth = next.fetch_add(1);
+            if (nth >= total) {
                 return;
             }
+            const std::size_t job = job_first + nth * job_stride;
             SimConfig config = request.base;
             config.model = request.models[job / n_cases];
             const fsmh::Setup& setup = setups[config.model];
             fsmh::reset(state, config.model);
             runner.start(request.cases[job % n_cases], config, nullptr);
+            if (sensed) {
+                // The proofs assume the controller sees the truth: with a sensor, every tick is run.
+                sensor.start(request.sensor, case_key(config.scenario, request.cases[job % n_cases]));
+                while (!runner.done()) {
+                    runner.apply(fsmh::step(setup, sensor.see(runner.perception()), state));
+                }
+                out.results[job / n_cases][job % n_cases] = runner.finish();
+                done.fetch_add(1);
+                continue;
+            }
             (void)runner.skip_quiet_prefix();
             // The proof is tried every fourth index: a settled case runs at most three more.
             for (std::uint32_t k = 1U; !runner.done(); ++k) {

@@ -2,6 +2,7 @@
 // run (SimConfig) and what comes out of it (CaseResult, TraceRow). Host only.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -46,6 +47,24 @@ const char* param_set_name(ParamSet set);
 /// Lateral actuation of the simulated ego (docs/models.md FSM-LC [decision]).
 enum class LatActuation : std::uint8_t { limited = 0, unlimited = 1 };
 
+/// Real-valued Params fields set on top of the parameter set (a sensitivity setting, `fsmh-sim
+/// sensitivity --vary`): field = an index into fsmh::param_fields(), value in its unit. Fixed capacity
+/// and plain data, so a SimConfig stays a value that compares and copies cheaply.
+struct ParamOverrides {
+    static constexpr std::size_t kCapacity = 8U;
+    struct Entry {
+        std::uint8_t field = 0U;
+        double value = 0.0;
+    };
+    Entry entries[kCapacity]{};
+    std::size_t count = 0U;
+    bool empty() const { return count == 0U; }
+    /// Sets (or replaces) a field; false when full.
+    bool set(std::uint8_t field, double value);
+    bool operator==(const ParamOverrides& other) const;
+    bool operator!=(const ParamOverrides& other) const { return !(*this == other); }
+};
+
 struct SimConfig {
     ScenarioKind scenario = ScenarioKind::cut_in;
     fsmh::Model model = fsmh::Model::fsm;
@@ -61,6 +80,9 @@ struct SimConfig {
     /// command the reference would give. Outcomes are unchanged (tested on the
     /// full paper grid); traces are not available for skipped ticks.
     bool fast_forward = false;
+    /// Applied by params_for_set() after the set, dt, lateral completion and risk rule, so every
+    /// path (fast, tick by tick, every transport in process) runs them; none by default.
+    ParamOverrides overrides{};
 };
 
 /// "latched" or "reevaluated" (SimConfig::lat_completion_latched; fsmh-sim --lat-completion).
@@ -69,7 +91,7 @@ const char* lat_completion_name(const SimConfig& config);
 /// The parameter set with dt = 1/rate, the configuration's lateral completion and the
 /// scenario's risk rule for the CC driver and Reg157 (the reference's cut-in checks in the
 /// cut-in, its plain checks elsewhere), before the per-model delay counting (what an ECU is
-/// configured with).
+/// configured with), and the configuration's overrides on top.
 fsmh::Params params_for_set(const SimConfig& config);
 /// The parameters a model runs with: params_for_set() with fsmh::params_for_model's counting.
 fsmh::Params params_for(const SimConfig& config, fsmh::Model model);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,29 @@ struct SweepMeta {
 
 /// Shortest decimal that reads back to the same double (like Python's repr).
 std::string format_double(double v);
+
+/// What the tables of one model's results count (cases.csv's columns; README "fsmh-sim").
+struct ModelStats {
+    std::map<double, int> cases_by_ego;    ///< by the scenario's speed (ego speed; others: velocity)
+    std::map<double, int> crashes_by_ego;
+    int cases = 0;
+    int crashes = 0;
+    int steered = 0;
+    int cfs_lc_steered = 0;
+    int pfs_only = 0;
+    int reacted = 0;
+    int faulted = 0;
+    int ay_reversing = 0;  ///< cases whose a_y changes sign more than once within a manoeuvre
+    std::vector<double> impact_rel;  ///< impact_speed_rel of the crashes
+    std::vector<double> switch_ttc;  ///< finite switch_ttc of the cases that steered
+};
+ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases, const std::vector<CaseResult>& results);
+
+/// The lines a sensor or parameter overrides add to summary.json ("  \"sensor\": {...},\n",
+/// "  \"overrides\": {...},\n") and to the printed report; "" for the ideal sensor and no overrides,
+/// so a plain sweep's files are unchanged (study.cpp).
+std::string study_json_lines(const SweepRequest& request);
+std::string study_report_lines(const SweepRequest& request);
 
 /// cases.csv text: one row per model and case (column lists in the README):
 /// model, the scenario's case columns, the outcome columns, the scenario's

@@ -10,6 +10,7 @@
 
 #include "fsmh_sim/grids.hpp"
 #include "fsmh_sim/scenario.hpp"
+#include "fsmh_sim/sensor.hpp"
 
 namespace fsmh_sim {
 
@@ -17,6 +18,16 @@ namespace fsmh_sim {
 /// the configuration's model field is irrelevant: models vary per slot).
 using TransportFactory = std::function<std::unique_ptr<Transport>(const SimConfig&)>;
 TransportFactory ideal_transport_factory();
+
+/// Which of a sweep's jobs a process runs (shards, MPI ranks): job j = m * cases + c (model index m in
+/// request order, case c) when j % count == index. The results of the other jobs stay default-made;
+/// a merge or a gather fills them (study.hpp). The whole sweep: index 0 of 1.
+struct Partition {
+    std::uint32_t index = 0U;
+    std::uint32_t count = 1U;
+};
+/// How many of `total` jobs a partition runs.
+std::size_t partition_jobs(std::size_t total, Partition partition);
 
 struct SweepRequest {
     std::vector<CaseSpec> cases;
@@ -30,6 +41,12 @@ struct SweepRequest {
     /// are byte-identical to the tick-by-tick run through the ideal transport (tested on full
     /// grids); `transport` is then unused. False: the exhaustive, tick-by-tick reference path.
     bool fast = false;
+    /// Between CaseRunner::perception() and the controller, one Sensor per case (sensor.hpp). An
+    /// active sensor turns off every early end that assumes the controller sees the truth: the fast
+    /// path's quiet prefix and settled-outcome proofs, and fast_forward. Such a sweep runs every case
+    /// tick by tick to its end (on the fast path's direct stepping or through the transport).
+    SensorSpec sensor{};
+    Partition partition{};
 };
 
 struct SweepResult {
