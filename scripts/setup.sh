@@ -14,6 +14,7 @@ packages=(
   valgrind                  # callgrind instruction budgets, valgrind/callgrind.h (tests/budget)
   python3-matplotlib python3-numpy python3-scipy   # fsmh-report: figures and report.md of a sweep
   user-mode-linux kmod iproute2 can-utils   # a real vcan0 without kernel CAN (scripts/with-vcan, docs/vcan.md)
+  libopenmpi-dev openmpi-bin   # fsmh-sim-mpi: sweeps and sensitivity studies across ranks (tests/studies, label mpi)
 )
 
 missing=()

@@ -28,6 +28,10 @@ target_link_libraries(fsmh_sim_cli PUBLIC fsmh_sim PRIVATE fsmh_warnings)
 add_executable(fsmh-sim src/process_single.cpp)
 target_link_libraries(fsmh-sim PRIVATE fsmh_sim_cli fsmh_sim fsmh_warnings)
 
+# fsmh-sim-mpi: optional. Found -> built (and the `mpi` tests run); not found -> not built, and the mpi
+# tests exit 77 saying so. scripts/setup.sh installs Debian's libopenmpi-dev and openmpi-bin.
+add_subdirectory(mpi)
+
 # fsmh-report (host tool, /usr/bin/python3 + Debian's matplotlib/numpy/scipy): the entry script and its
 # fsmh_report package copied next to fsmh-sim, which it runs for the cut-in's illustrative case by default.
 # Usage: fsmh-report SWEEP_DIR [--sim FSMH_SIM], or fsmh-report DIR... --combined OUT.
