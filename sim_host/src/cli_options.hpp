@@ -1,6 +1,6 @@
 // fsmh-sim — the command line's shared pieces: the option table every command parses with, the
 // options of sweep, sensitivity and case (scenario, dt, parameter set, transport ...), and the
-// one-line error convention (docs/design.md "Command lines": exit 2 usage, 1 failure).
+// one-line error convention (docs/design.md "Command lines: one line, non-zero exit": exit 2 usage, 1 failure).
 #pragma once
 
 #include <functional>

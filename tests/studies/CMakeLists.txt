@@ -1,5 +1,5 @@
 # Studies beyond the paper (issue 11): sensitivity sweeps, the imperfect sensor, shards and merge, MPI.
-# Reduced grids throughout, so the CI (2 cores) stays fast. Labels: studies (one process), mpi (ranks).
+# Reduced grids in CI (2 cores); the full paper grid under label slow. Labels: studies, mpi (ranks), report, slow.
 add_executable(test_studies test_sensor.cpp test_study.cpp)
 target_link_libraries(test_studies PRIVATE fsmh_sim Catch2::Catch2WithMain fsmh_warnings)
 catch_discover_tests(test_studies TEST_PREFIX "studies: " PROPERTIES LABELS "studies")
@@ -11,6 +11,10 @@ foreach(mode sensitivity shards sensor errors)
            COMMAND ${FSMH_STUDIES_SCRIPT} ${mode} $<TARGET_FILE:fsmh-sim> - ${CMAKE_CURRENT_BINARY_DIR}/cli_${mode})
   set_tests_properties("studies: cli ${mode}" PROPERTIES LABELS "studies;cli")
 endforeach()
+# fsmh-report on study directories (the fsmh-report copied next to fsmh-sim; Debian's matplotlib).
+add_test(NAME "studies: report"
+         COMMAND ${FSMH_STUDIES_SCRIPT} report $<TARGET_FILE:fsmh-sim> - ${CMAKE_CURRENT_BINARY_DIR}/report)
+set_tests_properties("studies: report" PROPERTIES LABELS "studies;report")
 
 # fsmh-sim-mpi on one machine: mpirun --oversubscribe --allow-run-as-root -np 3. Without MPI at build time
 # (or without mpirun) the tests exit 77 with the reason; scripts/setup.sh installs Open MPI so CI runs them.
@@ -24,3 +28,11 @@ foreach(mode mpi-sweep mpi-sensitivity mpi-errors)
            COMMAND ${FSMH_STUDIES_SCRIPT} ${mode} $<TARGET_FILE:fsmh-sim> ${FSMH_SIM_MPI} ${CMAKE_CURRENT_BINARY_DIR}/${mode})
   set_tests_properties("studies: ${mode}" PROPERTIES LABELS "studies;mpi" SKIP_RETURN_CODE 77)
 endforeach()
+
+# The same identities on the full paper grid (75,600 cases; minutes on 2 cores): label slow.
+add_test(NAME "studies: slow-shards"
+         COMMAND ${FSMH_STUDIES_SCRIPT} slow-shards $<TARGET_FILE:fsmh-sim> - ${CMAKE_CURRENT_BINARY_DIR}/slow-shards)
+set_tests_properties("studies: slow-shards" PROPERTIES LABELS "studies;slow")
+add_test(NAME "studies: slow-mpi"
+         COMMAND ${FSMH_STUDIES_SCRIPT} slow-mpi $<TARGET_FILE:fsmh-sim> ${FSMH_SIM_MPI} ${CMAKE_CURRENT_BINARY_DIR}/slow-mpi)
+set_tests_properties("studies: slow-mpi" PROPERTIES LABELS "studies;mpi;slow" SKIP_RETURN_CODE 77)

@@ -264,6 +264,97 @@ errors)
   "$sim" sweep --help | grep -q -- '--sensor SPEC' || fail "sweep --help lacks --sensor"
   echo "errors: every bad invocation gave one line and the right exit code"
   ;;
+report)
+  # fsmh-report on sensitivity study directories: which figures each study gets, the table of report.md
+  # against sensitivity.csv, and bad inputs (one line, no report left).
+  report="$(dirname "$sim")/fsmh-report"
+  [ -x "$report" ] || fail "no fsmh-report next to $sim"
+  "$sim" sensitivity --vary tau_check_lane=0:1:0.5 --models fsm,fsm-h --grid paper --every 100 --quiet \
+    --out "$work/one" >/dev/null 2>&1 || fail "sensitivity (one axis)"
+  "$sim" sensitivity --vary latency=0,2 --vary sigma_x=0,0.4 --grid paper --every 200 --quiet \
+    --out "$work/two" >/dev/null 2>&1 || fail "sensitivity (two axes)"
+  "$report" "$work/one" --quiet || fail "fsmh-report (one axis)"
+  "$report" "$work/two" --quiet || fail "fsmh-report (two axes)"
+  "$py" - "$work" <<'PY' || exit 1
+import csv, os, struct, sys
+work = sys.argv[1]
+def png_size(p):  # the IHDR chunk: width and height after the 8-byte signature and the chunk header
+    b = open(p, "rb").read(24)
+    assert b[:8] == b"\x89PNG\r\n\x1a\n", p
+    return struct.unpack(">II", b[16:24])
+want = {"one": ["sensitivity_lines.png"],
+        "two": ["sensitivity_heatmap.png", "perception_latency.png", "perception_noise.png"]}
+for d, figs in want.items():
+    rd = os.path.join(work, d, "report")
+    got = sorted(f for f in os.listdir(rd) if f.endswith(".png"))
+    assert got == sorted(figs), (d, got)
+    for f in figs:
+        w, h = png_size(os.path.join(rd, f))
+        assert w > 500 and h > 300, (f, w, h)
+    md = open(os.path.join(rd, "report.md")).read()
+    for f in figs:
+        assert "](%s)" % f in md, (d, f)
+    # The table: every setting's crashes per model as in sensitivity.csv (read here with csv, not by the report).
+    rows = list(csv.DictReader(open(os.path.join(work, d, "sensitivity.csv"))))
+    models = list(dict.fromkeys(r["model"] for r in rows))
+    axes = [k for k in rows[0] if k not in ("setting", "model", "cases", "crashes", "crash_rate", "steered",
+                                            "braking_only", "median_impact_speed_rel", "median_switch_ttc")]
+    lines = [l for l in md.splitlines() if l.startswith("| ") and l[2:3].isdigit()]
+    assert len(lines) == len(rows) // len(models), (d, len(lines))
+    for l in lines:
+        cells = [c.strip() for c in l.strip("|").split("|")]
+        s = cells[0]
+        mine = {r["model"]: r for r in rows if r["setting"] == s}
+        assert [float(c) for c in cells[1:1 + len(axes)]] == [float(mine[models[0]][a]) for a in axes], l
+        counts = cells[1 + len(axes)::2]
+        assert [int(c) for c in counts] == [int(mine[m]["crashes"]) for m in models], (l, mine)
+one_md = open(os.path.join(work, "one", "report", "report.md")).read()
+assert "crashes against latency: the study does not vary the sensor's latency" in one_md
+print("report: figures per study as expected; report.md tables agree with sensitivity.csv")
+PY
+  # A sensitivity.csv whose counts do not match summary.json: one line, exit 1, the old report kept.
+  cp -r "$work/one" "$work/bad"
+  sed -i '2s/^\([^,]*,[^,]*,[^,]*,[^,]*,\)\([0-9]*\),/\1999999,/' "$work/bad/sensitivity.csv"
+  "$report" "$work/bad" >"$work/out.txt" 2>"$work/err.txt"; rc=$?
+  [ "$rc" -eq 1 ] && [ "$(wc -l <"$work/err.txt")" -eq 1 ] || fail "bad csv: rc $rc: $(cat "$work/err.txt")"
+  grep -q '^fsmh-report: .*sensitivity.csv line 2: crashes/cases differ from summary.json' "$work/err.txt" \
+    || fail "bad csv said: $(cat "$work/err.txt")"
+  [ -z "$(ls -A "$work/bad" | grep '^\.report')" ] || fail "a staging directory was left"
+  "$report" "$work/one" "$work/two" --combined "$work/comb" >/dev/null 2>"$work/err.txt"; rc=$?
+  [ "$rc" -eq 2 ] && grep -q 'a sensitivity study is reported alone' "$work/err.txt" || fail "--combined: $(cat "$work/err.txt")"
+  [ ! -e "$work/comb" ] || fail "--combined of studies wrote $work/comb"
+  echo "report: lines, heatmap, latency and noise figures; bad input refused with one line"
+  ;;
+slow-shards)
+  # The full paper grid (75,600 cases x 3 models): one process against 3 shards and merge; and the
+  # paper's tau_check_lane question over it, its default setting (0.5 s) against the plain sweep.
+  "$sim" sweep --grid paper --out "$work/one" --threads 2 --quiet >"$work/one.txt" 2>/dev/null || fail "sweep"
+  for k in 1 2 3; do
+    "$sim" sweep --grid paper --out "$work/sh" --threads 2 --quiet --shard $k/3 2>/dev/null || fail "shard $k/3"
+  done
+  "$sim" merge "$work/sh" >"$work/merged.txt" 2>/dev/null || fail "merge"
+  same_files "$work/one" "$work/sh" cases.csv summary.json report.txt
+  cmp "$work/one.txt" "$work/merged.txt" || fail "merge printed another report"
+  "$sim" sensitivity --vary tau_check_lane=0:1:0.1 --grid paper --threads 2 --setting-cases --quiet \
+    --out "$work/tcl" >/dev/null 2>&1 || fail "sensitivity"
+  cmp "$work/one/cases.csv" "$work/tcl/settings/005/cases.csv" || fail "tau_check_lane 0.5 differs from the sweep"
+  echo "slow-shards: full paper grid, 3 shards merged byte-identical; tau_check_lane 0.5 s is the plain sweep"
+  ;;
+slow-mpi)
+  need_mpi
+  # The full paper grid on 3 ranks, and a tick-by-tick sensor sweep (every 5th case) on 2 ranks x 2 threads.
+  "$sim" sweep --grid paper --out "$work/one" --threads 2 --quiet >"$work/one.txt" 2>/dev/null || fail "sweep"
+  mpirun_n 3 "$mpi" sweep --grid paper --out "$work/three" --quiet >"$work/three.txt" 2>"$work/three.err" \
+    || fail "mpirun -np 3: $(cat "$work/three.err")"
+  same_files "$work/one" "$work/three" cases.csv summary.json report.txt
+  cmp "$work/one.txt" "$work/three.txt" || fail "rank 0 printed another report"
+  sensor=latency=2,sigma_x=0.2,sigma_v=0.1,dropout=0.05
+  "$sim" sweep --grid paper --every 5 --sensor $sensor --out "$work/s1" --threads 2 --quiet >/dev/null 2>&1 || fail "s1"
+  mpirun_n 2 "$mpi" sweep --grid paper --every 5 --sensor $sensor --out "$work/s2" --threads 2 --quiet >/dev/null \
+    2>&1 || fail "mpirun -np 2 sensor sweep"
+  same_files "$work/s1" "$work/s2" cases.csv summary.json report.txt
+  echo "slow-mpi: full paper grid on 3 ranks and a sensor sweep on 2 ranks x 2 threads byte-identical to one process"
+  ;;
 mpi-sweep)
   need_mpi
   "$sim" sweep --grid paper --every 40 --out "$work/one" --threads 2 --quiet >"$work/one.txt" 2>/dev/null || fail "sweep"

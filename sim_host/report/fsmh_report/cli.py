@@ -115,6 +115,9 @@ def main(argv):
         if len(set(os.path.realpath(d) for d in dirs)) != len(dirs):
             raise UsageError("a sweep directory is given twice")
         parse_trace_specs(args.trace)
+        from .study_inputs import is_study_dir
+        if any(is_study_dir(d) for d in dirs):
+            return study_main(dirs, args)
         # Validate every input before creating anything.
         sweeps = [load_sweep(d) for d in dirs]
         if args.trace and sweeps[0].scenario.name != "cut-in":
@@ -166,6 +169,26 @@ def main(argv):
     finally:
         if staging is not None:
             shutil.rmtree(staging, ignore_errors=True)
+
+
+def study_main(dirs, args):
+    """A sensitivity study directory (fsmh-sim sensitivity --out DIR): DIR/report/ with its figures."""
+    from . import study_report
+    from .study_inputs import load_study
+    if len(dirs) > 1 or args.combined or args.trace:
+        raise UsageError("a sensitivity study is reported alone: fsmh-report STUDY_DIR (no --combined, no --trace)")
+    study = load_study(dirs[0])
+    staging = make_staging(dirs[0], "report")
+    try:
+        files = study_report.build(study, staging)
+        publish(staging, os.path.join(dirs[0], "report"), dirs[0], "report")
+        staging = None
+    finally:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+    if not args.quiet:
+        print("%s: wrote %s (report.md and %d figures)" % (PROG, os.path.join(dirs[0], "report"), len(files)))
+    return 0
 
 
 def _on_term(signum, frame):
