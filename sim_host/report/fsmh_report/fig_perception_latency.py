@@ -69,8 +69,9 @@ def draw(plt, study, path, caption_text):
             label = LABEL[m] + ("" if oi is None else ", %s = %g" % (study.axes[oi].name, v))
             ax.plot(xs, rates, color=COLOR[m], ls=STYLES[n], marker=MARKER[m], lw=2.4 if m == "fsm-h" else 1.7,
                     label=label)
+            dy = -12 if m == "fsm-lc" else 5  # as in fig_sensitivity_lines: FSM-LC's counts below its line
             for x, r, k in zip(xs, rates, counts):
-                ax.annotate("%d" % k, (x, r), textcoords="offset points", xytext=(0, 5), ha="center", fontsize=6.5,
+                ax.annotate("%d" % k, (x, r), textcoords="offset points", xytext=(0, dy), ha="center", fontsize=6.5,
                             color=COLOR[m])
     dt_ms = 1000.0 * study.summary.get("dt_s", 0.1)
     ticks = study.axes[li].values

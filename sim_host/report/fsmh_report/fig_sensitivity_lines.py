@@ -41,8 +41,10 @@ def draw(plt, study, path, caption_text):
         thick = 2.6 if m == "fsm-h" else 1.8
         ax.plot(xs, [100.0 * v for v in rate], color=COLOR[m], ls=LINESTYLE[m], marker=MARKER[m], lw=thick,
                 label=LABEL[m])
+        # FSM-LC's counts below its line, the others above: where two models' lines meet, both stay legible.
+        dy = -13 if m == "fsm-lc" else 6
         for x, r, k in zip(xs, rate, crashes):
-            ax.annotate("%d" % k, (x, 100.0 * r), textcoords="offset points", xytext=(0, 6), ha="center",
+            ax.annotate("%d" % k, (x, 100.0 * r), textcoords="offset points", xytext=(0, dy), ha="center",
                         fontsize=7, color=COLOR[m])
         xi, imp = series(study, m, "median_impact_speed_rel")
         if imp:
