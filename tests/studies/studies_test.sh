@@ -36,7 +36,15 @@ need_mpi() {
   fi
 }
 # One machine, more ranks than cores, as root in the containers CI uses; -q: no help banners.
-mpirun_n() { local n=$1; shift; mpirun -q --oversubscribe --allow-run-as-root -np "$n" "$@"; }
+# Leak detection is off in the ranks (the debug preset's ASan): Open MPI leaves its own allocations at
+# MPI_Finalize, most in components it has already unloaded ("<unknown module>"), which no suppression
+# can name. Every other sanitizer check stays on in the ranks, and the same code runs leak-checked in
+# the single-process tests above (fsmh-sim links everything fsmh-sim-mpi does but mpi/process_mpi.cpp).
+mpirun_n() {
+  local n=$1; shift
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+    mpirun -q --oversubscribe --allow-run-as-root -x ASAN_OPTIONS -np "$n" "$@"
+}
 
 case "$mode" in
 sensitivity)
