@@ -7,6 +7,10 @@ project(fsmh VERSION 0.1.0 LANGUAGES CXX)
 option(FSMH_SCALAR_FLOAT "Build with float as the scalar type (float32 preset)" OFF)
 option(FSMH_SANITIZE "Build everything with ASan + UBSan (debug preset)" OFF)
 option(FSMH_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(FSMH_C_API "Build the C ABI: c_api/, libfsmh_c.a and libfsmh_c.so (fsmh_c.h)" ON)
+# The Python module `fsmh` (python/, pybind11 from Debian): ON in the release and float32 presets;
+# without pybind11 or the Python headers it is skipped with a warning and its tests exit 77.
+option(FSMH_PYTHON "Build the Python module fsmh (python/; needs pybind11-dev, python3-dev)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -37,6 +41,14 @@ add_subdirectory(lib)
 add_subdirectory(can_dbc)
 add_subdirectory(port)
 add_subdirectory(sim_host)
+# Adapters for other languages, after the libraries they wrap (c_api -> lib; python -> sim_host, lib).
+if(FSMH_C_API)
+  enable_language(C)  # the C ABI's test program is C (tests/capi)
+  add_subdirectory(c_api)
+endif()
+if(FSMH_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(FSMH_BUILD_TESTS)
   enable_testing()
