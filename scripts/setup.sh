@@ -13,6 +13,8 @@ packages=(
   clang-14 libclang-rt-14-dev  # libFuzzer + ASan/UBSan fuzz targets (tests/fuzz)
   valgrind                  # callgrind instruction budgets, valgrind/callgrind.h (tests/budget)
   python3-matplotlib python3-numpy python3-scipy   # fsmh-report: figures and report.md of a sweep
+  pybind11-dev python3-pybind11 python3-dev python3-pytest   # the Python module fsmh (python/, ctest -L python)
+  python3-pandas            # optional for the module (DataFrame in and out); installed so CI tests that path
   user-mode-linux kmod iproute2 can-utils   # a real vcan0 without kernel CAN (scripts/with-vcan, docs/vcan.md)
 )
 
