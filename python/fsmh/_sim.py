@@ -20,8 +20,9 @@ import numpy as np
 
 from . import _core
 
-#: The scenario families of the public reference (docs/reference-simulation.md).
-SCENARIOS = ("cut-in", "cut-out", "car-following")
+#: The simulator's scenario families (docs/reference-simulation.md), in fsmh-sim's order, read
+#: from the extension: ("cut-in", "cut-out", "car-following", ...).
+SCENARIOS = tuple(_core._scenarios())
 
 
 def _pandas():

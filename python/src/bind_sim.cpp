@@ -47,11 +47,24 @@ std::vector<std::string> header_of(const std::string& csv) {
     return names;
 }
 
+/// The simulator's scenario names in its order ("cut-in", "cut-out", "car-following", ...): taken
+/// from sim_host, so that a scenario added there is known here without an edit.
+std::vector<std::string> scenario_names() {
+    std::vector<std::string> names;
+    for (std::uint8_t k = 0; k < fsmh_sim::kScenarioCount; ++k) {
+        names.emplace_back(fsmh_sim::scenario_name(static_cast<ScenarioKind>(k)));
+    }
+    return names;
+}
+
 ScenarioKind scenario_or_raise(const std::string& name, const char* who) {
     ScenarioKind kind{};
     if (!fsmh_sim::parse_scenario(name, kind)) {
-        throw py::value_error(std::string(who) + ": unknown scenario '" + name +
-                              "' (cut-in, cut-out or car-following)");
+        std::string known;
+        for (const std::string& n : scenario_names()) {
+            known += (known.empty() ? "" : ", ") + n;
+        }
+        throw py::value_error(std::string(who) + ": unknown scenario '" + name + "' (" + known + ")");
     }
     return kind;
 }
@@ -534,6 +547,13 @@ void bind_sim(py::module_& m) {
     m.def("_grid", &grid_columns, py::arg("scenario"), py::arg("name"), py::arg("seed"));
     m.def("_case", &case_trace, py::arg("scenario"), py::arg("values"), py::arg("model"), py::arg("param_set"),
           py::arg("dt"), py::arg("lat_actuation"), py::arg("lat_completion"));
+    m.def("_scenarios", [] {
+        py::list names;
+        for (const std::string& n : scenario_names()) {
+            names.append(py::str(n));
+        }
+        return py::tuple(names);
+    });
     m.def("_case_columns", [](const std::string& scenario) {
         const fsmh_sim::ScenarioRules& rules = fsmh_sim::scenario_rules(scenario_or_raise(scenario, "case_columns"));
         py::list required;

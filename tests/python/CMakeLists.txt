@@ -11,8 +11,13 @@ if(FSMH_PYTHON_MISSING)
   return()
 endif()
 
+# lib's own step over a recorded stream (no pybind11): the reference side of test_cxx_equivalence.py.
+add_executable(fsmh_step_stream step_stream.cpp)
+target_link_libraries(fsmh_step_stream PRIVATE fsmh::lib fsmh_warnings)
+
 set(FSMH_PYTEST_ENV
     PYTHONPATH=${PROJECT_BINARY_DIR}/python
+    FSMH_STEP_STREAM=$<TARGET_FILE:fsmh_step_stream>
     PYTHONDONTWRITEBYTECODE=1
     FSMH_SIM=$<TARGET_FILE:fsmh-sim>
     FSMH_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data
@@ -38,6 +43,7 @@ endfunction()
 
 fsmh_pytest(test_step.py "step API: params, prepare, controllers, commands")
 fsmh_pytest(test_step_many.py "step_many equals looping step, arrays in and out")
+fsmh_pytest(test_cxx_equivalence.py "the module's controllers equal lib's C++ step bit for bit")
 fsmh_pytest(test_sweep_cli.py "sweep equals fsmh-sim sweep's cases.csv row for row, case equals its trace")
 fsmh_pytest(test_gil.py "the GIL is released while C++ runs")
 fsmh_pytest(test_errors.py "bad input raises one clear error and leaves nothing half done")

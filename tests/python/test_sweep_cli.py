@@ -138,3 +138,16 @@ def test_case_of_the_car_following(fsmh_sim, tmp_path):
             "--trace", trace, "--param-set", "jrc")
     got = fsmh.case(scenario="car-following", model="rss", param_set="jrc", max_deceleration=0.6, velocity=90)
     assert_columns_equal_csv(got, str(trace), "car-following trace")
+
+
+def test_scenarios_are_the_simulators():
+    # read from sim_host (a scenario added there is known here): the reference's three first,
+    # each with its case columns (docs/reference-simulation.md)
+    assert fsmh.SCENARIOS[:3] == ("cut-in", "cut-out", "car-following")
+    assert fsmh.case_columns("cut-in") == (("ego_kmh", "cutin_kmh", "long_dist", "lat_vel"), ())
+    assert fsmh.case_columns("car-following") == (("max_deceleration", "velocity"), ("initial_distance",))
+    for scenario in fsmh.SCENARIOS:
+        required, _ = fsmh.case_columns(scenario)
+        assert required, scenario
+    with pytest.raises(ValueError, match=r"unknown scenario 'cutin' \(cut-in, cut-out, car-following"):
+        fsmh.case_columns("cutin")
