@@ -38,7 +38,11 @@ add_library(fsmh::c_shared ALIAS fsmh_c_shared)
 
 # --- static ----------------------------------------------------------------------------------
 # ld -r merges the objects into one; objcopy --localize-hidden turns every hidden symbol (all of
-# lib/'s C++ names) into a local one, leaving the ABI's functions as the only global definitions.
+# lib/'s C++ names) into a local one, leaving the ABI's functions as the only global definitions,
+# and --remove-section=.group dissolves the COMDAT groups of inline functions (fsmh::R, std::array's
+# operator[] in a -O0 build) into plain sections: left as groups, a program that also links
+# libfsmh.a would keep its own copy of each group, discard ours, and fail to link our now-local
+# references into the discarded sections (tests/capi check_exports.py: comdat).
 find_program(FSMH_OBJCOPY NAMES objcopy REQUIRED)
 if(NOT CMAKE_LINKER)
   find_program(CMAKE_LINKER ld REQUIRED)
@@ -47,7 +51,7 @@ set(FSMH_C_STATIC ${CMAKE_CURRENT_BINARY_DIR}/libfsmh_c.a)
 set(FSMH_C_MERGED ${CMAKE_CURRENT_BINARY_DIR}/fsmh_c_merged.o)
 add_custom_command(OUTPUT ${FSMH_C_STATIC}
   COMMAND ${CMAKE_LINKER} -r -o ${FSMH_C_MERGED} $<TARGET_OBJECTS:fsmh_c_objects> $<TARGET_OBJECTS:fsmh_lib_pic>
-  COMMAND ${FSMH_OBJCOPY} --localize-hidden ${FSMH_C_MERGED}
+  COMMAND ${FSMH_OBJCOPY} --localize-hidden --remove-section=.group ${FSMH_C_MERGED}
   COMMAND ${CMAKE_COMMAND} -E rm -f ${FSMH_C_STATIC}
   COMMAND ${CMAKE_AR} rcs ${FSMH_C_STATIC} ${FSMH_C_MERGED}
   DEPENDS fsmh_c_objects fsmh_lib_pic $<TARGET_OBJECTS:fsmh_c_objects> $<TARGET_OBJECTS:fsmh_lib_pic>

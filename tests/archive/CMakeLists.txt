@@ -34,12 +34,15 @@ add_test(NAME "lib: archive has no heap/exception/RTTI references"
 set_tests_properties("lib: archive has no heap/exception/RTTI references" PROPERTIES LABELS "lib")
 
 # --- self-test fixtures ------------------------------------------------------
-# fsmh_archive_fixture(<name> TITLE <test title> [NO_EXCEPTIONS] [STRICT] [EXPECT <category>...])
+# fsmh_archive_fixture(<name> TITLE <test title> [NO_EXCEPTIONS] [STRICT] [PLACEMENT] [EXPECT <category>...])
 # builds fixture_<name>.cpp into a static library and checks it; without
 # EXPECT the check must pass, with EXPECT it must fail reporting every category.
 function(fsmh_archive_fixture name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "NO_EXCEPTIONS;STRICT" "TITLE" "EXPECT")
-  add_library(fsmh_archive_fixture_${name} STATIC fixture_${name}.cpp)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "NO_EXCEPTIONS;STRICT;PLACEMENT" "TITLE;SOURCE" "EXPECT")
+  if(NOT arg_SOURCE)
+    set(arg_SOURCE ${name})
+  endif()
+  add_library(fsmh_archive_fixture_${name} STATIC fixture_${arg_SOURCE}.cpp)
   target_link_libraries(fsmh_archive_fixture_${name} PRIVATE fsmh_warnings)
   if(arg_NO_EXCEPTIONS)
     target_compile_options(fsmh_archive_fixture_${name} PRIVATE -fno-exceptions -fno-rtti -fno-threadsafe-statics)
@@ -47,6 +50,9 @@ function(fsmh_archive_fixture name)
   set(args ${FSMH_ARCHIVE_CHECK_MODE})
   if(arg_STRICT)
     list(APPEND args --strict-sections)
+  endif()
+  if(arg_PLACEMENT)
+    list(APPEND args --allow-placement-new)
   endif()
   foreach(category IN LISTS arg_EXPECT)
     list(APPEND args --expect ${category})
@@ -61,6 +67,12 @@ endfunction()
 fsmh_archive_fixture(clean TITLE "accepts a clean archive" NO_EXCEPTIONS STRICT)
 fsmh_archive_fixture(heap TITLE "rejects malloc/free" NO_EXCEPTIONS EXPECT heap)
 fsmh_archive_fixture(new TITLE "rejects operator new/delete" NO_EXCEPTIONS EXPECT new-delete)
+# --allow-placement-new (the C ABI's adapter, tests/capi): placement new is allowed, nothing else.
+fsmh_archive_fixture(placement TITLE "rejects placement new by default" NO_EXCEPTIONS EXPECT new-delete)
+fsmh_archive_fixture(placement_allowed SOURCE placement TITLE "--allow-placement-new accepts placement new"
+  NO_EXCEPTIONS PLACEMENT)
+fsmh_archive_fixture(new_placement_allowed SOURCE new TITLE "--allow-placement-new still rejects operator new/delete"
+  NO_EXCEPTIONS PLACEMENT EXPECT new-delete)
 fsmh_archive_fixture(throw TITLE "rejects throw/catch" EXPECT exceptions rtti)
 fsmh_archive_fixture(rtti TITLE "rejects typeinfo/vtables" EXPECT rtti)
 fsmh_archive_fixture(data TITLE "rejects mutable static data" NO_EXCEPTIONS EXPECT mutable-data)

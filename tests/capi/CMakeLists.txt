@@ -77,7 +77,9 @@ foreach(fixture fsmh_c_fixture_extra_export fsmh_c_fixture_cxx_runtime)
   target_link_libraries(${fixture} PRIVATE m)
 endforeach()
 # the SONAME of the fixtures is deliberately not libfsmh_c.so.1: the self-tests expect `soname` too
-add_custom_target(fsmh_c_fixtures ALL DEPENDS fsmh_c_fixture_extra_export fsmh_c_fixture_cxx_runtime)
+add_library(fsmh_c_fixture_comdat STATIC EXCLUDE_FROM_ALL fixtures/comdat_group.cpp)
+add_custom_target(fsmh_c_fixtures ALL DEPENDS fsmh_c_fixture_extra_export fsmh_c_fixture_cxx_runtime
+                                              fsmh_c_fixture_comdat)
 add_test(NAME "capi: export check self-test: an undeclared export fails the check"
          COMMAND ${FSMH_CAPI_PYTHON3} ${FSMH_EXPORTS} ${FSMH_EXPORTS_ARGS}
                  --shared $<TARGET_FILE:fsmh_c_fixture_extra_export> --expect extra-export --expect soname)
@@ -88,13 +90,19 @@ add_test(NAME "capi: export check self-test: a declared function missing from th
          COMMAND ${FSMH_CAPI_PYTHON3} ${FSMH_EXPORTS} ${FSMH_EXPORTS_ARGS}
                  --header ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/fsmh_c_extra_declaration.h
                  --static ${FSMH_C_STATIC_FILE} --expect missing-export)
+add_test(NAME "capi: export check self-test: a COMDAT group in the static library fails the check"
+         COMMAND ${FSMH_CAPI_PYTHON3} ${FSMH_EXPORTS} ${FSMH_EXPORTS_ARGS}
+                 --static $<TARGET_FILE:fsmh_c_fixture_comdat> --expect comdat)
 set_tests_properties("capi: export check self-test: an undeclared export fails the check"
+                     "capi: export check self-test: a COMDAT group in the static library fails the check"
                      "capi: export check self-test: a C++ runtime dependency fails the check"
                      "capi: export check self-test: a declared function missing from the libraries fails the check"
                      PROPERTIES LABELS "capi")
 
 # lib/'s archive check on the static C library (heap, exceptions, RTTI, mutable statics).
-set(FSMH_CAPI_ARCHIVE_MODE "")
+# --allow-placement-new: the adapter constructs a controller in the caller's memory (placement
+# new, out of line at -O0); every allocating operator new/delete is still a violation.
+set(FSMH_CAPI_ARCHIVE_MODE --allow-placement-new)
 if(FSMH_SANITIZE)
   list(APPEND FSMH_CAPI_ARCHIVE_MODE --sanitized)
 else()

@@ -15,6 +15,10 @@ Checks, with nm and readelf:
   heap            an undefined reference to malloc, calloc, realloc, free, aligned_alloc, ...
   needs-libstdcxx libstdc++ in a DT_NEEDED entry of the shared library or of a --program
   soname          the shared library's SONAME is not libfsmh_c.so.<FSMH_C_ABI_VERSION of the header>
+  comdat          the static library holds COMDAT section groups (`readelf -g`): a program that also
+                  links lib/'s own code (libfsmh.a, the same inline functions) keeps its own copy of
+                  each group and discards the library's, whose localized references then point into
+                  discarded sections and the link fails (c_api/CMakeLists.txt removes the groups)
 --sanitized: the objects are built with -fsanitize=address,undefined; the instrumentation's own
 references (__asan_*, __ubsan_*, __sanitizer_*, __lsan_*) are ignored.
 
@@ -119,6 +123,11 @@ def main():
                 findings.append(("cxx-runtime", "%s library references the C++ runtime: %s" % (label, n)))
             if HEAP.match(n):
                 findings.append(("heap", "%s library references the heap: %s" % (label, n)))
+        if label == "static":
+            groups = re.findall(r"COMDAT group section \[\s*\d+\] `[^']*' \[([^\]]+)\]", run([a.readelf, "-g", "-W", path]))
+            if groups:
+                findings.append(("comdat", "static library has %d COMDAT group(s): %s" % (
+                    len(groups), ", ".join(groups[:5]) + (", ..." if len(groups) > 5 else ""))))
         print("%s library %s: %d global definitions (%d declared in fsmh_c.h), %d undefined references"
               % (label, os.path.basename(path), len(defined), len(declared), len(undefined)))
 
@@ -144,7 +153,8 @@ def main():
     if not a.expect:
         if findings:
             return 1
-        print("OK: exactly the %d functions of fsmh_c.h are exported; no C++ runtime, no heap" % len(declared))
+        print("OK: exactly the %d functions of fsmh_c.h are exported; no C++ runtime, no heap, no COMDAT group"
+              % len(declared))
         return 0
     got = {c for c, _t in findings}
     missing = [e for e in a.expect if e not in got]

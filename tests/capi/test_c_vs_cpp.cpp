@@ -17,19 +17,12 @@ namespace {
 
 using fsmh::real_t;
 
-/// The C perception and the C++ one it stands for (the C++ one holds the scalar's rounding).
-struct Pair {
-    fsmh_perception c;
-    fsmh::Perception cpp;
-};
-
 double pick(std::mt19937_64& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
 
 /// Mostly valid perceptions around the ego (targets ahead, beside and behind, cutting in), with
 /// an occasional fault (NaN, out of range, a bad flag) so that the fail-safe path is compared too.
-Pair random_perception(std::mt19937_64& rng) {
-    Pair p{};
-    fsmh_perception& c = p.c;
+fsmh_perception random_perception(std::mt19937_64& rng) {
+    fsmh_perception c{};
     c.ego_speed_mps = pick(rng, 0.0, 40.0);
     c.ego_accel_mps2 = pick(rng, -6.0, 2.0);
     c.ego_lat_pos_m = pick(rng, -1.5, 1.5);
@@ -61,7 +54,16 @@ Pair random_perception(std::mt19937_64& rng) {
         default:
             break;
     }
-    fsmh::Perception& q = p.cpp;
+    return c;
+}
+
+/// The C++ perception a C one stands for: each real rounded to the library's scalar, as the
+/// adapter converts it (fsmh_c.h: "every real a double whatever scalar the library computes in").
+/// Derived afresh from the C perception every tick, so that both sides see the same input even
+/// when the scene moves in double (in the float32 build a float kept and moved on its own would
+/// round differently from the double it stands for).
+fsmh::Perception cpp_of(const fsmh_perception& c) {
+    fsmh::Perception q{};
     q.ego_speed_mps = static_cast<real_t>(c.ego_speed_mps);
     q.ego_accel_mps2 = static_cast<real_t>(c.ego_accel_mps2);
     q.ego_lat_pos_m = static_cast<real_t>(c.ego_lat_pos_m);
@@ -77,7 +79,7 @@ Pair random_perception(std::mt19937_64& rng) {
     }
     q.left_lane_free = c.left_lane_free;
     q.right_lane_free = c.right_lane_free;
-    return p;
+    return q;
 }
 
 /// Same value (NaN equals NaN: the explanation of a faulted tick may hold NaN distances).
@@ -140,15 +142,15 @@ TEST_CASE("every model steps exactly as the C++ API, tick after tick", "[capi]")
         // Episodes of a slowly varying scene (so that delays elapse and reactions happen),
         // each ending with a reset of both.
         for (int episode = 0; episode < 40; ++episode) {
-            Pair scene = random_perception(rng);
+            fsmh_perception scene = random_perception(rng);
             for (int tick = 0; tick < 60; ++tick) {
-                Pair now = scene;
+                fsmh_perception now = scene;
                 if (tick % 17 == 16) {
                     now = random_perception(rng);  // a jump, sometimes a fault
                 }
                 fsmh_command a{};
-                REQUIRE(fsmh_controller_step(handle, &now.c, &a) == FSMH_OK);
-                const fsmh::Command b = fsmh::step(setup, now.cpp, state);
+                REQUIRE(fsmh_controller_step(handle, &now, &a) == FSMH_OK);
+                const fsmh::Command b = fsmh::step(setup, cpp_of(now), state);
                 if (!same_command(a, b)) {
                     FAIL("model " << fsmh::model_name(model) << " episode " << episode << " tick " << tick
                                   << ": C a_x " << a.ax_mps2 << " phase " << int(a.phase) << ", C++ a_x " << b.ax_mps2
@@ -158,11 +160,8 @@ TEST_CASE("every model steps exactly as the C++ API, tick after tick", "[capi]")
                 faulted += (b.phase == fsmh::Phase::fault) ? 1 : 0;
                 reacted += (b.phase != fsmh::Phase::fault && b.phase != fsmh::Phase::nominal) ? 1 : 0;
                 // the scene closes in: the ego gains on every object by 1 m per tick
-                for (fsmh_object& o : scene.c.objects) {
+                for (fsmh_object& o : scene.objects) {
                     o.rel_x_m -= 1.0;
-                }
-                for (fsmh::Object& o : scene.cpp.objects) {
-                    o.rel_x_m = static_cast<real_t>(static_cast<double>(o.rel_x_m) - 1.0);
                 }
             }
             REQUIRE(fsmh_controller_reset(handle) == FSMH_OK);
@@ -252,17 +251,14 @@ TEST_CASE("every parameter field round-trips between the C and the C++ structs",
     fsmh::fsm_h::reset(state);
     std::mt19937_64 rng(7U);
     for (int episode = 0; episode < 30; ++episode) {
-        Pair scene = random_perception(rng);
+        fsmh_perception scene = random_perception(rng);
         for (int tick = 0; tick < 50; ++tick) {
             fsmh_command a{};
-            REQUIRE(fsmh_controller_step(handle, &scene.c, &a) == FSMH_OK);
-            const fsmh::Command b = fsmh::fsm_h::step(setup, scene.cpp, state);
+            REQUIRE(fsmh_controller_step(handle, &scene, &a) == FSMH_OK);
+            const fsmh::Command b = fsmh::fsm_h::step(setup, cpp_of(scene), state);
             REQUIRE(same_command(a, b));
-            for (fsmh_object& o : scene.c.objects) {
+            for (fsmh_object& o : scene.objects) {
                 o.rel_x_m -= 0.8;
-            }
-            for (fsmh::Object& o : scene.cpp.objects) {
-                o.rel_x_m = static_cast<real_t>(static_cast<double>(o.rel_x_m) - 0.8);
             }
         }
         REQUIRE(fsmh_controller_reset(handle) == FSMH_OK);

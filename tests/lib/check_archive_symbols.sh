@@ -14,6 +14,14 @@
 #                      (__asan_*, __ubsan_*, their priority-99 module
 #                      constructors in .init_array.00099/.fini_array.00099, and
 #                      the writable sections, which hold their metadata)
+#   --allow-placement-new
+#                      a definition of the non-allocating placement forms
+#                      operator new(size_t, void*) / operator new[](size_t, void*)
+#                      (_ZnwmPv, _ZnamPv: the inline functions of <new>, out of
+#                      line at -O0) is not a new-delete violation; for the C
+#                      ABI's adapter, which constructs a controller in the
+#                      caller's memory (c_api/). Any other operator new/delete,
+#                      and any reference to placement new, still is.
 #   --expect CATEGORY  self-test mode (repeatable): succeed only if the check
 #                      fails AND reports every CATEGORY given; used to prove on
 #                      deliberately bad fixtures that this script can fail
@@ -47,17 +55,19 @@
 set -u -o pipefail
 
 usage() {
-    echo "usage: $0 [--strict-sections] [--sanitized] [--expect CATEGORY]... NM OBJDUMP ARCHIVE" >&2
+    echo "usage: $0 [--strict-sections] [--sanitized] [--allow-placement-new] [--expect CATEGORY]... NM OBJDUMP ARCHIVE" >&2
     exit 2
 }
 
 strict=0
 sanitized=0
+placement=0
 expects=()
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --strict-sections) strict=1 ;;
         --sanitized) sanitized=1 ;;
+        --allow-placement-new) placement=1 ;;
         --expect)
             [[ $# -ge 2 ]] || usage
             expects+=("$2")
@@ -160,6 +170,7 @@ demangle() { c++filt -- "$1" 2>/dev/null || echo "$1"; }
 
 # ---- raw (mangled) names ------------------------------------------------
 skipped=0
+placements=0
 while read -r file name type _rest; do
     [[ -n "${name:-}" && -n "${type:-}" ]] || continue
     if [[ $sanitized -eq 1 && "$name" =~ $sanitizer_symbol ]]; then
@@ -169,6 +180,10 @@ while read -r file name type _rest; do
     m=$(member_of "$file")
     cat=""
     extra=""
+    if [[ $placement -eq 1 && "$name" =~ ^_Zn[wa][mj]Pv$ && "$type" != "U" ]]; then
+        placements=$((placements + 1))
+        continue
+    fi
     if [[ "$name" =~ ^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|memalign|valloc|pvalloc|strdup|strndup)$ ]]; then
         cat=heap
     elif [[ "$name" =~ ^_Z(nw|na|dl|da) ]]; then
@@ -219,6 +234,9 @@ while IFS= read -r line; do
         continue
     fi
     what="$name [nm -C type $type]"
+    if [[ $placement -eq 1 && "$type" != "U" && "$name" =~ ^operator\ new(\[\])?\(unsigned\ (long|int),\ void\*\)$ ]]; then
+        continue
+    fi
     # (the key is the demangled name: what the raw pass reported is not repeated)
     if [[ "$name" =~ operator\ (new|delete) ]]; then
         add new-delete "$m" "$what" "$name"
@@ -263,6 +281,9 @@ echo "check_archive_symbols: $ARCHIVE: $members member(s), $defined_count define
      "(strict-sections=$strict, sanitized=$sanitized)"
 if [[ $sanitized -eq 1 ]]; then
     echo "note: $skipped sanitizer instrumentation symbol(s) ignored"
+fi
+if [[ $placement -eq 1 ]]; then
+    echo "note: $placements definition(s) of placement operator new allowed (--allow-placement-new)"
 fi
 for w in "${warnings[@]+"${warnings[@]}"}"; do
     echo "$w"
