@@ -20,7 +20,17 @@ The simulator:
     trace = fsmh.case(ego_kmh=100, cutin_kmh=60, long_dist=40, lat_vel=1, model="fsm-h")
 """
 
-from . import _core
+import sys as _sys
+
+# The extension is built for one interpreter (CMake's FSMH_PYTHON_EXECUTABLE, Debian's
+# /usr/bin/python3) and needs its numpy; another python3 on PATH (pyenv, a venv) gets one clear
+# line instead of a traceback from inside the package.
+try:
+    import numpy as _numpy  # noqa: F401
+    from . import _core
+except ImportError as _error:
+    raise ImportError("fsmh: cannot load the module with %s (%s); it is built for Debian's /usr/bin/python3 with "
+                      "python3-numpy (bash scripts/setup.sh; README \"Python\")" % (_sys.executable, _error)) from None
 from ._arrays import ControllerArray, command_dtype, object_dtype, perception_array, perception_dtype
 from ._core import (
     FAULT_EGO_NON_FINITE,

@@ -66,9 +66,14 @@ def test_prepare_converts_delays_and_names_the_bad_field():
         setattr(p, field, value)
         with pytest.raises(ValueError, match="prepare: parameter %s .*%s" % (field, rule)):
             fsmh.prepare(p)
-    # 10 s at the smallest step, 1e-4 s, is exactly the 100,000 ticks allowed
-    assert fsmh.prepare(fsmh.params("paper", dt_s=1e-4, tau_s=10.0, tau_counting=fsmh.DelayCounting.exact)).tau_ticks \
-        == 100000
+    # 10 s at the smallest step, 1e-4 s: in double exactly the 100,000 ticks allowed; in float
+    # float(1e-4) < 1e-4 makes it 100,000.0025 -> too many (the corner of tests/lib/test_params.cpp)
+    corner = fsmh.params("paper", dt_s=1e-4, tau_s=10.0, tau_counting=fsmh.DelayCounting.exact)
+    if fsmh.SCALAR_BITS == 64:
+        assert fsmh.prepare(corner).tau_ticks == 100000
+    else:
+        with pytest.raises(ValueError, match="prepare: parameter tau_s converts to more than 100000 ticks"):
+            fsmh.prepare(corner)
 
 
 def closing_target():
@@ -169,3 +174,15 @@ def test_instances_are_independent():
         a.step(p)
     assert a.step(p).phase == fsmh.Phase.braking
     assert b.step(p).phase == fsmh.Phase.perceiving
+
+
+def test_another_interpreter_gets_one_clear_line():
+    # an interpreter without numpy (a pyenv or venv python3 on PATH): one ImportError naming the
+    # interpreter and the one the module is built for, not a traceback from inside the package
+    import subprocess
+    import sys
+    code = "import sys; sys.modules['numpy'] = None\ntry:\n import fsmh\nexcept ImportError as e:\n print(e)"
+    r = subprocess.run([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert r.returncode == 0, r.stdout
+    assert r.stdout.startswith("fsmh: cannot load the module with %s (" % sys.executable), r.stdout
+    assert "built for Debian's /usr/bin/python3 with python3-numpy" in r.stdout
