@@ -6,6 +6,23 @@ namespace {
 
 constexpr std::uint8_t kPhaseMax = static_cast<std::uint8_t>(fsmh::Phase::fault);
 constexpr std::uint8_t kBranchMax = static_cast<std::uint8_t>(fsmh::Branch::completion);
+constexpr std::uint8_t kQuantityMax = static_cast<std::uint8_t>(fsmh::RuleQuantity::ttc_s);
+
+fsmh::Branch branch_from_wire(std::uint8_t raw) noexcept {
+    return (raw <= kBranchMax) ? static_cast<fsmh::Branch>(raw) : fsmh::Branch::not_evaluated;
+}
+
+/// An object index of the explanation on the wire: 0..kMaxObjects-1 as itself, anything else
+/// (kNoObject) as the "none" value of the 4-bit signal.
+std::uint8_t object_to_wire(std::uint8_t index) noexcept {
+    return (index < fsmh::kMaxObjects) ? index : msg::ExplainRule::kRuleObject_none;
+}
+
+static_assert(fsmh::kMaxObjects <= msg::ExplainRule::kRuleObject_none, "an object index must not read as none");
+
+std::uint8_t object_from_wire(std::uint8_t raw) noexcept {
+    return (raw < fsmh::kMaxObjects) ? raw : fsmh::kNoObject;
+}
 
 template <class Explain>
 void metric_to_message(const fsmh::Metric& in, Explain& out) noexcept {
@@ -22,7 +39,7 @@ fsmh::Metric metric_from_message(const Explain& in) noexcept {
     out.dist_m = fsmh::R(0.0);
     out.safe_dist_m = in.SafeDist;
     out.unsafe_dist_m = in.UnsafeDist;
-    out.branch = (in.Branch <= kBranchMax) ? static_cast<fsmh::Branch>(in.Branch) : fsmh::Branch::not_evaluated;
+    out.branch = branch_from_wire(in.Branch);
     return out;
 }
 
@@ -76,48 +93,61 @@ fsmh::Perception perception_from_messages(const msg::EgoLong& ego_long, const ms
     return out;
 }
 
-void command_to_messages(const fsmh::Command& in, std::uint32_t tick, msg::Command& command,
-                         msg::ExplainPfs& pfs, msg::ExplainCfs& cfs, msg::ExplainPfsLc& pfs_lc,
-                         msg::ExplainCfsLc& cfs_lc, msg::ExplainLat& lat) noexcept {
-    command.Ax = in.ax_mps2;
-    command.Ay = in.ay_mps2;
-    command.Phase = static_cast<std::uint8_t>(in.phase);
-    command.Faults = static_cast<std::uint16_t>(in.faults & wire_fault::kOnWire);
-    command.TickEcho = static_cast<std::uint8_t>(tick & 0x1FU);
-    metric_to_message(in.why.pfs, pfs);
-    metric_to_message(in.why.cfs, cfs);
-    metric_to_message(in.why.pfs_lc, pfs_lc);
-    metric_to_message(in.why.cfs_lc, cfs_lc);
-    lat.LatRemaining = in.why.lat_remaining_m;
-    lat.BrakeDemand = in.why.brake_demand_mps2;
-    lat.TicksLeft = (in.why.ticks_left > 0) ? static_cast<std::uint32_t>(in.why.ticks_left) : 0U;
-    lat.EscapeSign = in.why.escape_sign;
-    lat.EscapeBlocked = in.why.escape_blocked;
-    lat.Reacted = in.why.reacted;
+void command_to_messages(const fsmh::Command& in, std::uint32_t tick, CommandMessages& out) noexcept {
+    out.command.Ax = in.ax_mps2;
+    out.command.Ay = in.ay_mps2;
+    out.command.Phase = static_cast<std::uint8_t>(in.phase);
+    out.command.Faults = static_cast<std::uint16_t>(in.faults & wire_fault::kOnWire);
+    out.command.TickEcho = static_cast<std::uint8_t>(tick & 0x1FU);
+    metric_to_message(in.why.pfs, out.pfs);
+    metric_to_message(in.why.cfs, out.cfs);
+    metric_to_message(in.why.pfs_lc, out.pfs_lc);
+    metric_to_message(in.why.cfs_lc, out.cfs_lc);
+    out.lat.LatRemaining = in.why.lat_remaining_m;
+    out.lat.BrakeDemand = in.why.brake_demand_mps2;
+    out.lat.TicksLeft = (in.why.ticks_left > 0) ? static_cast<std::uint32_t>(in.why.ticks_left) : 0U;
+    out.lat.EscapeSign = in.why.escape_sign;
+    out.lat.EscapeBlocked = in.why.escape_blocked;
+    out.lat.Reacted = in.why.reacted;
+    out.rule.Value = in.why.rule.value;
+    out.rule.Threshold = in.why.rule.threshold;
+    out.rule.Quantity = static_cast<std::uint8_t>(in.why.rule.quantity);
+    out.rule.Branch = static_cast<std::uint8_t>(in.why.rule.branch);
+    out.rule.LargeTtc = in.why.rule.large_ttc;
+    out.rule.RuleObject = object_to_wire(in.why.rule_object);
 }
 
-fsmh::Command command_from_messages(const msg::Command& command, const msg::ExplainPfs& pfs,
-                                    const msg::ExplainCfs& cfs, const msg::ExplainPfsLc& pfs_lc,
-                                    const msg::ExplainCfsLc& cfs_lc, const msg::ExplainLat& lat) noexcept {
+fsmh::Command command_from_messages(const CommandMessages& in) noexcept {
     fsmh::Command out{};
-    out.ax_mps2 = command.Ax;
-    out.ay_mps2 = command.Ay;
-    out.why.pfs = metric_from_message(pfs);
-    out.why.cfs = metric_from_message(cfs);
-    out.why.pfs_lc = metric_from_message(pfs_lc);
-    out.why.cfs_lc = metric_from_message(cfs_lc);
-    out.why.lat_remaining_m = lat.LatRemaining;
+    out.ax_mps2 = in.command.Ax;
+    out.ay_mps2 = in.command.Ay;
+    out.why.pfs = metric_from_message(in.pfs);
+    out.why.cfs = metric_from_message(in.cfs);
+    out.why.pfs_lc = metric_from_message(in.pfs_lc);
+    out.why.cfs_lc = metric_from_message(in.cfs_lc);
+    out.why.lat_remaining_m = in.lat.LatRemaining;
     out.why.lat_stop_comf_m = fsmh::R(0.0);
     out.why.lat_stop_evasive_m = fsmh::R(0.0);
-    out.why.brake_demand_mps2 = lat.BrakeDemand;
+    out.why.brake_demand_mps2 = in.lat.BrakeDemand;
     // TicksLeft is 17 bits: always representable as int32.
-    out.why.ticks_left = static_cast<std::int32_t>(lat.TicksLeft & 0x7FFFFFFFU);
-    out.why.escape_sign = lat.EscapeSign;
-    out.why.escape_blocked = lat.EscapeBlocked;
+    out.why.ticks_left = static_cast<std::int32_t>(in.lat.TicksLeft & 0x7FFFFFFFU);
+    out.why.escape_sign = in.lat.EscapeSign;
+    out.why.escape_blocked = in.lat.EscapeBlocked;
     out.why.overlap = 0U;
-    out.why.reacted = lat.Reacted;
-    out.faults = command.Faults;
-    out.phase = (command.Phase <= kPhaseMax) ? static_cast<fsmh::Phase>(command.Phase) : fsmh::Phase::fault;
+    out.why.reacted = in.lat.Reacted;
+    out.why.rule.value = in.rule.Value;
+    out.why.rule.threshold = in.rule.Threshold;
+    out.why.rule.quantity = (in.rule.Quantity <= kQuantityMax) ? static_cast<fsmh::RuleQuantity>(in.rule.Quantity)
+                                                               : fsmh::RuleQuantity::none;
+    out.why.rule.branch = branch_from_wire(in.rule.Branch);
+    out.why.rule.large_ttc = in.rule.LargeTtc;
+    out.why.rule_object = object_from_wire(in.rule.RuleObject);
+    out.why.pfs_object = fsmh::kNoObject;
+    out.why.cfs_object = fsmh::kNoObject;
+    out.why.lat_object = fsmh::kNoObject;
+    out.why.blocking_object = fsmh::kNoObject;
+    out.faults = in.command.Faults;
+    out.phase = (in.command.Phase <= kPhaseMax) ? static_cast<fsmh::Phase>(in.command.Phase) : fsmh::Phase::fault;
     return out;
 }
 
@@ -144,26 +174,17 @@ fsmh::Perception quantize(const fsmh::Perception& in) noexcept {
 }
 
 fsmh::Command quantize(const fsmh::Command& in, std::uint32_t tick, EncodeStatus& status) noexcept {
-    msg::Command command{};
-    msg::ExplainPfs pfs{};
-    msg::ExplainCfs cfs{};
-    msg::ExplainPfsLc pfs_lc{};
-    msg::ExplainCfsLc cfs_lc{};
-    msg::ExplainLat lat{};
-    command_to_messages(in, tick, command, pfs, cfs, pfs_lc, cfs_lc, lat);
-    msg::Command command_rx{};
-    msg::ExplainPfs pfs_rx{};
-    msg::ExplainCfs cfs_rx{};
-    msg::ExplainPfsLc pfs_lc_rx{};
-    msg::ExplainCfsLc cfs_lc_rx{};
-    msg::ExplainLat lat_rx{};
-    status = round_trip(command, command_rx);
-    status = worst(status, round_trip(pfs, pfs_rx));
-    status = worst(status, round_trip(cfs, cfs_rx));
-    status = worst(status, round_trip(pfs_lc, pfs_lc_rx));
-    status = worst(status, round_trip(cfs_lc, cfs_lc_rx));
-    status = worst(status, round_trip(lat, lat_rx));
-    return command_from_messages(command_rx, pfs_rx, cfs_rx, pfs_lc_rx, cfs_lc_rx, lat_rx);
+    CommandMessages tx{};
+    command_to_messages(in, tick, tx);
+    CommandMessages rx{};
+    status = round_trip(tx.command, rx.command);
+    status = worst(status, round_trip(tx.pfs, rx.pfs));
+    status = worst(status, round_trip(tx.cfs, rx.cfs));
+    status = worst(status, round_trip(tx.pfs_lc, rx.pfs_lc));
+    status = worst(status, round_trip(tx.cfs_lc, rx.cfs_lc));
+    status = worst(status, round_trip(tx.lat, rx.lat));
+    status = worst(status, round_trip(tx.rule, rx.rule));
+    return command_from_messages(rx);
 }
 
 fsmh::Command quantize(const fsmh::Command& in, std::uint32_t tick) noexcept {

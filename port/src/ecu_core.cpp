@@ -361,27 +361,23 @@ std::size_t EcuCore::step_slot(std::size_t slot, std::uint32_t tick, std::int64_
     }
 
     // Frames: explanations on change (or at least every 1000 ms), then the command, always, last.
-    fsmh_can::msg::Command c{};
-    fsmh_can::msg::ExplainPfs pfs{};
-    fsmh_can::msg::ExplainCfs cfs{};
-    fsmh_can::msg::ExplainPfsLc pfs_lc{};
-    fsmh_can::msg::ExplainCfsLc cfs_lc{};
-    fsmh_can::msg::ExplainLat lat{};
-    fsmh_can::command_to_messages(cmd, tick, c, pfs, cfs, pfs_lc, cfs_lc, lat);
+    fsmh_can::CommandMessages m{};
+    fsmh_can::command_to_messages(cmd, tick, m);
     Frame frames[kMaxTxPerStep]{};
     const auto u8slot = static_cast<std::uint8_t>(slot);
-    (void)fsmh_can::encode(pfs, s.tx[0].counter, u8slot, frames[0]);
-    (void)fsmh_can::encode(cfs, s.tx[1].counter, u8slot, frames[1]);
-    (void)fsmh_can::encode(pfs_lc, s.tx[2].counter, u8slot, frames[2]);
-    (void)fsmh_can::encode(cfs_lc, s.tx[3].counter, u8slot, frames[3]);
-    (void)fsmh_can::encode(lat, s.tx[4].counter, u8slot, frames[4]);
-    (void)fsmh_can::encode(c, s.tx[5].counter, u8slot, frames[5]);
+    (void)fsmh_can::encode(m.pfs, s.tx[0].counter, u8slot, frames[0]);
+    (void)fsmh_can::encode(m.cfs, s.tx[1].counter, u8slot, frames[1]);
+    (void)fsmh_can::encode(m.pfs_lc, s.tx[2].counter, u8slot, frames[2]);
+    (void)fsmh_can::encode(m.cfs_lc, s.tx[3].counter, u8slot, frames[3]);
+    (void)fsmh_can::encode(m.lat, s.tx[4].counter, u8slot, frames[4]);
+    (void)fsmh_can::encode(m.rule, s.tx[5].counter, u8slot, frames[5]);
+    (void)fsmh_can::encode(m.command, s.tx[kMaxTxPerStep - 1U].counter, u8slot, frames[kMaxTxPerStep - 1U]);
     const double dt_ms = static_cast<double>(setup.params.dt_s) * 1000.0;
     const auto refresh_steps = static_cast<std::int32_t>(static_cast<double>(fsmh_can::msg::ExplainPfs::kCycleMs) / dt_ms + 0.5);
     std::size_t n = 0U;
     for (std::size_t k = 0U; k < kMaxTxPerStep; ++k) {
         TxMessage& tx = s.tx[k];
-        const bool always = (k == 5U);
+        const bool always = (k == kMaxTxPerStep - 1U);  // the Command
         const bool changed = (tx.sent == 0U) || !fsmh_can::payload_equal(tx.last, frames[k]);
         const bool due = (tx.since_sent + 1) >= refresh_steps;
         if ((always || changed || due) && (n < capacity)) {

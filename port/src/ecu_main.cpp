@@ -47,7 +47,13 @@ const char* kHelp =
     "  --param-set NAME     paper (default) or jrc\n"
     "  --rate HZ            controller rate; dt = 1/HZ (default 10; real time: 1000/N)\n"
     "  --slots N            bench slots served, 1..16 (default 16)\n"
-    "  --model NAME         real time: model of slots without a sync (fsm, fsm-lc, fsm-h; default fsm-h)\n"
+    "  --model NAME         real time: model of slots without a sync (fsm, fsm-lc, fsm-h, cc-driver, rss,\n"
+    "                       reg157; default fsm-h)\n"
+    "  --risk-rule R        when the CC driver and Reg157 perceive a risk: cut-in (default; the reference's\n"
+    "                       cut-in checks) or immediate (every reported object is a risk: the cut-out and\n"
+    "                       car-following scenarios)\n"
+    "  --scenario S         the risk rule of fsmh-sim's scenario S: cut-in -> cut-in, cut-out and\n"
+    "                       car-following -> immediate (what fsmh-sim --scenario S runs in process)\n"
     "  --timeout-cycles N   a message is stale after N of its cycle times (default 3)\n"
     "  --idle-exit-s S      exit after S seconds without any frame (default: run until SIGINT/SIGTERM)\n"
     "  --duration-s S       exit after S seconds\n"
@@ -95,6 +101,7 @@ int main(int argc, char** argv) {
     bool quiet = false;
     std::string stats_path;
     fsmh::Model model = fsmh::Model::fsm_h;
+    fsmh::RiskRule risk_rule = fsmh::RiskRule::cut_in;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--help" || a == "-h") {
@@ -148,15 +155,35 @@ int main(int argc, char** argv) {
         } else if (a == "--stats") {
             stats_path = v;
         } else if (a == "--model") {
-            const std::string m = v;
-            if (m == "fsm") {
-                model = fsmh::Model::fsm;
-            } else if (m == "fsm-lc") {
-                model = fsmh::Model::fsm_lc;
-            } else if (m == "fsm-h") {
-                model = fsmh::Model::fsm_h;
+            bool known = false;
+            for (std::uint8_t m = 0U; m < fsmh::kModelCount; ++m) {
+                if (std::strcmp(v, fsmh::model_name(static_cast<fsmh::Model>(m))) == 0) {
+                    model = static_cast<fsmh::Model>(m);
+                    known = true;
+                }
+            }
+            if (!known) {
+                return usage_error("--model must be fsm, fsm-lc, fsm-h, cc-driver, rss or reg157");
+            }
+        } else if (a == "--risk-rule") {
+            const std::string r = v;
+            if (r == "cut-in") {
+                risk_rule = fsmh::RiskRule::cut_in;
+            } else if (r == "immediate") {
+                risk_rule = fsmh::RiskRule::immediate;
             } else {
-                return usage_error("--model must be fsm, fsm-lc or fsm-h");
+                return usage_error("--risk-rule must be cut-in or immediate");
+            }
+        } else if (a == "--scenario") {
+            // The same choice as fsmh-sim's params_for_set(): the reference runs the CC driver and
+            // Reg157 with their cut-in checks in the cut-in only.
+            const std::string s = v;
+            if (s == "cut-in") {
+                risk_rule = fsmh::RiskRule::cut_in;
+            } else if (s == "cut-out" || s == "car-following") {
+                risk_rule = fsmh::RiskRule::immediate;
+            } else {
+                return usage_error("--scenario must be cut-in, cut-out or car-following");
             }
         } else {
             return usage_error("unknown option '" + a + "'");
@@ -187,6 +214,7 @@ int main(int argc, char** argv) {
     fsmh_port::EcuConfig config;
     config.params = (param_set == "jrc") ? fsmh::params_jrc() : fsmh::params_paper();
     config.params.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(rate_hz));
+    config.params.risk_rule = risk_rule;
     config.slots = static_cast<std::uint8_t>(slots);
     config.mode = lockstep ? fsmh_port::EcuMode::lockstep : fsmh_port::EcuMode::realtime;
     config.timeout_cycles = static_cast<std::int32_t>(timeout_cycles);

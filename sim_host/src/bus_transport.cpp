@@ -139,28 +139,32 @@ bool SimWire::on_frame(const fsmh_can::Frame& frame, std::string& error) {
     int rx_index = -1;
     switch (kind) {
         case fsmh_can::MessageKind::ExplainPfs:
-            st = fsmh_can::decode(frame, s.pfs, counter, decoded_slot);
+            st = fsmh_can::decode(frame, s.rx.pfs, counter, decoded_slot);
             rx_index = 0;
             break;
         case fsmh_can::MessageKind::ExplainCfs:
-            st = fsmh_can::decode(frame, s.cfs, counter, decoded_slot);
+            st = fsmh_can::decode(frame, s.rx.cfs, counter, decoded_slot);
             rx_index = 1;
             break;
         case fsmh_can::MessageKind::ExplainPfsLc:
-            st = fsmh_can::decode(frame, s.pfs_lc, counter, decoded_slot);
+            st = fsmh_can::decode(frame, s.rx.pfs_lc, counter, decoded_slot);
             rx_index = 2;
             break;
         case fsmh_can::MessageKind::ExplainCfsLc:
-            st = fsmh_can::decode(frame, s.cfs_lc, counter, decoded_slot);
+            st = fsmh_can::decode(frame, s.rx.cfs_lc, counter, decoded_slot);
             rx_index = 3;
             break;
         case fsmh_can::MessageKind::ExplainLat:
-            st = fsmh_can::decode(frame, s.lat, counter, decoded_slot);
+            st = fsmh_can::decode(frame, s.rx.lat, counter, decoded_slot);
             rx_index = 4;
             break;
-        case fsmh_can::MessageKind::Command:
-            st = fsmh_can::decode(frame, s.command, counter, decoded_slot);
+        case fsmh_can::MessageKind::ExplainRule:
+            st = fsmh_can::decode(frame, s.rx.rule, counter, decoded_slot);
             rx_index = 5;
+            break;
+        case fsmh_can::MessageKind::Command:
+            st = fsmh_can::decode(frame, s.rx.command, counter, decoded_slot);
+            rx_index = 6;
             break;
         default:
             return true;  // our own direction echoed by another node: ignore
@@ -176,8 +180,8 @@ bool SimWire::on_frame(const fsmh_can::Frame& frame, std::string& error) {
         return false;
     }
     if (kind == fsmh_can::MessageKind::Command) {
-        if (s.command.TickEcho != (s.expected_tick & 31U)) {
-            error = "ECU answered tick " + std::to_string(s.command.TickEcho) + " (mod 32) for slot " +
+        if (s.rx.command.TickEcho != (s.expected_tick & 31U)) {
+            error = "ECU answered tick " + std::to_string(s.rx.command.TickEcho) + " (mod 32) for slot " +
                     std::to_string(slot) + ", expected " + std::to_string(s.expected_tick & 31U);
             return false;
         }
@@ -197,7 +201,7 @@ bool SimWire::complete(std::size_t count, const std::uint8_t* active) const {
 
 fsmh::Command SimWire::command(std::size_t slot) const {
     const SlotState& s = slots_[slot];
-    return fsmh_can::command_from_messages(s.command, s.pfs, s.cfs, s.pfs_lc, s.cfs_lc, s.lat);
+    return fsmh_can::command_from_messages(s.rx);
 }
 
 // --------------------------------------------------------------- loopback --

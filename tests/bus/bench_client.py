@@ -7,6 +7,7 @@ and alive counters. The project's codec is never used.
 
 usage: bench_client.py --dbc DBC --ecu FSMH_ECU --work DIR
                        --trace10-fsmh T.csv --trace10-fsm T.csv --trace100-fsmh T.csv
+                       --trace10-cc T.csv --trace10-reg157-cut-out T.csv
 
 The traces are `fsmh-sim case ... --transport codec --trace` (commands quantised
 exactly as the wire carries them). Each scenario starts its own fsmh-ecu:
@@ -14,6 +15,10 @@ exactly as the wire carries them). Each scenario starts its own fsmh-ecu:
   clean-fsmh, clean-fsm  lockstep, slot 0: every tick's Command and explanations
                          equal the trace; one EcuStatus per tick, right after
                          the Command (heartbeat 100 ms = 1 tick at 10 Hz)
+  clean-cc-driver        the same for the CC driver in a cut-in that the
+                         simulator ends on its large-TTC rule (ExplainRule)
+  clean-reg157-cut-out   Reg157 in the cut-out against fsmh-ecu --scenario
+                         cut-out (the immediate risk rule of that scenario)
   slots-3-7              lockstep, slots 3 and 7 side by side (no slot 0): both
                          equal their traces, one EcuStatus per tick
   rate-100               lockstep at 100 Hz (--rate 100), slot 5: EcuStatus at
@@ -99,7 +104,7 @@ def lockstep_run(dbc, bus, senders, traces, ticks, status_at, tamper=None, compa
                     continue
                 for k, v in exp["Command"].items():
                     check(got_cmd[k] == v, "tick %d slot %d: Command.%s %s, trace %s" % (t, snd.slot, k, got_cmd[k], v))
-                for msg in ("ExplainPfs", "ExplainCfs", "ExplainPfsLc", "ExplainCfsLc", "ExplainLat"):
+                for msg in ("ExplainPfs", "ExplainCfs", "ExplainPfsLc", "ExplainCfsLc", "ExplainLat", "ExplainRule"):
                     latest = rx.latest.get((msg, snd.slot))
                     if not check(latest is not None, "tick %d slot %d: no %s yet" % (t, snd.slot, msg)):
                         continue
@@ -118,9 +123,12 @@ def lockstep_run(dbc, bus, senders, traces, ticks, status_at, tamper=None, compa
     return result
 
 
-def scenario_clean(args, dbc, bus, trace, model, name):
-    print("%s: lockstep, slot 0, %s, %d ticks" % (name, model, len(trace)), flush=True)
-    ecu = Ecu(args.ecu, ["--lockstep"], os.path.join(args.work, name + ".ecu.log"))
+def scenario_clean(args, dbc, bus, trace, model, name, ecu_args=()):
+    # The ticks at which the simulator called the controller (cut-out: from its first control call).
+    trace = [r for r in trace if r.get("called", "1") == "1"]
+    print("%s: lockstep%s, slot 0, %s, %d ticks" % (name, "".join(" " + a for a in ecu_args), model, len(trace)),
+          flush=True)
+    ecu = Ecu(args.ecu, ["--lockstep"] + list(ecu_args), os.path.join(args.work, name + ".ecu.log"))
     snd = SlotSender(dbc, 0, model, 10)
     res = lockstep_run(dbc, bus, [snd], [trace], len(trace), lambda t: True)
     rc, log = ecu.stop()
@@ -133,8 +141,12 @@ def scenario_clean(args, dbc, bus, trace, model, name):
     for k in ("WireFaults", "RxCrcErrors", "RxCounterErrors", "RxDlcErrors", "RxTimeouts", "Overruns",
               "RxUnknownIds", "RxWrongDirection"):
         check(last[k] == 0, "%s: clean run, %s = %d" % (name, k, last[k]))
+    if model == "cc_driver":
+        # The simulator ends this cut-in case on the CC driver's large-TTC rule: the bench sees it in
+        # FSMH_ExplainRule.LargeTtc at the last tick (compared with the trace above, which ends there).
+        check(trace[-1]["large_ttc"] == "1", "%s: the trace does not end on the large-TTC rule" % name)
     phases = sorted({res[t][0][0]["Phase"] for t in res})
-    print("  %d ticks equal to the trace (Command, 5 explanations), %d EcuStatus (one per tick, after the "
+    print("  %d ticks equal to the trace (Command, 6 explanations), %d EcuStatus (one per tick, after the "
           "Command), phases %s; %s" % (len(trace), n_status, phases, log.strip().splitlines()[-1]), flush=True)
 
 
@@ -406,6 +418,8 @@ def main():
     ap.add_argument("--trace10-fsmh", required=True)
     ap.add_argument("--trace10-fsm", required=True)
     ap.add_argument("--trace100-fsmh", required=True)
+    ap.add_argument("--trace10-cc", required=True)
+    ap.add_argument("--trace10-reg157-cut-out", required=True)
     ap.add_argument("--only", default="")
     a = ap.parse_args()
     assert crc8_j1850(b"123456789") == 0x4B
@@ -415,6 +429,10 @@ def main():
     scenarios = [
         ("clean-fsmh", lambda: scenario_clean(a, dbc, bus, t10h, "fsm_h", "clean-fsmh")),
         ("clean-fsm", lambda: scenario_clean(a, dbc, bus, t10, "fsm", "clean-fsm")),
+        ("clean-cc-driver", lambda: scenario_clean(a, dbc, bus, load_trace(a.trace10_cc), "cc_driver",
+                                                   "clean-cc-driver")),
+        ("clean-reg157-cut-out", lambda: scenario_clean(a, dbc, bus, load_trace(a.trace10_reg157_cut_out), "reg157",
+                                                        "clean-reg157-cut-out", ("--scenario", "cut-out"))),
         ("slots-3-7", lambda: scenario_slots_3_7(a, dbc, bus, t10h, t10)),
         ("rate-100", lambda: scenario_rate_100(a, dbc, bus, t100)),
         ("bad-frames", lambda: scenario_bad_frames(a, dbc, bus, t10h)),

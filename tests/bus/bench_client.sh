@@ -23,11 +23,17 @@ for m in fsm-h fsm; do
 done
 "$sim" case --ego 100 --cutin 60 --dist 40 --lat 1 --model fsm-h --dt 0.01 --transport codec \
   --trace "$work/trace100_fsm-h.csv" >/dev/null || fail "trace 100 Hz"
+# The CC driver reacts at tick 23 and the simulator ends the case on its large-TTC rule at tick 45.
+"$sim" case --ego 100 --cutin 60 --dist 40 --lat 1 --model cc-driver --transport codec \
+  --trace "$work/trace10_cc-driver.csv" >/dev/null || fail "trace cc-driver"
+"$sim" case --scenario cut-out --velocity 90 --front-distance 30 --lateral-velocity -1 --model reg157 \
+  --transport codec --trace "$work/trace10_reg157_cut-out.csv" >/dev/null || fail "trace reg157 cut-out"
 cat >"$work/run.sh" <<RUN
 #!/bin/sh
 exec "$py" "$here/bench_client.py" --dbc "$dbc" --ecu "$ecu" --work "$work" \
   --trace10-fsmh "$work/trace10_fsm-h.csv" --trace10-fsm "$work/trace10_fsm.csv" \
-  --trace100-fsmh "$work/trace100_fsm-h.csv" --only "$only"
+  --trace100-fsmh "$work/trace100_fsm-h.csv" --trace10-cc "$work/trace10_cc-driver.csv" \
+  --trace10-reg157-cut-out "$work/trace10_reg157_cut-out.csv" --only "$only"
 RUN
 chmod +x "$work/run.sh"
 "$with_vcan" "$work/run.sh" >"$work/bench.out" 2>&1

@@ -92,6 +92,10 @@ class Dbc:
         s = self.sig(msg, name)
         lo = int(s.min / s.factor)
         hi = int(s.max / s.factor)
+        if isinstance(phys, float) and math.isnan(phys):
+            return 0  # NaN cannot travel: sent as raw 0
+        if isinstance(phys, float) and math.isinf(phys):
+            return hi if phys > 0 else lo
         if s.factor == 1:
             r = int(phys)
         else:
@@ -174,6 +178,11 @@ def expected_answer(dbc, row):
                          "EscapeSign": int(row["escape_sign"]),
                          "EscapeBlocked": int(row["escape_blocked"]),
                          "Reacted": int(row["reacted"])}
+    exp["ExplainRule"] = {"Value": dbc.raw("ExplainRule", "Value", float(row["rule_value"])),
+                          "Threshold": dbc.raw("ExplainRule", "Threshold", float(row["rule_threshold"])),
+                          "Quantity": value_of(dbc, "ExplainRule", "Quantity", row["rule_quantity"]),
+                          "Branch": value_of(dbc, "ExplainRule", "Branch", row["rule_branch"]),
+                          "LargeTtc": int(row["large_ttc"])}
     return exp
 
 

@@ -29,25 +29,67 @@ PY
 n_cases=$(($(wc -l <"$work/sel/cases.csv") - 1))
 [ "$n_cases" -ge 2000 ] || fail "only $n_cases cases selected"
 
+# The sample of the other models and scenarios (issue 9): the regulation's reference models on every
+# 7th selected cut-in case (half A's UML), and all six models on a few cut-out and car-following
+# cases (half B's), each against an fsmh-ecu started with that scenario's risk rule (--scenario).
+awk 'NR == 1 || NR % 7 == 2' "$work/cases_A.csv" >"$work/sample_cut-in.csv"
+"$sim" sweep --scenario cut-out --grid jrc --every 97 --models fsm --out "$work/sel_co" --quiet >/dev/null \
+  || fail "cut-out selection"
+"$sim" sweep --scenario car-following --grid jrc --every 19 --models fsm --out "$work/sel_cf" --quiet >/dev/null \
+  || fail "car-following selection"
+cut -d, -f2-4 "$work/sel_co/cases.csv" >"$work/sample_cut-out.csv"
+cut -d, -f2-3 "$work/sel_cf/cases.csv" >"$work/sample_car-following.csv"
+head -1 "$work/sample_cut-out.csv" | grep -q '^velocity,front_distance,lateral_velocities$' || fail "cut-out columns"
+head -1 "$work/sample_car-following.csv" | grep -q '^max_deceleration,velocity$' || fail "car-following columns"
+sample_args() {  # scenario -> fsmh-sim sweep arguments of its sample
+  case $1 in
+    cut-in) echo "--cases $work/sample_cut-in.csv --models cc-driver,rss,reg157" ;;
+    *) echo "--scenario $1 --cases $work/sample_$1.csv --models all" ;;
+  esac
+}
+
 # 2. codec and loopback in this process.
 for t in codec loopback; do
   for h in A B; do
     "$sim" sweep --cases "$work/cases_$h.csv" --transport "$t" --fast-forward --out "$work/${t}_$h" --quiet \
       >/dev/null || fail "$t sweep $h"
   done
+  for sc in cut-in cut-out car-following; do
+    # shellcheck disable=SC2046
+    "$sim" sweep $(sample_args "$sc") --transport "$t" --fast-forward --out "$work/${t}_sample_$sc" --quiet \
+      >/dev/null || fail "$t sample $sc"
+  done
 done
 
 # 3. socketcan: one User-Mode Linux per half, side by side (one ECU each, on its own vcan0).
 for h in A B; do
+  if [ "$h" = A ]; then samples="cut-in"; else samples="cut-out car-following"; fi
   cat >"$work/run_$h.sh" <<RUN
 #!/bin/sh
+samples="$samples"
+sample_args() {
+  case \$1 in
+    cut-in) echo "--cases $work/sample_cut-in.csv --models cc-driver,rss,reg157" ;;
+    *) echo "--scenario \$1 --cases $work/sample_\$1.csv --models all" ;;
+  esac
+}
 "$ecu" --bus vcan0 --lockstep --idle-exit-s 20 2>"$work/ecu_$h.log" &
 e=\$!
 sleep 1   # let the ECU open its socket: frames sent before that are lost
 "$sim" sweep --cases "$work/cases_$h.csv" --transport socketcan --bus vcan0 --fast-forward --out "$work/socketcan_$h" --quiet >/dev/null 2>"$work/sim_$h.log"
 rc=\$?
 kill \$e 2>/dev/null; wait \$e
-exit \$rc
+[ \$rc -eq 0 ] || exit \$rc
+for sc in \$samples; do
+  "$ecu" --bus vcan0 --lockstep --scenario \$sc --idle-exit-s 20 2>"$work/ecu_sample_\$sc.log" &
+  e=\$!
+  sleep 1
+  "$sim" sweep \$(sample_args \$sc) --transport socketcan --bus vcan0 --fast-forward --out "$work/socketcan_sample_\$sc" --quiet >/dev/null 2>"$work/sim_sample_\$sc.log"
+  rc=\$?
+  kill \$e 2>/dev/null; wait \$e
+  [ \$rc -eq 0 ] || exit \$rc
+done
+exit 0
 RUN
   chmod +x "$work/run_$h.sh"
 done
@@ -69,6 +111,24 @@ for h in A B; do
   cmp "$work/codec_$h/cases.csv" "$work/loopback_$h/cases.csv" || fail "codec and loopback differ ($h)"
   cmp "$work/codec_$h/cases.csv" "$work/socketcan_$h/cases.csv" || fail "codec and socketcan differ ($h)"
 done
+for sc in cut-in cut-out car-following; do
+  cmp "$work/codec_sample_$sc/cases.csv" "$work/loopback_sample_$sc/cases.csv" || fail "sample $sc: codec and loopback differ"
+  cmp "$work/codec_sample_$sc/cases.csv" "$work/socketcan_sample_$sc/cases.csv" || fail "sample $sc: codec and socketcan differ"
+done
+"$py" - "$work" <<'PY' || exit 1
+import csv, sys, collections
+w = sys.argv[1]
+parts = []
+for sc, models in (("cut-in", {"cc-driver", "rss", "reg157"}),
+                   ("cut-out", {"fsm", "fsm-lc", "fsm-h", "cc-driver", "rss", "reg157"}),
+                   ("car-following", {"fsm", "fsm-lc", "fsm-h", "cc-driver", "rss", "reg157"})):
+    rows = list(csv.DictReader(open("%s/socketcan_sample_%s/cases.csv" % (w, sc))))
+    c = collections.Counter(r["model"] for r in rows)
+    assert set(c) == models, (sc, c)
+    crashes = sum(r["crash"] == "True" for r in rows)
+    parts.append("%s %d rows (%d crashes)" % (sc, len(rows), crashes))
+print("sample of the other models and scenarios identical across codec, loopback, socketcan:", "; ".join(parts))
+PY
 "$py" - "$work" <<'PY' || exit 1
 import csv, sys, collections
 w = sys.argv[1]

@@ -94,6 +94,12 @@ inline std::vector<Field<msg::ExplainLat>> fields<msg::ExplainLat>() {
             FSMH_FIELD(M, EscapeSign), FSMH_FIELD(M, EscapeBlocked), FSMH_FIELD(M, Reacted)};
 }
 template <>
+inline std::vector<Field<msg::ExplainRule>> fields<msg::ExplainRule>() {
+    using M = msg::ExplainRule;
+    return {FSMH_FIELD(M, Value),    FSMH_FIELD(M, Threshold), FSMH_FIELD(M, Quantity),
+            FSMH_FIELD(M, Branch),   FSMH_FIELD(M, LargeTtc),  FSMH_FIELD(M, RuleObject)};
+}
+template <>
 inline std::vector<Field<msg::EcuStatus>> fields<msg::EcuStatus>() {
     using M = msg::EcuStatus;
     return {FSMH_FIELD(M, EcuState),    FSMH_FIELD(M, Mode),          FSMH_FIELD(M, WireFaults),

@@ -40,6 +40,7 @@ ENUM_SIGNALS = {
     "FSMH_ExplainPfsLc": ["Branch"],
     "FSMH_ExplainCfsLc": ["Branch"],
     "FSMH_ExplainLat": ["EscapeSign"],
+    "FSMH_ExplainRule": ["Quantity", "Branch", "LargeTtc", "RuleObject"],
     "FSMH_EcuStatus": ["EcuState", "Mode"],
 }
 EXPECTED_MESSAGES = {
@@ -55,6 +56,7 @@ EXPECTED_MESSAGES = {
     "FSMH_ExplainPfsLc": (0x260, "FSMH_ECU", 1000, True, 16),
     "FSMH_ExplainCfsLc": (0x280, "FSMH_ECU", 1000, True, 16),
     "FSMH_ExplainLat": (0x2A0, "FSMH_ECU", 1000, True, 16),
+    "FSMH_ExplainRule": (0x2C0, "FSMH_ECU", 1000, True, 16),
     "FSMH_EcuStatus": (0x300, "FSMH_ECU", 100, False, 1),
 }
 
@@ -263,9 +265,14 @@ def main(argv):
     phase = lib_enum(types_hpp, "Phase")
     branch = lib_enum(types_hpp, "Branch")
     model = lib_enum(controllers_hpp, "Model")
+    quantity = lib_enum(types_hpp, "RuleQuantity")
+    if db["val"].get((0x2C0, "Quantity")) != quantity:
+        fail("VAL_ Quantity %s != fsmh::RuleQuantity %s" % (db["val"].get((0x2C0, "Quantity")), quantity))
+    if db["val"].get((0x2C0, "RuleObject")) != [(15, "none")]:
+        fail("VAL_ RuleObject %s, expected 15 none" % db["val"].get((0x2C0, "RuleObject")))
     if db["val"].get((0x200, "Phase")) != phase:
         fail("VAL_ Phase %s != fsmh::Phase %s" % (db["val"].get((0x200, "Phase")), phase))
-    for mid in (0x220, 0x240, 0x260, 0x280):
+    for mid in (0x220, 0x240, 0x260, 0x280, 0x2C0):
         if db["val"].get((mid, "Branch")) != branch:
             fail("VAL_ 0x%X Branch %s != fsmh::Branch %s" % (mid, db["val"].get((mid, "Branch")), branch))
     if db["val"].get((0x100, "Model")) != model:

@@ -217,7 +217,8 @@ int frames(const std::string& log_path, const std::string& json_path) {
                     emit_message<msg::TargetMotion>(out, rng) && emit_message<msg::Command>(out, rng) &&
                     emit_message<msg::ExplainPfs>(out, rng) && emit_message<msg::ExplainCfs>(out, rng) &&
                     emit_message<msg::ExplainPfsLc>(out, rng) && emit_message<msg::ExplainCfsLc>(out, rng) &&
-                    emit_message<msg::ExplainLat>(out, rng) && emit_message<msg::EcuStatus>(out, rng);
+                    emit_message<msg::ExplainLat>(out, rng) && emit_message<msg::ExplainRule>(out, rng) &&
+                    emit_message<msg::EcuStatus>(out, rng);
     if (!ok) {
         return 1;
     }

@@ -26,7 +26,7 @@ namespace msg = fsmh_can::msg;
 
 #define FSMH_ALL_MESSAGES                                                                                     \
     msg::Sync, msg::EgoLong, msg::EgoLat, msg::TargetPos, msg::TargetMotion, msg::Command, msg::ExplainPfs, \
-        msg::ExplainCfs, msg::ExplainPfsLc, msg::ExplainCfsLc, msg::ExplainLat, msg::EcuStatus
+        msg::ExplainCfs, msg::ExplainPfsLc, msg::ExplainCfsLc, msg::ExplainLat, msg::ExplainRule, msg::EcuStatus
 
 namespace {
 

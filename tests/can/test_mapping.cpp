@@ -83,6 +83,17 @@ fsmh::Command random_command(std::mt19937_64& rng) {
     c.why.escape_blocked = bit(rng);
     c.why.overlap = bit(rng);
     c.why.reacted = bit(rng);
+    c.why.rule.value = uni(rng, -5000.0, 5000.0);
+    c.why.rule.threshold = uni(rng, -5000.0, 5000.0);
+    c.why.rule.quantity = static_cast<fsmh::RuleQuantity>(rng() % 4U);
+    c.why.rule.branch = static_cast<fsmh::Branch>(rng() % 10U);
+    c.why.rule.large_ttc = bit(rng);
+    c.why.rule_object = static_cast<std::uint8_t>(rng() % 9U);  // 8: none (kNoObject below)
+    if (c.why.rule_object == 8U) {
+        c.why.rule_object = fsmh::kNoObject;
+    }
+    c.why.pfs_object = static_cast<std::uint8_t>(rng() % 8U);
+    c.why.lat_object = static_cast<std::uint8_t>(rng() % 8U);
     c.faults = static_cast<std::uint16_t>(rng() & 0xFFFFU);
     c.phase = static_cast<fsmh::Phase>(rng() % 6U);
     return c;
@@ -201,13 +212,9 @@ TEST_CASE("mapping: command to messages and back: what travels, what is 0", "[ma
     for (int n = 0; n < 2000; ++n) {
         const fsmh::Command c = random_command(rng);
         const auto tick = static_cast<std::uint32_t>(rng());
-        msg::Command mc{};
-        msg::ExplainPfs pfs{};
-        msg::ExplainCfs cfs{};
-        msg::ExplainPfsLc pfs_lc{};
-        msg::ExplainCfsLc cfs_lc{};
-        msg::ExplainLat lat{};
-        fsmh_can::command_to_messages(c, tick, mc, pfs, cfs, pfs_lc, cfs_lc, lat);
+        fsmh_can::CommandMessages m{};
+        fsmh_can::command_to_messages(c, tick, m);
+        const msg::Command& mc = m.command;
         CHECK(mc.TickEcho == (tick % 32U));
         CHECK(mc.Faults == (c.faults & 0x0FFFU));
 
@@ -228,10 +235,20 @@ TEST_CASE("mapping: command to messages and back: what travels, what is 0", "[ma
         CHECK(q.why.escape_sign == c.why.escape_sign);
         CHECK(q.why.escape_blocked == c.why.escape_blocked);
         CHECK(q.why.reacted == c.why.reacted);
+        CHECK_WITHIN(msg::ExplainRule, Value, q.why.rule.value, c.why.rule.value);
+        CHECK_WITHIN(msg::ExplainRule, Threshold, q.why.rule.threshold, c.why.rule.threshold);
+        CHECK(q.why.rule.quantity == c.why.rule.quantity);
+        CHECK(q.why.rule.branch == c.why.rule.branch);
+        CHECK(q.why.rule.large_ttc == c.why.rule.large_ttc);
+        CHECK(q.why.rule_object == c.why.rule_object);
+        CHECK(m.rule.RuleObject == ((c.why.rule_object == fsmh::kNoObject) ? 15U : c.why.rule_object));
         // Not on the wire.
         CHECK(fsmh_can_test::exactly(d(q.why.lat_stop_comf_m), 0.0));
         CHECK(fsmh_can_test::exactly(d(q.why.lat_stop_evasive_m), 0.0));
         CHECK(q.why.overlap == 0U);
+        CHECK(q.why.pfs_object == fsmh::kNoObject);
+        CHECK(q.why.lat_object == fsmh::kNoObject);
+        CHECK(q.why.rule.reserved0 == 0U);
         CHECK(q.reserved0 == 0U);
         CHECK(q.reserved1 == 0U);
         // Idempotent.
@@ -255,14 +272,27 @@ TEST_CASE("mapping: command edge cases", "[mapping]") {
         CHECK(q.phase == fsmh::Phase::fault);
         CHECK(q.why.pfs.branch == fsmh::Branch::completion);
         // A receiver given raw values the encoder never sends.
-        msg::Command mc{};
-        mc.Phase = 7U;
-        msg::ExplainPfs pfs{};
-        pfs.Branch = 15U;
-        const fsmh::Command r = fsmh_can::command_from_messages(mc, pfs, msg::ExplainCfs{}, msg::ExplainPfsLc{},
-                                                                msg::ExplainCfsLc{}, msg::ExplainLat{});
+        fsmh_can::CommandMessages m{};
+        m.command.Phase = 7U;
+        m.pfs.Branch = 15U;
+        m.rule.Branch = 12U;
+        m.rule.RuleObject = 9U;  // no object 9: none
+        const fsmh::Command r = fsmh_can::command_from_messages(m);
         CHECK(r.phase == fsmh::Phase::fault);
         CHECK(r.why.pfs.branch == fsmh::Branch::not_evaluated);
+        CHECK(r.why.rule.branch == fsmh::Branch::not_evaluated);
+        CHECK(r.why.rule_object == fsmh::kNoObject);
+    }
+    SECTION("a TTC of inf (not closing) saturates to the maximum, NaN is sent as 0") {
+        c.why.rule.value = std::numeric_limits<real_t>::infinity();
+        EncodeStatus status = EncodeStatus::ok;
+        fsmh::Command q = fsmh_can::quantize(c, 0U, status);
+        CHECK(status == EncodeStatus::saturated);
+        CHECK(d(q.why.rule.value) == Approx(5242.87).margin(1e-9));
+        c.why.rule.value = std::numeric_limits<real_t>::quiet_NaN();
+        q = fsmh_can::quantize(c, 0U, status);
+        CHECK(status == EncodeStatus::invalid);
+        CHECK(fsmh_can_test::exactly(d(q.why.rule.value), 0.0));
     }
     SECTION("wire fault bits travel, bits 12..15 do not") {
         c.faults = static_cast<std::uint16_t>(fsmh::fault::kEgoRange | fsmh_can::wire_fault::kCrc |
@@ -275,7 +305,8 @@ TEST_CASE("mapping: commands of the real controllers travel without NaN", "[mapp
     fsmh::Setup setup{};
     REQUIRE(fsmh::prepare(fsmh::Params{}, setup).status == fsmh::Status::ok);
     std::mt19937_64 rng(31U);
-    for (const fsmh::Model model : {fsmh::Model::fsm, fsmh::Model::fsm_lc, fsmh::Model::fsm_h}) {
+    for (const fsmh::Model model : {fsmh::Model::fsm, fsmh::Model::fsm_lc, fsmh::Model::fsm_h, fsmh::Model::cc_driver,
+                                    fsmh::Model::rss, fsmh::Model::reg157}) {
         fsmh::AnyState state{};
         fsmh::reset(state, model);
         for (int n = 0; n < 500; ++n) {
@@ -293,6 +324,9 @@ TEST_CASE("mapping: commands of the real controllers travel without NaN", "[mapp
             CHECK_WITHIN(msg::Command, Ay, r.ay_mps2, c.ay_mps2);
             CHECK(r.phase == c.phase);
             CHECK(r.faults == c.faults);
+            CHECK(r.why.rule.branch == c.why.rule.branch);
+            CHECK(r.why.rule.large_ttc == c.why.rule.large_ttc);
+            CHECK(r.why.rule_object == c.why.rule_object);
         }
     }
 }

@@ -13,8 +13,11 @@
 //              -> ExplainPfs/Cfs/PfsLc/CfsLc  why.<metric>.value, safe_dist_m, unsafe_dist_m, branch
 //              -> ExplainLat why.lat_remaining_m, brake_demand_mps2, ticks_left (< 0 sent as 0),
 //                            escape_sign, escape_blocked, reacted
+//              -> ExplainRule why.rule.value, threshold, quantity, branch, large_ttc, why.rule_object
+//                            (0..7; kNoObject and any other index as RuleObject 15 "none")
 //              NOT on the wire (0 after decoding): why.<metric>.dist_m, why.lat_stop_comf_m,
-//              why.lat_stop_evasive_m, why.overlap, faults bits 12..15, all reserved fields.
+//              why.lat_stop_evasive_m, why.overlap, faults bits 12..15, all reserved fields;
+//              why.pfs_object, cfs_object, lat_object, blocking_object read kNoObject.
 //
 // Values outside a signal's range are clamped by encode() (status saturated);
 // NaN is sent as 0 (status invalid). A received Phase above 5 (fault) reads as
@@ -41,23 +44,31 @@ fsmh::Perception perception_from_messages(const msg::EgoLong& ego_long, const ms
                                           const msg::TargetPos& target_pos,
                                           const msg::TargetMotion& target_motion) noexcept;
 
-/// `tick` is the sync tick this command answers (TickEcho = tick % 32).
-void command_to_messages(const fsmh::Command& in, std::uint32_t tick, msg::Command& command,
-                         msg::ExplainPfs& pfs, msg::ExplainCfs& cfs, msg::ExplainPfsLc& pfs_lc,
-                         msg::ExplainCfsLc& cfs_lc, msg::ExplainLat& lat) noexcept;
+/// The frames of one step's answer, as message structs (the ECU sends the
+/// explanations on change, the Command always; see README "Bench users").
+struct CommandMessages {
+    msg::Command command;
+    msg::ExplainPfs pfs;
+    msg::ExplainCfs cfs;
+    msg::ExplainPfsLc pfs_lc;
+    msg::ExplainCfsLc cfs_lc;
+    msg::ExplainLat lat;
+    msg::ExplainRule rule;
+};
 
-fsmh::Command command_from_messages(const msg::Command& command, const msg::ExplainPfs& pfs,
-                                    const msg::ExplainCfs& cfs, const msg::ExplainPfsLc& pfs_lc,
-                                    const msg::ExplainCfsLc& cfs_lc, const msg::ExplainLat& lat) noexcept;
+/// `tick` is the sync tick this command answers (TickEcho = tick % 32).
+void command_to_messages(const fsmh::Command& in, std::uint32_t tick, CommandMessages& out) noexcept;
+
+fsmh::Command command_from_messages(const CommandMessages& in) noexcept;
 
 /// What a receiver of the four perception frames sees.
 fsmh::Perception quantize(const fsmh::Perception& in) noexcept;
 /// As above; `status` is the worst encode status of the four frames.
 fsmh::Perception quantize(const fsmh::Perception& in, EncodeStatus& status) noexcept;
 
-/// What a receiver of the six command frames sees.
+/// What a receiver of the seven command frames sees.
 fsmh::Command quantize(const fsmh::Command& in, std::uint32_t tick) noexcept;
-/// As above; `status` is the worst encode status of the six frames.
+/// As above; `status` is the worst encode status of the seven frames.
 fsmh::Command quantize(const fsmh::Command& in, std::uint32_t tick, EncodeStatus& status) noexcept;
 
 }  // namespace fsmh_can

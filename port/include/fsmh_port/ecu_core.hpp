@@ -43,8 +43,9 @@
 namespace fsmh_port {
 
 constexpr std::size_t kMaxSlots = fsmh_can::kMaxSlots;
-/// Frames one step of one slot can produce: command, 4 metric explanations, lateral explanation.
-constexpr std::size_t kMaxTxPerStep = 6U;
+/// Frames one step of one slot can produce: 4 metric explanations, the lateral and the rule
+/// explanation, the command (in this order).
+constexpr std::size_t kMaxTxPerStep = 7U;
 /// Upper bound of frames one on_frame()/on_cycle() call can append (all slots + status).
 constexpr std::size_t kMaxTxPerCall = kMaxSlots * kMaxTxPerStep + 1U;
 

@@ -14,6 +14,7 @@
 
 #include "fsmh_can/e2e.hpp"
 #include "fsmh_can/fsmh_codec.hpp"
+#include "fsmh_can/mapping.hpp"
 #include "fsmh_port/bus.hpp"
 #include "fsmh_port/candump_log.hpp"
 #include "fsmh_sim/scenario.hpp"
@@ -68,13 +69,8 @@ private:
         fsmh::Model model = fsmh::Model::fsm;
         std::uint32_t expected_tick = 0U;
         bool answered = false;
-        fsmh_can::CounterState rx_counter[6]{};
-        fsmh_can::msg::Command command{};
-        fsmh_can::msg::ExplainPfs pfs{};
-        fsmh_can::msg::ExplainCfs cfs{};
-        fsmh_can::msg::ExplainPfsLc pfs_lc{};
-        fsmh_can::msg::ExplainCfsLc cfs_lc{};
-        fsmh_can::msg::ExplainLat lat{};
+        fsmh_can::CounterState rx_counter[7]{};
+        fsmh_can::CommandMessages rx{};  ///< the latest of each answer message
     };
     std::vector<SlotState> slots_;
     std::int32_t refresh_ticks_ = 10;
