@@ -249,13 +249,21 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
         fsmh::reset(s.state, model);
         s.sync_ticks = 0;
         s.started = 1U;
-        // Data received just before the case start belongs to the new case.
-        for (RxMessage& rx : s.rx) {
-            if (rx.received != 0U) {
-                rx.last_rx = 0;
+        // Data received just before the case start belongs to the new case. Lockstep ages
+        // count syncs from 0 again, so that data is "received at sync 0". Real time keeps
+        // the clock's receive times: rebasing them to 0 made every message look ancient
+        // and the first step a spurious stale fail-safe (found by the timing campaign).
+        if (config_.mode == EcuMode::lockstep) {
+            for (RxMessage& rx : s.rx) {
+                if (rx.received != 0U) {
+                    rx.last_rx = 0;
+                }
             }
         }
-    } else if ((s.has_tick != 0U) && (sync.Tick != s.last_tick + 1U)) {
+    } else if ((config_.mode == EcuMode::lockstep) && (s.has_tick != 0U) && (sync.Tick != s.last_tick + 1U)) {
+        // Lockstep only: in real time the slot's tick advances with the ECU's cycles
+        // (TickEcho counts +1 per cycle) and syncs are optional, so a sync's Tick need
+        // not follow the previous one and is no sequence error.
         ++counters_.sync_out_of_sequence;
     } else {
         // in sequence

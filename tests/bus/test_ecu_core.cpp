@@ -176,6 +176,71 @@ TEST_CASE("ECU core, real time: early and late frames are counted; a period with
     CHECK((cmd.Faults & fsmh_can::wire_fault::kTimeout) != 0U);
 }
 
+TEST_CASE("ECU core, real time: a case start keeps the receive times (no stale fault on the first step)",
+          "[ecu]") {
+    // Timing campaign finding: CaseStart rebased every message's receive time to 0,
+    // which on the real-time clock made the first step of every case stale.
+    Ecu ecu(fsmh_port::EcuMode::realtime);
+    Sender tx;
+    const std::int64_t ms = 1000000;
+    const std::int64_t t0 = 5000 * ms;  // a CLOCK_MONOTONIC reading well past 0
+    fsmh_can::msg::Command cmd{};
+    (void)ecu.feed(tx.tick(cruising(), 0, true, fsmh::Model::fsm_h), cmd, t0);  // data, then the case-start sync
+    const auto first = ecu.cycle(t0 + 10 * ms);
+    bool found = false;
+    for (const Frame& f : first) {
+        std::uint8_t counter = 0U;
+        std::uint8_t slot = 0U;
+        found = found || fsmh_can::decode(f, cmd, counter, slot) == fsmh_can::DecodeStatus::ok;
+    }
+    REQUIRE(found);
+    CHECK(cmd.Phase != kFault);
+    CHECK((cmd.Faults & fsmh_can::wire_fault::kTimeout) == 0U);
+    CHECK(ecu.core.counters().timeouts == 0U);
+    CHECK(ecu.core.counters().failsafe_steps == 0U);
+    // The ages still count on that clock: 400 ms later TargetPos (3 x 100 ms) is stale.
+    const auto late = ecu.cycle(t0 + 410 * ms);
+    found = false;
+    for (const Frame& f : late) {
+        std::uint8_t counter = 0U;
+        std::uint8_t slot = 0U;
+        found = found || fsmh_can::decode(f, cmd, counter, slot) == fsmh_can::DecodeStatus::ok;
+    }
+    REQUIRE(found);
+    CHECK(cmd.Phase == kFault);
+    CHECK((cmd.Faults & fsmh_can::wire_fault::kTimeout) != 0U);
+}
+
+TEST_CASE("ECU core: sync out of sequence is a lockstep count only", "[ecu]") {
+    const std::int64_t ms = 1000000;
+    SECTION("real time: the tick advances per cycle; syncs after cycles are not out of sequence") {
+        // Timing campaign finding: each cycle advances the slot's tick, so the next
+        // sync (Tick + 1) looked like a jump of 2 and was counted every tick.
+        Ecu ecu(fsmh_port::EcuMode::realtime);
+        Sender tx;
+        fsmh_can::msg::Command cmd{};
+        for (std::uint32_t t = 0U; t < 10U; ++t) {
+            const std::int64_t now = static_cast<std::int64_t>(1000U + 100U * t) * ms;
+            (void)ecu.feed(tx.tick(cruising(), t, t == 0U, fsmh::Model::fsm_h), cmd, now);
+            (void)ecu.cycle(now + 5 * ms);
+        }
+        (void)ecu.feed(tx.tick(cruising(), 40U, false, fsmh::Model::fsm_h), cmd, 2100 * ms);  // a jump, too
+        CHECK(ecu.core.counters().sync_out_of_sequence == 0U);
+        CHECK(ecu.core.counters().steps == 10U);
+    }
+    SECTION("lockstep: a jump of the sync tick is counted once per jump") {
+        Ecu ecu;
+        Sender tx;
+        fsmh_can::msg::Command cmd{};
+        REQUIRE(ecu.feed(tx.tick(cruising(), 0, true, fsmh::Model::fsm_h), cmd));
+        REQUIRE(ecu.feed(tx.tick(cruising(), 1, false, fsmh::Model::fsm_h), cmd));
+        CHECK(ecu.core.counters().sync_out_of_sequence == 0U);
+        REQUIRE(ecu.feed(tx.tick(cruising(), 5, false, fsmh::Model::fsm_h), cmd));
+        REQUIRE(ecu.feed(tx.tick(cruising(), 6, false, fsmh::Model::fsm_h), cmd));
+        CHECK(ecu.core.counters().sync_out_of_sequence == 1U);
+    }
+}
+
 TEST_CASE("ECU core: garbage never crashes it, and it keeps answering", "[ecu]") {
     Ecu ecu;
     Sender tx;

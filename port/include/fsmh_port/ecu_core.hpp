@@ -74,7 +74,7 @@ struct EcuCounters {
     std::uint32_t timeouts;            ///< timeout events: a perception message of a slot became stale
     std::uint32_t failsafe_steps;      ///< steps commanded fail-safe for any reason
     std::uint32_t steps;
-    std::uint32_t sync_out_of_sequence;
+    std::uint32_t sync_out_of_sequence; ///< lockstep: syncs whose Tick is not the slot's previous + 1 (real time: never)
     std::uint32_t overruns;            ///< real time: set by the caller (the loop owns time)
     std::uint32_t status_frames;       ///< FSMH_EcuStatus frames produced
 };
