@@ -105,4 +105,11 @@ bool try_realtime_setup(int priority, std::string& warning) {
     return false;
 }
 
+bool try_batch_scheduling(int& err) noexcept {
+    sched_param sp{};
+    sp.sched_priority = 0;  // the only priority of SCHED_BATCH
+    err = pthread_setschedparam(pthread_self(), SCHED_BATCH, &sp);
+    return err == 0;
+}
+
 }  // namespace fsmh_port

@@ -250,15 +250,38 @@ int main(int argc, char** argv) {
     bool bus_failed = false;
     int status = 0;
 
+    std::uint64_t waits = 0U;
     if (lockstep) {
+        // SCHED_BATCH: a sync burst wakes this loop once, not once per frame (see
+        // fsmh_port::try_batch_scheduling); refused, it only runs slower.
+        int sched_err = 0;
+        if (!fsmh_port::try_batch_scheduling(sched_err) && !quiet) {
+            std::fprintf(stderr, "fsmh-ecu: note: SCHED_BATCH refused (%s): lockstep wakes per frame\n",
+                         std::strerror(sched_err));
+        }
+        // The clock (a system call inside User-Mode Linux) is read only when a wait
+        // brought no frame, and every 256 busy wake-ups for --duration-s: lockstep
+        // steps by syncs, so `now` only serves the exit conditions (the core ignores it).
+        std::int64_t now = start;
+        bool read_clock = true;
+        std::uint32_t busy = 0U;
+        bool rx_since_clock = false;
         // Everything above allocated; the loop below does not (tests/port counts it).
         while (g_stop == 0) {
-            const std::int64_t now = fsmh_port::monotonic_ns();
-            if ((end != 0) && (now >= end)) {
-                break;
-            }
-            if ((idle_exit_s > 0.0) && (now - last_rx) > static_cast<std::int64_t>(idle_exit_s * 1e9)) {
-                break;
+            ++waits;
+            if (read_clock) {
+                now = fsmh_port::monotonic_ns();
+                if (rx_since_clock) {
+                    last_rx = now;
+                    rx_since_clock = false;
+                }
+                busy = 0U;
+                if ((end != 0) && (now >= end)) {
+                    break;
+                }
+                if ((idle_exit_s > 0.0) && (now - last_rx) > static_cast<std::int64_t>(idle_exit_s * 1e9)) {
+                    break;
+                }
             }
             const fsmh_port::BusStatus w = bus.wait_for_ns(100000000);  // wake at least every 100 ms (no clock read)
             if (w == fsmh_port::BusStatus::error) {
@@ -266,9 +289,12 @@ int main(int argc, char** argv) {
                 status = 1;
                 break;
             }
-            if (loop->poll(now, bus_failed) > 0U) {
-                last_rx = now;
+            const bool got = loop->poll(now, bus_failed) > 0U;
+            if (got) {
+                rx_since_clock = true;
+                ++busy;
             }
+            read_clock = !got || (busy >= 256U);
             if (bus_failed) {
                 std::fprintf(stderr, "fsmh-ecu: bus %s failed: %s\n", iface.c_str(), std::strerror(bus.last_error()));
                 status = 1;
@@ -340,6 +366,13 @@ int main(int argc, char** argv) {
     }
     if (!quiet) {
         print_counters(core->counters(), loop->frames_sent());
+        if (!unix_bus) {
+            // Where the time goes inside User-Mode Linux: system calls and wake-ups (README: over-bus speed).
+            std::fprintf(stderr, "fsmh-ecu: bus %s: %llu recvmmsg, %llu sendmmsg, %llu yields, %llu waits\n",
+                         iface.c_str(), static_cast<unsigned long long>(bus.rx_syscall_count()),
+                         static_cast<unsigned long long>(bus.tx_syscall_count()),
+                         static_cast<unsigned long long>(bus.tx_yield_count()), static_cast<unsigned long long>(waits));
+        }
     }
     return status;
 }

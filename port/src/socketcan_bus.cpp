@@ -73,6 +73,7 @@ void SocketCanBus::close() noexcept {
     }
     rx_pos_ = 0U;
     rx_count_ = 0U;
+    rx_drained_ = false;
 }
 
 BusStatus SocketCanBus::fail(int err) noexcept {
@@ -365,6 +366,9 @@ BusStatus SocketCanBus::refill() noexcept {
     }
     int err = 0;
     const BusStatus s = detail::receive_batch(fd_, b.rx_msgs, kRxBatch, rx_count_, err, rx_syscalls_);
+    // A batch shorter than the array emptied the socket queue: the caller's next
+    // "anything more?" is answered without asking the kernel again (see try_receive).
+    rx_drained_ = (s == BusStatus::ok) && (rx_count_ < kRxBatch);
     return (s == BusStatus::error) ? fail(err) : s;
 }
 
@@ -404,6 +408,13 @@ BusStatus SocketCanBus::try_receive(TimedFrame& out) {
             std::memcpy(out.frame.data.data(), cf.data, cf.len);
             out.rx_time_ns = stamp;
             return BusStatus::ok;
+        }
+        if (rx_drained_) {
+            // The last recvmmsg emptied the queue: say so once without a system call
+            // (the next call, or wait_until, asks the kernel). Saves one recvmmsg per
+            // drained burst: the lockstep ECU and the simulator each drain once a tick.
+            rx_drained_ = false;
+            return BusStatus::would_block;
         }
         const BusStatus s = refill();
         if (s != BusStatus::ok) {

@@ -335,6 +335,10 @@ SocketCanTransport::SocketCanTransport(const SimConfig& config, std::size_t slot
     if (!impl_->bus.open(iface.c_str(), filters, 2U, error_)) {
         return;
     }
+    // This thread runs the lockstep exchange: SCHED_BATCH, so the ECU's answers do not
+    // wake it frame by frame (fsmh_port::try_batch_scheduling; refused: just slower).
+    int sched_err = 0;
+    (void)fsmh_port::try_batch_scheduling(sched_err);
     if (!log_path.empty()) {
         (void)impl_->log.open(log_path, error_);
     }
@@ -367,13 +371,22 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
     im.frames.clear();
     im.wire.build(count, active, tick, in, im.frames);
     std::size_t done = 0U;
-    // One clock read per lockstep tick: every clock call is a system call inside User-Mode Linux.
-    const std::int64_t deadline = fsmh_port::monotonic_ns() + 2000000000;  // 2 s for one lockstep answer
+    // The 2 s deadline of one lockstep answer is read from the clock only when it is
+    // needed (a refused send, a second wait): every clock call is a system call inside
+    // User-Mode Linux, and the ordinary tick needs none (sendmmsg, ppoll, recvmmsg).
+    constexpr std::int64_t kAnswerTimeoutNs = 2000000000;
+    std::int64_t deadline = 0;
+    const auto deadline_ns = [&deadline]() {
+        if (deadline == 0) {
+            deadline = fsmh_port::monotonic_ns() + kAnswerTimeoutNs;
+        }
+        return deadline;
+    };
     while (done < im.frames.size()) {
         std::size_t sent = 0U;
         const fsmh_port::BusStatus s = im.bus.send_batch(im.frames.data() + done, im.frames.size() - done, sent);
         done += sent;
-        if (s == fsmh_port::BusStatus::error || (sent == 0U && fsmh_port::monotonic_ns() > deadline)) {
+        if (s == fsmh_port::BusStatus::error || (sent == 0U && fsmh_port::monotonic_ns() > deadline_ns())) {
             error_ = "cannot send on " + im.iface + ": " + std::strerror(im.bus.last_error());
             return false;
         }
@@ -384,14 +397,23 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
             (void)im.log.write(t_us, im.iface.c_str(), f);
         }
     }
+    const char* no_answer = "no answer from fsmh-ecu on %s within 2 s (is it running with --lockstep?)";
     bool waited = false;
     while (!im.wire.complete(count, active)) {
         if (!waited) {
             // Block first: the ECU cannot have answered before it ran (each system
-            // call is expensive inside User-Mode Linux).
+            // call is expensive inside User-Mode Linux); no clock read for this wait.
             waited = true;
-            if (im.bus.wait_until(deadline) == fsmh_port::BusStatus::error) {
+            const fsmh_port::BusStatus w =
+                (deadline == 0) ? im.bus.wait_for_ns(kAnswerTimeoutNs) : im.bus.wait_until(deadline);
+            if (w == fsmh_port::BusStatus::error) {
                 error_ = "cannot receive on " + im.iface + ": " + std::strerror(im.bus.last_error());
+                return false;
+            }
+            if (w == fsmh_port::BusStatus::timeout) {
+                char text[160];
+                (void)std::snprintf(text, sizeof(text), no_answer, im.iface.c_str());
+                error_ = text;
                 return false;
             }
         }
@@ -410,9 +432,11 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
             error_ = "cannot receive on " + im.iface + ": " + std::strerror(im.bus.last_error());
             return false;
         }
-        if (fsmh_port::monotonic_ns() > deadline ||
-            im.bus.wait_until(deadline) == fsmh_port::BusStatus::error) {
-            error_ = "no answer from fsmh-ecu on " + im.iface + " within 2 s (is it running with --lockstep?)";
+        if (fsmh_port::monotonic_ns() > deadline_ns() ||
+            im.bus.wait_until(deadline_ns()) == fsmh_port::BusStatus::error) {
+            char text[160];
+            (void)std::snprintf(text, sizeof(text), no_answer, im.iface.c_str());
+            error_ = text;
             return false;
         }
     }

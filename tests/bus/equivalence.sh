@@ -162,7 +162,7 @@ print("trace cases:", len(picked[:21]))
 PY
 
 # 5. Full traces of those cases, byte-identical across the three transports
-#    (socketcan: a fresh fsmh-ecu per case, all inside one User-Mode Linux).
+#    (socketcan: a fresh fsmh-ecu per case, two User-Mode Linux side by side).
 mkdir -p "$work/traces"
 while read -r ego cut dist lat model; do
   for t in codec loopback; do
@@ -170,7 +170,11 @@ while read -r ego cut dist lat model; do
       --trace "$work/traces/${t}_${model}_${ego}_${cut}_${dist}.csv" >/dev/null || fail "trace $t"
   done
 done <"$work/trace_cases.txt"
-cat >"$work/run_traces.sh" <<RUN
+# Two User-Mode Linux instances side by side, half of the cases each (as the sweeps above).
+awk 'NR % 2 == 1' "$work/trace_cases.txt" >"$work/trace_cases_A.txt"
+awk 'NR % 2 == 0' "$work/trace_cases.txt" >"$work/trace_cases_B.txt"
+for h in A B; do
+  cat >"$work/run_traces_$h.sh" <<RUN
 #!/bin/sh
 while read -r ego cut dist lat model; do
   "$ecu" --bus vcan0 --lockstep --idle-exit-s 5 --quiet &
@@ -179,10 +183,19 @@ while read -r ego cut dist lat model; do
   "$sim" case --ego "\$ego" --cutin "\$cut" --dist "\$dist" --lat "\$lat" --model "\$model" --transport socketcan \
     --bus vcan0 --trace "$work/traces/socketcan_\${model}_\${ego}_\${cut}_\${dist}.csv" >/dev/null || exit 1
   kill \$e; wait \$e
-done <"$work/trace_cases.txt"
+done <"$work/trace_cases_$h.txt"
 RUN
-chmod +x "$work/run_traces.sh"
-"$with_vcan" "$work/run_traces.sh" >"$work/uml_traces.out" 2>&1 || { cat "$work/uml_traces.out"; fail "socketcan traces"; }
+  chmod +x "$work/run_traces_$h.sh"
+done
+"$with_vcan" "$work/run_traces_A.sh" >"$work/uml_traces_A.out" 2>&1 &
+pa=$!
+"$with_vcan" "$work/run_traces_B.sh" >"$work/uml_traces_B.out" 2>&1 &
+pb=$!
+wait $pa; ra=$?
+wait $pb; rb=$?
+[ "$ra" -eq 0 ] || { cat "$work/uml_traces_A.out"; fail "socketcan traces (A)"; }
+[ "$rb" -eq 0 ] || { cat "$work/uml_traces_B.out"; fail "socketcan traces (B)"; }
+t_tr=$(date +%s)
 n=0
 for f in "$work"/traces/codec_*.csv; do
   base=${f##*/codec_}
@@ -192,4 +205,4 @@ for f in "$work"/traces/codec_*.csv; do
 done
 [ "$n" -ge 20 ] || fail "only $n traces compared"
 echo "traces: $n full traces byte-identical across codec, loopback, socketcan"
-echo "timing: socketcan sweeps $((t_sc - t0)) s (two User-Mode Linux instances side by side), total $(($(date +%s) - t0)) s"
+echo "timing: socketcan sweeps $((t_sc - t0)) s, traces $((t_tr - t_sc)) s (each two User-Mode Linux instances side by side), total $(($(date +%s) - t0)) s"

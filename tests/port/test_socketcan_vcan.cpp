@@ -428,6 +428,38 @@ TEST_CASE("socketcan: a burst of 2000 frames via send_batch arrives complete and
     }
 }
 
+TEST_CASE("socketcan: a short receive batch answers the next empty-ring call without a system call",
+          "[vcan][socketcan]") {
+    SocketCanBus a;
+    SocketCanBus b;
+    open_or_fail(a);
+    open_or_fail(b);
+    std::vector<fsmh_can::Frame> frames;
+    for (std::uint32_t k = 0U; k < 3U; ++k) {
+        frames.push_back(make_frame(0x120U + k, 8U, k));
+    }
+    std::size_t sent = 0U;
+    REQUIRE(a.send_batch(frames.data(), frames.size(), sent) == BusStatus::ok);
+    REQUIRE(sent == 3U);
+    fsmh_port::TimedFrame tf{};
+    std::size_t n = 0U;
+    while ((n < 3U) && (receive_within(b, tf, 2000) == BusStatus::ok)) {
+        CHECK(same(tf.frame, frames[n]));
+        ++n;
+    }
+    REQUIRE(n == 3U);
+    // Whatever batches the kernel handed over, the last one was short (3 < kRxBatch):
+    const std::uint64_t calls = b.rx_syscall_count();
+    CHECK(b.try_receive(tf) == BusStatus::would_block);  // no recvmmsg
+    CHECK(b.rx_syscall_count() == calls);
+    CHECK(b.try_receive(tf) == BusStatus::would_block);  // this one asks the kernel
+    CHECK(b.rx_syscall_count() == calls + 1U);
+    // A frame arriving after the drain is received by the next call.
+    REQUIRE(a.send(frames[0]) == BusStatus::ok);
+    REQUIRE(receive_within(b, tf, 2000) == BusStatus::ok);
+    CHECK(same(tf.frame, frames[0]));
+}
+
 TEST_CASE("socketcan: send_batch stops at an invalid frame and says how many were sent", "[vcan][socketcan]") {
     SocketCanBus a;
     SocketCanBus b;
@@ -437,7 +469,7 @@ TEST_CASE("socketcan: send_batch stops at an invalid frame and says how many wer
     for (std::uint32_t k = 0U; k < 150U; ++k) {
         frames.push_back(make_frame(0x400U + (k % 16U), 1U, k));
     }
-    frames[130].id = 0x800U;  // beyond kTxBatch (64): in the third chunk
+    frames[130].id = 0x800U;  // beyond kTxBatch (128): in the second chunk
     std::size_t sent = 0U;
     CHECK(a.send_batch(frames.data(), frames.size(), sent) == BusStatus::error);
     CHECK(sent == 130U);

@@ -41,4 +41,15 @@ int sleep_for_ns(std::int64_t duration_ns) noexcept;
 /// normal scheduling"). On success `warning` is cleared.
 bool try_realtime_setup(int priority, std::string& warning);
 
+/// Switch the calling thread to SCHED_BATCH (no privilege needed): a thread
+/// woken by a frame then does not preempt the sender, which keeps the CPU until
+/// it blocks. For the two ends of a lockstep exchange (fsmh-ecu --lockstep, the
+/// simulator's socketcan transport) that turns "one wake-up, one context switch
+/// and one recvmmsg per frame" (sendmmsg yields to the woken reader after every
+/// message) into one of each per tick and side: inside User-Mode Linux, where
+/// every switch and system call costs ~0.1-0.3 ms, the over-vcan equivalence
+/// runs several times faster (README: over-bus speed). Results do not depend on
+/// it (lockstep). Returns false, with the error number in `err`, when refused.
+bool try_batch_scheduling(int& err) noexcept;
+
 }  // namespace fsmh_port

@@ -38,7 +38,10 @@
 //  - try_receive(): pops from an internal ring of kRxBatch frames refilled by
 //                   one recvmmsg() when empty, so a burst costs one system call
 //                   per kRxBatch frames (inside User-Mode Linux each system
-//                   call, clock_gettime included, costs ~65-190 us measured).
+//                   call, clock_gettime included, costs ~65-190 us measured);
+//                   a batch shorter than kRxBatch emptied the queue, so the
+//                   call that finds the ring empty after it answers would_block
+//                   without a system call (once; the next call asks the kernel).
 //  - wait_until():  returns ok at once if the ring holds a frame, else one
 //                   clock_gettime + one ppoll() with the time left to the
 //                   CLOCK_MONOTONIC deadline (restarted after EINTR);
@@ -69,7 +72,7 @@ public:
     };
 
     static constexpr std::size_t kRxBatch = 256U;  ///< frames per recvmmsg()
-    static constexpr std::size_t kTxBatch = 64U;   ///< frames per sendmmsg()
+    static constexpr std::size_t kTxBatch = 128U;  ///< frames per sendmmsg() (16 slots x 5 perception frames + syncs fit in one)
     static constexpr std::size_t kMaxFilters = 512U;  ///< CAN_RAW_FILTER_MAX
     static constexpr int kWantedBufferBytes = 4 * 1024 * 1024;
     static constexpr std::int64_t kDefaultSendRetryBudgetNs = 50000000;  ///< 50 ms
@@ -153,6 +156,7 @@ private:
     std::unique_ptr<Buffers> buf_;
     std::size_t rx_pos_{0U};
     std::size_t rx_count_{0U};
+    bool rx_drained_{false};  ///< the last refill was short: the next empty-ring call says would_block
     std::uint32_t kernel_drops_{0U};
     std::uint64_t rejected_{0U};
     std::uint64_t tx_retries_{0U};
