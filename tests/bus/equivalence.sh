@@ -179,7 +179,11 @@ for h in A B; do
 while read -r ego cut dist lat model; do
   "$ecu" --bus vcan0 --lockstep --idle-exit-s 5 --quiet &
   e=\$!
-  sleep 0.5
+  # Wait until its socket is bound (its CAN_RAW filter appears; a fixed 0.5 s was too short with two
+  # UML instances on a loaded host: frames sent before that are lost), at most 10 s.
+  n=0
+  sleep 0.1
+  while ! grep -q ' raw\$' /proc/net/can/rcvlist_fil 2>/dev/null && [ \$n -lt 200 ]; do n=\$((n + 1)); sleep 0.05; done
   "$sim" case --ego "\$ego" --cutin "\$cut" --dist "\$dist" --lat "\$lat" --model "\$model" --transport socketcan \
     --bus vcan0 --trace "$work/traces/socketcan_\${model}_\${ego}_\${cut}_\${dist}.csv" >/dev/null || exit 1
   kill \$e; wait \$e
