@@ -139,28 +139,32 @@ bool SimWire::on_frame(const fsmh_can::Frame& frame, std::string& error) {
     int rx_index = -1;
     switch (kind) {
         case fsmh_can::MessageKind::ExplainPfs:
-            st = fsmh_can::decode(frame, s.pfs, counter, decoded_slot);
+            st = fsmh_can::decode(frame, s.rx.pfs, counter, decoded_slot);
             rx_index = 0;
             break;
         case fsmh_can::MessageKind::ExplainCfs:
-            st = fsmh_can::decode(frame, s.cfs, counter, decoded_slot);
+            st = fsmh_can::decode(frame, s.rx.cfs, counter, decoded_slot);
             rx_index = 1;
             break;
         case fsmh_can::MessageKind::ExplainPfsLc:
-            st = fsmh_can::decode(frame, s.pfs_lc, counter, decoded_slot);
+            st = fsmh_can::decode(frame, s.rx.pfs_lc, counter, decoded_slot);
             rx_index = 2;
             break;
         case fsmh_can::MessageKind::ExplainCfsLc:
-            st = fsmh_can::decode(frame, s.cfs_lc, counter, decoded_slot);
+            st = fsmh_can::decode(frame, s.rx.cfs_lc, counter, decoded_slot);
             rx_index = 3;
             break;
         case fsmh_can::MessageKind::ExplainLat:
-            st = fsmh_can::decode(frame, s.lat, counter, decoded_slot);
+            st = fsmh_can::decode(frame, s.rx.lat, counter, decoded_slot);
             rx_index = 4;
             break;
-        case fsmh_can::MessageKind::Command:
-            st = fsmh_can::decode(frame, s.command, counter, decoded_slot);
+        case fsmh_can::MessageKind::ExplainRule:
+            st = fsmh_can::decode(frame, s.rx.rule, counter, decoded_slot);
             rx_index = 5;
+            break;
+        case fsmh_can::MessageKind::Command:
+            st = fsmh_can::decode(frame, s.rx.command, counter, decoded_slot);
+            rx_index = 6;
             break;
         default:
             return true;  // our own direction echoed by another node: ignore
@@ -176,8 +180,8 @@ bool SimWire::on_frame(const fsmh_can::Frame& frame, std::string& error) {
         return false;
     }
     if (kind == fsmh_can::MessageKind::Command) {
-        if (s.command.TickEcho != (s.expected_tick & 31U)) {
-            error = "ECU answered tick " + std::to_string(s.command.TickEcho) + " (mod 32) for slot " +
+        if (s.rx.command.TickEcho != (s.expected_tick & 31U)) {
+            error = "ECU answered tick " + std::to_string(s.rx.command.TickEcho) + " (mod 32) for slot " +
                     std::to_string(slot) + ", expected " + std::to_string(s.expected_tick & 31U);
             return false;
         }
@@ -197,7 +201,7 @@ bool SimWire::complete(std::size_t count, const std::uint8_t* active) const {
 
 fsmh::Command SimWire::command(std::size_t slot) const {
     const SlotState& s = slots_[slot];
-    return fsmh_can::command_from_messages(s.command, s.pfs, s.cfs, s.pfs_lc, s.cfs_lc, s.lat);
+    return fsmh_can::command_from_messages(s.rx);
 }
 
 // --------------------------------------------------------------- loopback --
@@ -331,6 +335,10 @@ SocketCanTransport::SocketCanTransport(const SimConfig& config, std::size_t slot
     if (!impl_->bus.open(iface.c_str(), filters, 2U, error_)) {
         return;
     }
+    // This thread runs the lockstep exchange: SCHED_BATCH, so the ECU's answers do not
+    // wake it frame by frame (fsmh_port::try_batch_scheduling; refused: just slower).
+    int sched_err = 0;
+    (void)fsmh_port::try_batch_scheduling(sched_err);
     if (!log_path.empty()) {
         (void)impl_->log.open(log_path, error_);
     }
@@ -363,13 +371,22 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
     im.frames.clear();
     im.wire.build(count, active, tick, in, im.frames);
     std::size_t done = 0U;
-    // One clock read per lockstep tick: every clock call is a system call inside User-Mode Linux.
-    const std::int64_t deadline = fsmh_port::monotonic_ns() + 2000000000;  // 2 s for one lockstep answer
+    // The 2 s deadline of one lockstep answer is read from the clock only when it is
+    // needed (a refused send, a second wait): every clock call is a system call inside
+    // User-Mode Linux, and the ordinary tick needs none (sendmmsg, ppoll, recvmmsg).
+    constexpr std::int64_t kAnswerTimeoutNs = 2000000000;
+    std::int64_t deadline = 0;
+    const auto deadline_ns = [&deadline]() {
+        if (deadline == 0) {
+            deadline = fsmh_port::monotonic_ns() + kAnswerTimeoutNs;
+        }
+        return deadline;
+    };
     while (done < im.frames.size()) {
         std::size_t sent = 0U;
         const fsmh_port::BusStatus s = im.bus.send_batch(im.frames.data() + done, im.frames.size() - done, sent);
         done += sent;
-        if (s == fsmh_port::BusStatus::error || (sent == 0U && fsmh_port::monotonic_ns() > deadline)) {
+        if (s == fsmh_port::BusStatus::error || (sent == 0U && fsmh_port::monotonic_ns() > deadline_ns())) {
             error_ = "cannot send on " + im.iface + ": " + std::strerror(im.bus.last_error());
             return false;
         }
@@ -380,14 +397,23 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
             (void)im.log.write(t_us, im.iface.c_str(), f);
         }
     }
+    const char* no_answer = "no answer from fsmh-ecu on %s within 2 s (is it running with --lockstep?)";
     bool waited = false;
     while (!im.wire.complete(count, active)) {
         if (!waited) {
             // Block first: the ECU cannot have answered before it ran (each system
-            // call is expensive inside User-Mode Linux).
+            // call is expensive inside User-Mode Linux); no clock read for this wait.
             waited = true;
-            if (im.bus.wait_until(deadline) == fsmh_port::BusStatus::error) {
+            const fsmh_port::BusStatus w =
+                (deadline == 0) ? im.bus.wait_for_ns(kAnswerTimeoutNs) : im.bus.wait_until(deadline);
+            if (w == fsmh_port::BusStatus::error) {
                 error_ = "cannot receive on " + im.iface + ": " + std::strerror(im.bus.last_error());
+                return false;
+            }
+            if (w == fsmh_port::BusStatus::timeout) {
+                char text[160];
+                (void)std::snprintf(text, sizeof(text), no_answer, im.iface.c_str());
+                error_ = text;
                 return false;
             }
         }
@@ -406,9 +432,11 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
             error_ = "cannot receive on " + im.iface + ": " + std::strerror(im.bus.last_error());
             return false;
         }
-        if (fsmh_port::monotonic_ns() > deadline ||
-            im.bus.wait_until(deadline) == fsmh_port::BusStatus::error) {
-            error_ = "no answer from fsmh-ecu on " + im.iface + " within 2 s (is it running with --lockstep?)";
+        if (fsmh_port::monotonic_ns() > deadline_ns() ||
+            im.bus.wait_until(deadline_ns()) == fsmh_port::BusStatus::error) {
+            char text[160];
+            (void)std::snprintf(text, sizeof(text), no_answer, im.iface.c_str());
+            error_ = text;
             return false;
         }
     }

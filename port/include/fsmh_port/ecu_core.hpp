@@ -43,8 +43,9 @@
 namespace fsmh_port {
 
 constexpr std::size_t kMaxSlots = fsmh_can::kMaxSlots;
-/// Frames one step of one slot can produce: command, 4 metric explanations, lateral explanation.
-constexpr std::size_t kMaxTxPerStep = 6U;
+/// Frames one step of one slot can produce: 4 metric explanations, the lateral and the rule
+/// explanation, the command (in this order).
+constexpr std::size_t kMaxTxPerStep = 7U;
 /// Upper bound of frames one on_frame()/on_cycle() call can append (all slots + status).
 constexpr std::size_t kMaxTxPerCall = kMaxSlots * kMaxTxPerStep + 1U;
 
@@ -73,7 +74,7 @@ struct EcuCounters {
     std::uint32_t timeouts;            ///< timeout events: a perception message of a slot became stale
     std::uint32_t failsafe_steps;      ///< steps commanded fail-safe for any reason
     std::uint32_t steps;
-    std::uint32_t sync_out_of_sequence;
+    std::uint32_t sync_out_of_sequence; ///< lockstep: syncs whose Tick is not the slot's previous + 1 (real time: never)
     std::uint32_t overruns;            ///< real time: set by the caller (the loop owns time)
     std::uint32_t status_frames;       ///< FSMH_EcuStatus frames produced
 };
