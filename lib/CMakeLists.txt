@@ -5,6 +5,7 @@ add_library(fsmh_lib STATIC
   src/kinematics.cpp
   src/metrics.cpp
   src/controllers.cpp
+  src/lateral_command.cpp
   src/reference_models.cpp)
 add_library(fsmh::lib ALIAS fsmh_lib)
 target_include_directories(fsmh_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -2,6 +2,7 @@
 #include "fsmh/controllers.hpp"
 
 #include "fsmh/kinematics.hpp"
+#include "lateral_command.hpp"
 #include "step_common.hpp"
 
 namespace fsmh {
@@ -93,8 +94,12 @@ struct LateralView {
     std::int8_t escape_sign;   ///< +1 left, -1 right
     real_t speed_escape_mps;   ///< ego lateral speed in the escape direction
     real_t remaining_m;        ///< D_rem
+    real_t to_target_m;        ///< dy_clear - y_escape: D_rem without the clip at 0 (negative past the target)
     bool blocked;              ///< the escape side is not free (lane flag or an object in the corridor)
 };
+
+/// +1 or -1: the escape direction of a side.
+real_t side_sign(std::int8_t side) noexcept { return (side > 0) ? R(1.0) : R(-1.0); }
 
 /// Escape away from an object's side (docs/models.md [decision]); latched at the trigger.
 std::int8_t side_away_from(const Params& p, const Object& o) noexcept {
@@ -113,7 +118,8 @@ LateralView view_for_side(const Params& p, const Perception& in, std::int8_t sid
     const real_t sign = (side > 0) ? R(1.0) : R(-1.0);
     const real_t y_escape = in.ego_lat_pos_m * sign;
     v.speed_escape_mps = in.ego_lat_speed_mps * sign;
-    v.remaining_m = max_r(R(0.0), p.lat_clearance_m - y_escape);
+    v.to_target_m = p.lat_clearance_m - y_escape;
+    v.remaining_m = max_r(R(0.0), v.to_target_m);
     return v;
 }
 
@@ -211,9 +217,11 @@ LateralPick pick_lateral(const Setup& s, const Perception& in, std::int8_t latch
 
 /// The explanation's lateral fields from a pick, with the completion branch while steering.
 /// The negative (completion) branch takes precedence (docs/models.md FSM-LC); once a
-/// latched completion is under way it is the CFS-LC reported, whatever its value.
-void lateral_metrics(const Params& p, const LateralPick& pick, std::uint8_t steering, std::uint8_t blocking,
-                     Explanation& why) noexcept {
+/// latched completion is under way it is the CFS-LC reported, whatever its value. The
+/// stopping distances start from the lateral acceleration `accel_escape_mps2` (the
+/// jerk-limited command's, in the escape direction; 0 with the step command).
+void lateral_metrics(const Params& p, const LateralPick& pick, std::uint8_t steering, real_t accel_escape_mps2,
+                     std::uint8_t blocking, Explanation& why) noexcept {
     const LateralView& lat = pick.view;
     why.lat_remaining_m = lat.remaining_m;
     why.escape_sign = lat.escape_sign;
@@ -224,9 +232,18 @@ void lateral_metrics(const Params& p, const LateralPick& pick, std::uint8_t stee
     why.pfs_lc = pick.pfs_lc;
     why.cfs_lc = pick.cfs_lc;
     if (steering != kSteerNone) {
-        why.lat_stop_comf_m = lateral_stop_distance_m(lat.speed_escape_mps, p.a_y_comf_mps2, p.lat_jerk_mps3);
-        why.lat_stop_evasive_m = lateral_stop_distance_m(lat.speed_escape_mps, p.a_y_evasive_mps2, p.lat_jerk_mps3);
-        const Metric completion = cfs_lc_completion_metric(p, lat.remaining_m, lat.speed_escape_mps);
+        const Metric completion =
+            cfs_lc_completion_metric(p, lat.remaining_m, lat.speed_escape_mps, accel_escape_mps2);
+        if (lat.speed_escape_mps > R(0.0)) {
+            // The completion metric's band is the two stopping distances (fuzzy_metric keeps them as given).
+            why.lat_stop_comf_m = completion.safe_dist_m;
+            why.lat_stop_evasive_m = completion.unsafe_dist_m;
+        } else {
+            why.lat_stop_comf_m = lateral_stop_distance_from_accel_m(lat.speed_escape_mps, accel_escape_mps2,
+                                                                     p.a_y_comf_mps2, p.lat_jerk_mps3);
+            why.lat_stop_evasive_m = lateral_stop_distance_from_accel_m(lat.speed_escape_mps, accel_escape_mps2,
+                                                                        p.a_y_evasive_mps2, p.lat_jerk_mps3);
+        }
         if (completion_latched(p, steering)) {
             why.cfs_lc = completion;
             why.cfs_lc.branch = Branch::completion;
@@ -326,6 +343,12 @@ struct LateralTick {
     std::uint8_t blocking;
 };
 
+/// The jerk-limited command's acceleration in the escape direction of `side`.
+template <typename LateralState>
+real_t accel_escape(const LateralState& state, std::int8_t side) noexcept {
+    return state.lat_accel_mps2 * side_sign(side);
+}
+
 /// The lateral view of the state's latched side (or none), its feasibility, and the explanation's
 /// lateral fields.
 template <typename LateralState>
@@ -334,7 +357,8 @@ LateralTick lateral_tick_view(const Setup& s, const Perception& in, bool with_pf
     LateralTick t{};
     t.pick = pick_lateral(s, in, state.escape_sign, with_pfs_lc);
     t.pick.view.blocked = !side_free(s.params, in, t.pick.view.escape_sign, t.pick.object, false, t.blocking);
-    lateral_metrics(s.params, t.pick, state.steering, t.blocking, c.why);
+    lateral_metrics(s.params, t.pick, state.steering, accel_escape(state, t.pick.view.escape_sign), t.blocking,
+                    c.why);
     return t;
 }
 
@@ -348,8 +372,11 @@ LateralTick begin_lateral_tick(const Setup& s, const Perception& in, bool with_p
                                Command& c) noexcept {
     if (completion_latched(s.params, state.steering)) {
         const LateralView latched = view_for_side(s.params, in, state.escape_sign);
-        if (latched.speed_escape_mps <= s.params.lat_stop_speed_mps) {
+        // The jerk-limited stop is over once its acceleration is back to 0 too (it reaches 0 with v_y).
+        const bool accel_done = (s.params.lat_jerk_limited == 0U) || !nonzero(state.lat_accel_mps2);
+        if ((latched.speed_escape_mps <= s.params.lat_stop_speed_mps) && accel_done) {
             state.steering = kSteerNone;  // the latched completion has brought v_y back to (almost) 0
+            state.lat_accel_mps2 = R(0.0);
         }
     }
     const LateralTick t = lateral_tick_view(s, in, with_pfs_lc, state, c);
@@ -386,6 +413,28 @@ real_t escape_demand(const Params& p, const Explanation& why, real_t pfs_lc_valu
     return R(0.0);
 }
 
+/// The jerk-limited command of a tick (docs/models.md "Jerk-limited lateral command"), in the
+/// escape direction: 0 with no manoeuvre under way; the escape's tick towards eq. 6's
+/// (positive) demand, which may start the completion within the tick; or the completion's stop.
+/// Keeps the profile's acceleration at the end of the tick in the state.
+template <typename LateralState>
+real_t jerk_limited_command(const Params& p, const LateralView& lat, LateralState& state, real_t demand) noexcept {
+    if (state.steering == kSteerNone) {
+        state.lat_accel_mps2 = R(0.0);
+        return R(0.0);
+    }
+    const real_t accel = accel_escape(state, lat.escape_sign);
+    const detail::JerkLimitedTick tick =
+        (state.steering == kSteerCompleting)
+            ? detail::stop_tick(p, lat.speed_escape_mps, lat.to_target_m, accel)
+            : detail::escape_tick(p, lat.speed_escape_mps, lat.to_target_m, accel, max_r(demand, R(0.0)));
+    if (tick.completing) {
+        state.steering = kSteerCompleting;
+    }
+    state.lat_accel_mps2 = tick.accel_end_mps2 * side_sign(lat.escape_sign);
+    return tick.mean_mps2;
+}
+
 /// The steering of a reacting tick, shared by FSM-LC and FSM-H: update the
 /// steering sub-state, start a manoeuvre when the demand is positive and the
 /// escape side is free, and return the lateral demand in the escape direction
@@ -397,12 +446,21 @@ real_t escape_demand(const Params& p, const Explanation& why, real_t pfs_lc_valu
 /// When the latched side is not free and the other side is, and a manoeuvre
 /// would start there, the side changes to it [decision, docs/models.md "Escape
 /// feasibility"]; the threat counts in the other side's corridor.
+/// With the jerk-limited command (Params::lat_jerk_limited) the demand of a manoeuvre under
+/// way becomes the tick's mean of its jerk-limited profile (jerk_limited_command()), and the
+/// completion starts where that profile's stop must begin, not on CFS-LC's completion branch.
 template <typename LateralState>
 real_t steer_escape(const Setup& s, const Perception& in, bool with_pfs_lc, LateralState& state, LateralTick& t,
                     Command& c) noexcept {
     const Params& p = s.params;
-    update_steering(p, c.why, t.pick.view, state.steering);
-    real_t a_escape = escape_demand(p, c.why, with_pfs_lc ? c.why.pfs_lc.value : R(0.0), t.pick.view, state.steering);
+    const bool jerk_limited = (p.lat_jerk_limited != 0U);
+    if (!jerk_limited) {
+        update_steering(p, c.why, t.pick.view, state.steering);
+    }
+    real_t a_escape = R(0.0);
+    if (!jerk_limited || (state.steering != kSteerCompleting)) {
+        a_escape = escape_demand(p, c.why, with_pfs_lc ? c.why.pfs_lc.value : R(0.0), t.pick.view, state.steering);
+    }
     // The other side is tried only when the blocked side would start a manoeuvre if it were free.
     const std::uint8_t other_lane_free = (t.pick.view.escape_sign > 0) ? in.right_lane_free : in.left_lane_free;
     const bool wanted = (state.steering == kSteerNone) && t.pick.view.blocked && (other_lane_free != 0U) &&
@@ -415,7 +473,7 @@ real_t steer_escape(const Setup& s, const Perception& in, bool with_pfs_lc, Late
         alt.pick.view.blocked = !side_free(p, in, other, alt.pick.object, true, alt.blocking);
         if (!alt.pick.view.blocked) {
             Explanation why_alt = c.why;
-            lateral_metrics(p, alt.pick, state.steering, alt.blocking, why_alt);
+            lateral_metrics(p, alt.pick, state.steering, accel_escape(state, other), alt.blocking, why_alt);
             const real_t a_alt = escape_demand(p, why_alt, with_pfs_lc ? why_alt.pfs_lc.value : R(0.0), alt.pick.view,
                                                state.steering);
             if (a_alt > R(0.0)) {
@@ -431,6 +489,9 @@ real_t steer_escape(const Setup& s, const Perception& in, bool with_pfs_lc, Late
     }
     if ((state.steering == kSteerNone) && (p.lat_completion_latched != 0U)) {
         a_escape = R(0.0);  // no manoeuvre under way: no lateral command
+    }
+    if (jerk_limited) {
+        a_escape = jerk_limited_command(p, t.pick.view, state, a_escape);
     }
     return a_escape;
 }

@@ -106,12 +106,15 @@ Metric cfs_lc_positive_metric(const Params& p, real_t ego_speed_mps, real_t lead
     return fuzzy_metric(gap_m, safe, unsafe);
 }
 
-Metric cfs_lc_completion_metric(const Params& p, real_t lat_remaining_m, real_t lat_speed_escape_mps) noexcept {
+Metric cfs_lc_completion_metric(const Params& p, real_t lat_remaining_m, real_t lat_speed_escape_mps,
+                                real_t lat_accel_escape_mps2) noexcept {
     if (!(lat_speed_escape_mps > R(0.0))) {
         return zero_metric(Branch::not_closing, lat_remaining_m);
     }
-    const real_t stop_comf = lateral_stop_distance_m(lat_speed_escape_mps, p.a_y_comf_mps2, p.lat_jerk_mps3);
-    const real_t stop_ev = lateral_stop_distance_m(lat_speed_escape_mps, p.a_y_evasive_mps2, p.lat_jerk_mps3);
+    const real_t stop_comf = lateral_stop_distance_from_accel_m(lat_speed_escape_mps, lat_accel_escape_mps2,
+                                                                p.a_y_comf_mps2, p.lat_jerk_mps3);
+    const real_t stop_ev = lateral_stop_distance_from_accel_m(lat_speed_escape_mps, lat_accel_escape_mps2,
+                                                              p.a_y_evasive_mps2, p.lat_jerk_mps3);
     Metric m = fuzzy_metric(lat_remaining_m, stop_comf, stop_ev);
     m.value = -m.value;
     if (m.value < R(0.0)) {

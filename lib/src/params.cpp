@@ -19,6 +19,9 @@ Params params_paper() noexcept {
     Params p = params_jrc();
     // docs/reference-simulation.md "the `paper` preset": b_max = 0.774 g in the reaction demand only.
     p.fsm_demand_b_max_mps2 = R(0.774 * 9.81);
+    // docs/models.md "Jerk-limited lateral command": the paper's crash table is reproduced with eq. 6's
+    // a_y commanded at once (the jerk-limited command roughly doubles FSM-LC's and FSM-H's crashes).
+    p.lat_jerk_limited = 0U;
     return p;
 }
 
@@ -116,6 +119,9 @@ ValidationResult validate(const Params& p) noexcept {
     if (p.lat_completion_latched > 1U) {
         return {Status::out_of_range, "lat_completion_latched"};
     }
+    if (p.lat_jerk_limited > 1U) {
+        return {Status::out_of_range, "lat_jerk_limited"};
+    }
     if ((p.escape_side_if_centred != 1) && (p.escape_side_if_centred != -1)) {
         return {Status::out_of_range, "escape_side_if_centred"};
     }
@@ -130,6 +136,11 @@ ValidationResult validate(const Params& p) noexcept {
     }
     if (!(p.a_y_comf_mps2 < p.a_y_evasive_mps2)) {
         return {Status::inconsistent, "a_y_comf_mps2"};
+    }
+    if ((p.lat_jerk_limited != 0U) && (p.lat_completion_latched == 0U)) {
+        // The jerk-limited command plans the latched completion's stop; the re-evaluated eq. 6
+        // is the step command of fsmh before issue 13 (docs/models.md "Completion").
+        return {Status::inconsistent, "lat_jerk_limited"};
     }
     if (delay_to_ticks(p.tau_s, p.dt_s, p.tau_counting) < 0) {
         return {Status::too_many_ticks, "tau_s"};

@@ -194,7 +194,7 @@ TEST_CASE("preparing parameters and the pure functions allocate nothing", "[allo
             const fsmh::Metric m2 = fsmh::cfs_metric(setup.params, a, b, fsmh::R(-2.0), g);
             const fsmh::Metric m3 = fsmh::pfs_lc_metric(setup, a, b, g);
             const fsmh::Metric m4 = fsmh::cfs_lc_positive_metric(setup.params, a, b, g, fsmh::R(1.5), fsmh::R(0.5));
-            const fsmh::Metric m5 = fsmh::cfs_lc_completion_metric(setup.params, fsmh::R(0.4), fsmh::R(1.0));
+            const fsmh::Metric m5 = fsmh::cfs_lc_completion_metric(setup.params, fsmh::R(0.4), fsmh::R(1.0), fsmh::R(2.0));
             const fsmh::Perception in = fsmh_test::cut_in_perception(static_cast<double>(a), static_cast<double>(b),
                                                                      static_cast<double>(g), 1.0, -0.5);
             const fsmh::RuleCheck k1 = fsmh::cc_driver_check(setup.params, in);
@@ -208,7 +208,12 @@ TEST_CASE("preparing parameters and the pure functions allocate nothing", "[allo
             sink = fsmh_test::fnv1a(d, sink);
             const fsmh::real_t t = fsmh::lane_change_time_s(fsmh::R(3.5), fsmh::R(3.0), fsmh::R(10.0)) +
                                    fsmh::time_to_cover_s(a, b, fsmh::R(5.0), fsmh::R(10.0)) +
-                                   fsmh::lateral_stop_distance_m(b, fsmh::R(3.0), fsmh::R(10.0));
+                                   fsmh::lateral_stop_distance_m(b, fsmh::R(3.0), fsmh::R(10.0)) +
+                                   fsmh::lateral_stop_distance_from_accel_m(b, fsmh::R(2.0), fsmh::R(3.0), fsmh::R(10.0));
+            const fsmh::LateralProfile stop = fsmh::lateral_stop_profile(b, fsmh::R(2.0), g, fsmh::R(5.0), fsmh::R(10.0));
+            const fsmh::LateralProfile ramp = fsmh::lateral_ramp_profile(fsmh::R(1.0), a, fsmh::R(10.0));
+            sink = fsmh_test::fnv1a(fsmh::lateral_profile_at(stop, fsmh::R(0.1)), sink);
+            sink = fsmh_test::fnv1a(fsmh::lateral_profile_at(ramp, fsmh::R(0.1)), sink);
             sink = fsmh_test::fnv1a(m1, sink);
             sink = fsmh_test::fnv1a(m2, sink);
             sink = fsmh_test::fnv1a(m3, sink);

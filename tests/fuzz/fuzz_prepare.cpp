@@ -1,9 +1,10 @@
 // fsmh fuzz target: prepare() with arbitrary parameter values, then step().
 //
 // Input: a list of edits applied to params_paper(), each 9 bytes: a field
-// selector (modulo 40: 0..33 the real-valued fields in declaration order, 0..20
-// the fuzzy models' and 21..33 those of cc_driver, rss and reg157; 34..39 the
-// enum and flag fields, the risk rule last) and 8 bytes of an IEEE double (real
+// selector (modulo 42: 0..33 the real-valued fields in declaration order, 0..20
+// the fuzzy models' and 21..33 those of cc_driver, rss and reg157; 34..41 the
+// enum and flag fields: 34..39 as before, the risk rule at 39, then
+// lat_completion_latched and lat_jerk_limited) and 8 bytes of an IEEE double (real
 // fields; converted to real_t, so NaN, inf and huge values occur) or whose low
 // byte is stored raw (enum/flag fields, so values outside the enums occur). Up
 // to 16 edits; then the remaining bytes, if at least sizeof(Perception), are one
@@ -37,7 +38,7 @@ real_t Params::* const kReal[] = {
     &Params::reg157_ttc_margin_s,
 };
 constexpr std::size_t kRealCount = sizeof(kReal) / sizeof(kReal[0]);
-constexpr std::size_t kEnumCount = 6U;
+constexpr std::size_t kEnumCount = 8U;
 static_assert(kRealCount == 34U, "tests/fuzz/make_seeds.py numbers the fields the same way");
 
 void apply(Params& p, std::uint8_t field, const std::uint8_t* bytes) {
@@ -55,7 +56,9 @@ void apply(Params& p, std::uint8_t field, const std::uint8_t* bytes) {
         case 2U: p.fsm_h_brake_rise_limited = raw; break;
         case 3U: p.lat_gate_relative = raw; break;
         case 4U: std::memcpy(&p.escape_side_if_centred, &raw, 1U); break;
-        default: std::memcpy(&p.risk_rule, &raw, 1U); break;
+        case 5U: std::memcpy(&p.risk_rule, &raw, 1U); break;
+        case 6U: p.lat_completion_latched = raw; break;
+        default: p.lat_jerk_limited = raw; break;
     }
 }
 

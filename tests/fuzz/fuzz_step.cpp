@@ -7,13 +7,18 @@
 // bit 1 dt = 0.01 s, bit 2 lat_gate_relative, bit 3 fsm_h_brake_rise_limited,
 // bit 4 escape right when centred, bit 5 leave the Setup unprepared, bit 6
 // the immediate risk rule of cc_driver/reg157, bit 7 the re-evaluated (not
-// latched) lateral completion of fsm_lc/fsm_h); then up to 64 ticks of
+// latched) lateral completion of fsm_lc/fsm_h, with the step lateral command it
+// needs; else the set's lateral command: jerk-limited with jrc, steps with
+// paper); then up to 64 ticks of
 // sizeof(Perception) raw bytes each, copied into a Perception as they are:
 // NaN, inf, negative zero, denormals, flag bytes other than 0/1 and non-zero
 // reserved fields all occur.
 // Every answer must satisfy fuzz_check.hpp (the reference models' answers
 // their own invariants too), and a second controller instance fed the same
-// ticks must answer the same bytes (determinism).
+// ticks must answer the same bytes (determinism). With the jerk-limited lateral
+// command, FSM-LC's and FSM-H's a_y changes by at most J_y dt from one
+// non-faulted tick to the next, whatever the perception does
+// (docs/models.md "Jerk-limited lateral command").
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -36,6 +41,9 @@ fsmh::Setup make_setup(std::uint8_t sel) {
     p.escape_side_if_centred = ((sel & 16U) != 0U) ? -1 : 1;
     p.risk_rule = ((sel & 64U) != 0U) ? fsmh::RiskRule::immediate : fsmh::RiskRule::cut_in;
     p.lat_completion_latched = ((sel & 128U) != 0U) ? 0U : 1U;
+    if (p.lat_completion_latched == 0U) {
+        p.lat_jerk_limited = 0U;  // the re-evaluated completion is defined for the step command only
+    }
     fsmh::Setup s{};
     if ((sel & 32U) == 0U) {
         fsmh_fuzz::require(fsmh::prepare(p, s).status == fsmh::Status::ok);
@@ -90,6 +98,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             std::memcpy(&s.any.model, &model, 1U);
         }
     }
+    const bool jerk_limited = (setup.valid != 0U) && (setup.params.lat_jerk_limited != 0U) &&
+                              ((model == static_cast<std::uint8_t>(fsmh::Model::fsm_lc)) ||
+                               (model == static_cast<std::uint8_t>(fsmh::Model::fsm_h)));
+    bool have_previous = false;
+    double previous_ay = 0.0;
     std::size_t off = 2U;
     for (int tick = 0; (tick < 64) && (off + sizeof(fsmh::Perception) <= size); ++tick) {
         fsmh::Perception in;
@@ -104,6 +117,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             fsmh_fuzz::require((c0.phase == fsmh::Phase::fault) && ((c0.faults & fsmh::fault::kParams) != 0U));
         }
         fsmh_fuzz::check_same(c0, c1);
+        if (jerk_limited && (c0.faults == 0U)) {
+            // A faulted tick commands the fail-safe and leaves the state: the next command continues
+            // from the last non-faulted one. Tolerance: the scalar's rounding of the tick means.
+            const double ay = static_cast<double>(c0.ay_mps2);
+            const double step = static_cast<double>(setup.params.lat_jerk_mps3) * static_cast<double>(setup.params.dt_s);
+            fsmh_fuzz::require(!have_previous || (std::fabs(ay - previous_ay) <= step * (1.0 + 1e-5) + 1e-4));
+            have_previous = true;
+            previous_ay = ay;
+        }
     }
     return 0;
 }

@@ -8,7 +8,7 @@ corpus/step     fuzz_step and fuzz_wire: byte 0 controller (0..5 the six models'
                 set, then raw Perception ticks, for both scalar builds (88-byte
                 ticks for double, 48-byte for float; each build also mutates
                 the other's)
-corpus/prepare  fuzz_prepare: parameter edits (field 0..33 real, 34..39 enum/flag as
+corpus/prepare  fuzz_prepare: parameter edits (field 0..33 real, 34..41 enum/flag as
                 fuzz_prepare.cpp numbers them, IEEE double) and a perception
 corpus/decode   every fuzz_decode_<Msg>: mode, id/slot, DLC, 8 data bytes
 corpus/planted  fuzz_planted (the runner's self-test): an input that crashes it
@@ -89,7 +89,7 @@ REAL_FIELDS = ["dt_s", "tau_s", "tau_check_lane_s", "d_margin_m", "pfs_gap_margi
                "rss_lat_margin_m", "reg157_reaction_time_s", "reg157_decel_mps2", "reg157_lat_safe_dist_m",
                "reg157_ttc_margin_s"]
 ENUM_FIELDS = ["tau_counting", "lane_check_counting", "fsm_h_brake_rise_limited", "lat_gate_relative",
-               "escape_side_if_centred", "risk_rule"]
+               "escape_side_if_centred", "risk_rule", "lat_completion_latched", "lat_jerk_limited"]
 FIELD = {name: i for i, name in enumerate(REAL_FIELDS + ENUM_FIELDS)}
 
 
@@ -116,6 +116,10 @@ def main():
         write(step, "%s_fsm_h_escape" % sc, bytes([2, 0]) + escape(fmt))
         # bit 7: the re-evaluated (not latched) lateral completion
         write(step, "%s_fsm_lc_escape_reevaluated" % sc, bytes([1, 128]) + escape(fmt))
+        # bit 0: jrc, whose lateral command is jerk-limited (paper's: steps), at 10 and 100 Hz
+        write(step, "%s_fsm_h_escape_jrc" % sc, bytes([2, 1]) + escape(fmt))
+        write(step, "%s_fsm_lc_escape_jrc" % sc, bytes([1, 1]) + escape(fmt))
+        write(step, "%s_fsm_lc_cutin_jrc_100hz" % sc, bytes([1, 3]) + cut_in(fmt, 40))
         for model in ("cc_driver", "rss", "reg157"):
             write(step, "%s_%s_slowlead_jrc" % (sc, model), bytes([MODELS.index(model), 1]) + slow_lead(fmt))
             # bit 6: the immediate risk rule (the reference's plain checks, car-following)
@@ -160,6 +164,12 @@ def main():
                                        (FIELD["lat_gate_relative"], raw(9)), (FIELD["escape_side_if_centred"], raw(0)),
                                        (FIELD["risk_rule"], raw(2))) + tail)
     write(prep, "jrc_float_counting", edits((FIELD["tau_counting"], raw(1))) + tail)
+    # the lateral command (params_paper(): steps, latched): jerk-limited; re-evaluated with it (inconsistent)
+    write(prep, "lat_jerk_limited", edits((FIELD["lat_jerk_limited"], raw(1))) + tail)
+    write(prep, "lat_jerk_limited_reevaluated", edits((FIELD["lat_jerk_limited"], raw(1)),
+                                                      (FIELD["lat_completion_latched"], raw(0))) + tail)
+    write(prep, "lat_flags_garbage", edits((FIELD["lat_jerk_limited"], raw(2)),
+                                           (FIELD["lat_completion_latched"], raw(5))) + tail)
     # the regulation's other reference models
     write(prep, "risk_rule_immediate", edits((FIELD["risk_rule"], raw(1))) + tail)
     write(prep, "refmodels_delays_max", edits((FIELD["cc_reaction_time_s"], 10.0), (FIELD["rss_response_time_s"], 10.0),

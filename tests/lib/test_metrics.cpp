@@ -424,9 +424,9 @@ TEST_CASE("metrics/cfs_lc_positive_metric: gap exactly at S and at U falls in th
 
 TEST_CASE("metrics/cfs_lc_completion_metric: not moving in the escape direction", "[metrics][cfs_lc]") {
     const Params p{};
-    check_metric_no_band(fsmh::cfs_lc_completion_metric(p, R(1.0), R(0.0)), 0.0, 1.0, Branch::not_closing);
-    check_metric_no_band(fsmh::cfs_lc_completion_metric(p, R(1.0), R(-1.0)), 0.0, 1.0, Branch::not_closing);
-    check_metric_no_band(fsmh::cfs_lc_completion_metric(p, R(0.0), R(-0.5)), 0.0, 0.0, Branch::not_closing);
+    check_metric_no_band(fsmh::cfs_lc_completion_metric(p, R(1.0), R(0.0), R(0.0)), 0.0, 1.0, Branch::not_closing);
+    check_metric_no_band(fsmh::cfs_lc_completion_metric(p, R(1.0), R(-1.0), R(0.0)), 0.0, 1.0, Branch::not_closing);
+    check_metric_no_band(fsmh::cfs_lc_completion_metric(p, R(0.0), R(-0.5), R(0.0)), 0.0, 0.0, Branch::not_closing);
 }
 
 TEST_CASE("metrics/cfs_lc_completion_metric: v_y = 2.5 m/s (both stopping distances trapezoidal)",
@@ -438,15 +438,15 @@ TEST_CASE("metrics/cfs_lc_completion_metric: v_y = 2.5 m/s (both stopping distan
     const double S = 17.0 / 12.0;
     const double U = 1.25;
     // D_rem = 2 > S: fuzzy 0 -> value -0, not negative: stays `safe`
-    check_metric(fsmh::cfs_lc_completion_metric(p, R(2.0), R(2.5)), 0.0, 2.0, S, U, Branch::safe);
+    check_metric(fsmh::cfs_lc_completion_metric(p, R(2.0), R(2.5), R(0.0)), 0.0, 2.0, S, U, Branch::safe);
     // D_rem = 1 < U: -1, completion
-    check_metric(fsmh::cfs_lc_completion_metric(p, R(1.0), R(2.5)), -1.0, 1.0, S, U, Branch::completion);
+    check_metric(fsmh::cfs_lc_completion_metric(p, R(1.0), R(2.5), R(0.0)), -1.0, 1.0, S, U, Branch::completion);
     // D_rem = 4/3: -(4/3 - 17/12)/(5/4 - 17/12) = -(-1/12)/(-2/12) = -0.5
-    check_metric(fsmh::cfs_lc_completion_metric(p, R(4.0 / 3.0), R(2.5)), -0.5, 4.0 / 3.0, S, U, Branch::completion);
+    check_metric(fsmh::cfs_lc_completion_metric(p, R(4.0 / 3.0), R(2.5), R(0.0)), -0.5, 4.0 / 3.0, S, U, Branch::completion);
     // D_rem = U = 1.25 exactly: ramp value (U - S)/(U - S) = 1 -> -1, completion
-    check_metric(fsmh::cfs_lc_completion_metric(p, R(1.25), R(2.5)), -1.0, 1.25, S, U, Branch::completion);
+    check_metric(fsmh::cfs_lc_completion_metric(p, R(1.25), R(2.5), R(0.0)), -1.0, 1.25, S, U, Branch::completion);
     // D_rem = 0 (already cleared, still moving): -1
-    check_metric(fsmh::cfs_lc_completion_metric(p, R(0.0), R(2.5)), -1.0, 0.0, S, U, Branch::completion);
+    check_metric(fsmh::cfs_lc_completion_metric(p, R(0.0), R(2.5), R(0.0)), -1.0, 0.0, S, U, Branch::completion);
 }
 
 TEST_CASE("metrics/cfs_lc_completion_metric: v_y = 2 m/s (evasive stop triangular)", "[metrics][cfs_lc]") {
@@ -456,10 +456,10 @@ TEST_CASE("metrics/cfs_lc_completion_metric: v_y = 2 m/s (evasive stop triangula
     const double S = 29.0 / 30.0;
     const double U = 2.0 * std::sqrt(0.2);
     // D_rem = 0.93: -(0.93 - 0.9666667)/(0.8944272 - 0.9666667) = -0.5075711
-    check_metric(fsmh::cfs_lc_completion_metric(p, R(0.93), R(2.0)), -(0.93 - S) / (U - S), 0.93, S, U,
+    check_metric(fsmh::cfs_lc_completion_metric(p, R(0.93), R(2.0), R(0.0)), -(0.93 - S) / (U - S), 0.93, S, U,
                  Branch::completion);
-    check_metric(fsmh::cfs_lc_completion_metric(p, R(0.5), R(2.0)), -1.0, 0.5, S, U, Branch::completion);
-    check_metric(fsmh::cfs_lc_completion_metric(p, R(1.5), R(2.0)), 0.0, 1.5, S, U, Branch::safe);
+    check_metric(fsmh::cfs_lc_completion_metric(p, R(0.5), R(2.0), R(0.0)), -1.0, 0.5, S, U, Branch::completion);
+    check_metric(fsmh::cfs_lc_completion_metric(p, R(1.5), R(2.0), R(0.0)), 0.0, 1.5, S, U, Branch::safe);
 }
 
 TEST_CASE("metrics/cfs_lc_completion_metric: slow v_y, both stops triangular and equal: crisp", "[metrics][cfs_lc]") {
@@ -467,9 +467,9 @@ TEST_CASE("metrics/cfs_lc_completion_metric: slow v_y, both stops triangular and
     // v_y = 0.5 < 0.9 and < 2.5: both d_stop = 0.5*sqrt(0.5/10) = 0.1118034 (independent of A) -> crisp
     const double S = 0.5 * std::sqrt(0.05);
     // D_rem 0.1 < 0.1118034 -> crisp 1 -> value -1, reported as completion
-    check_metric(fsmh::cfs_lc_completion_metric(p, R(0.1), R(0.5)), -1.0, 0.1, S, S, Branch::completion);
+    check_metric(fsmh::cfs_lc_completion_metric(p, R(0.1), R(0.5), R(0.0)), -1.0, 0.1, S, S, Branch::completion);
     // D_rem 0.2 -> crisp 0 -> value -0, stays `crisp`
-    check_metric(fsmh::cfs_lc_completion_metric(p, R(0.2), R(0.5)), 0.0, 0.2, S, S, Branch::crisp);
+    check_metric(fsmh::cfs_lc_completion_metric(p, R(0.2), R(0.5), R(0.0)), 0.0, 0.2, S, S, Branch::crisp);
 }
 
 // ======================================================= pair geometry ==

@@ -187,14 +187,17 @@ TEST_CASE("FSM-H: a car alongside in the escape lane and the cut-in in the other
     CHECK(c.why.lat_object == 0U);
     CHECK(static_cast<double>(c.ay_mps2) == Approx(0.0).margin(kTol));
     CHECK(static_cast<double>(c.ax_mps2) == Approx(-5.265).margin(kTol));
-    // Without the car alongside the same cut-in is escaped to the right at a_y = -5.
+    // Without the car alongside the same cut-in is escaped to the right: CFS-LC = 1, eq. 8's a_y = -5,
+    // which the (default) jerk-limited command approaches at J_y: its first tick's mean is
+    // -J_y dt/2 = -0.5 (docs/models.md "Jerk-limited lateral command").
     in.objects[1].valid = 0U;
     fsmh::fsm_h::reset(st);
     for (int k = 0; k < 14; ++k) {
         c = fsmh::fsm_h::step(s, in, st);
     }
     CHECK(c.phase == Phase::evasive);
-    CHECK(static_cast<double>(c.ay_mps2) == Approx(-5.0).margin(kTol));
+    CHECK(static_cast<double>(c.why.cfs_lc.value) == Approx(1.0).margin(kTol));
+    CHECK(static_cast<double>(c.ay_mps2) == Approx(-0.5).margin(kTol));
 }
 
 TEST_CASE("reference models: unsafe if any object is; the explanation names it", "[objects][refmodels]") {

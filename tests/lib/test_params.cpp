@@ -155,6 +155,7 @@ TEST_CASE("params/defaults are the table's and validate ok", "[params]") {
     CHECK(D(p.lat_clearance_m) == near(2.2));
     CHECK(D(p.lat_stop_speed_mps) == near(0.001));
     CHECK(p.lat_completion_latched == 1U);
+    CHECK(p.lat_jerk_limited == 1U);
     CHECK(D(p.ego_length_m) == near(4.3));
     CHECK(D(p.ego_width_m) == near(1.9));
     CHECK(D(p.gate_time_margin_s) == near(0.1));
@@ -201,9 +202,13 @@ TEST_CASE("params/params_jrc and params_paper", "[params]") {
     CHECK(D(paper.b_max_mps2) == near(6.0));  // the PFS/CFS thresholds keep 6
     CHECK(D(paper.b_comf_mps2) == near(4.0));
     CHECK(D(paper.decel_cap_mps2) == near(0.774 * 9.81));
-    // Both sets use the latched lateral completion (docs/models.md "Completion").
+    // Both sets use the latched lateral completion (docs/models.md "Completion"); `jrc` commands it
+    // jerk-limited (the library's default), `paper` as steps (docs/models.md "Jerk-limited lateral command").
     CHECK(jrc.lat_completion_latched == 1U);
     CHECK(paper.lat_completion_latched == 1U);
+    CHECK(Params{}.lat_jerk_limited == 1U);
+    CHECK(jrc.lat_jerk_limited == 1U);
+    CHECK(paper.lat_jerk_limited == 0U);
 }
 
 // ====================================================== range table ==
@@ -317,6 +322,7 @@ TEST_CASE("params/validate: enum and flag fields", "[params][flags]") {
     }
     {
         Params p{};
+        p.lat_jerk_limited = 0U;  // the re-evaluated completion needs the step command (below)
         p.lat_completion_latched = 2U;
         check_result(fsmh::validate(p), Status::out_of_range, "lat_completion_latched");
         p.lat_completion_latched = 255U;
@@ -325,6 +331,27 @@ TEST_CASE("params/validate: enum and flag fields", "[params][flags]") {
         check_ok(p);
         p.lat_completion_latched = 1U;
         check_ok(p);
+    }
+    {
+        // lat_jerk_limited: 0 or 1; 1 only with the latched completion (cross-field rule).
+        Params p{};
+        p.lat_jerk_limited = 2U;
+        check_result(fsmh::validate(p), Status::out_of_range, "lat_jerk_limited");
+        p.lat_jerk_limited = 255U;
+        check_result(fsmh::validate(p), Status::out_of_range, "lat_jerk_limited");
+        p.lat_jerk_limited = 1U;
+        check_ok(p);
+        p.lat_jerk_limited = 0U;
+        check_ok(p);
+        p.lat_completion_latched = 0U;
+        check_ok(p);  // steps, re-evaluated: fsmh before issue 13
+        p.lat_jerk_limited = 1U;
+        check_result(fsmh::validate(p), Status::inconsistent, "lat_jerk_limited");
+        p.lat_completion_latched = 1U;
+        check_ok(p);
+        // The range check comes first: an out-of-range lat_completion_latched is named as such.
+        p.lat_completion_latched = 2U;
+        check_result(fsmh::validate(p), Status::out_of_range, "lat_completion_latched");
     }
     {
         Params p{};

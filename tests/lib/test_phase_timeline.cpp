@@ -6,6 +6,8 @@
 // exact counting and 6 at 10 Hz with the JRC float counting.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "fsmh/controllers.hpp"
@@ -57,10 +59,13 @@ Perception braking_only_perception() {
     return in;
 }
 
+/// The step lateral command (lat_jerk_limited = 0): a_y is eq. 6's / eq. 8's value as it is, which
+/// these timelines check; the jerk-limited command (the default) has its own section at the end.
 fsmh::Setup prepared(real_t dt_s, fsmh::DelayCounting lane_counting = fsmh::DelayCounting::exact) {
     fsmh::Params p{};
     p.dt_s = dt_s;
     p.lane_check_counting = lane_counting;
+    p.lat_jerk_limited = 0U;
     fsmh::Setup s{};
     REQUIRE(fsmh::prepare(p, s).status == fsmh::Status::ok);
     return s;
@@ -355,6 +360,7 @@ Perception escape_world(double gap_m, double ego_y_m, double ego_vy_mps) {
 fsmh::Setup prepared_completion(std::uint8_t latched) {
     fsmh::Params p{};
     p.lat_completion_latched = latched;
+    p.lat_jerk_limited = 0U;  // the step command's completion (issue 13); the jerk-limited one is below
     fsmh::Setup s{};
     REQUIRE(fsmh::prepare(p, s).status == fsmh::Status::ok);
     return s;
@@ -545,4 +551,122 @@ TEST_CASE("Latched completion: a manoeuvre starts only when D_rem > lat_stop_spe
             CHECK(lc.cmds[13].ay_mps2 == Approx(0.0).margin(kTol));
         }
     }
+}
+
+// ============================================== jerk-limited lateral command ==
+//
+// Params::lat_jerk_limited = 1 (docs/models.md "Jerk-limited lateral command"): each tick's a_y
+// is the mean over the tick of a lateral acceleration profile with |jerk| <= J_y = 10 m/s^3, so it
+// changes by at most J_y dt = 1 m/s^2 per tick, and the completion is the jerk-limited stop that
+// ends with v_y and a_y 0 together at dy_clear under the tick-by-tick integration
+// (v <- v + a_y dt, then y <- y + v dt).
+namespace {
+
+fsmh::Setup prepared_jerk_limited() {
+    fsmh::Params p{};
+    REQUIRE(p.lat_jerk_limited == 1U);  // the library's default
+    fsmh::Setup s{};
+    REQUIRE(fsmh::prepare(p, s).status == fsmh::Status::ok);
+    return s;
+}
+
+int reversals(const std::vector<Command>& c) {
+    int changes = 0;
+    int last = 0;
+    for (const Command& e : c) {
+        const int sign = (e.ay_mps2 > R(0.0)) ? 1 : ((e.ay_mps2 < R(0.0)) ? -1 : 0);
+        changes += ((sign != 0) && (last != 0) && (sign != last)) ? 1 : 0;
+        last = (sign != 0) ? sign : last;
+    }
+    return changes;
+}
+
+double largest_change(const std::vector<Command>& c) {
+    double most = 0.0;
+    for (std::size_t k = 1; k < c.size(); ++k) {
+        most = std::max(most, std::fabs(static_cast<double>(c[k].ay_mps2) - static_cast<double>(c[k - 1].ay_mps2)));
+    }
+    return most;
+}
+
+/// The escape world of the latched-completion tests (gap 20 m, CFS-LC's positive branch 1, eq. 6's
+/// demand +5): the same trigger and delays (13 ticks of a_y = 0), then the escape ramps a_y from 0 at
+/// J_y: the tick means of a(t) = J t are J dt (k + 1/2) = 0.5, 1.5, 2.5 (the comfortable stop from the
+/// end of tick 15, v = 0.45 m/s, a = 3 m/s^2, is about 0.2 m: far short of the 2.2 m).
+template <typename State, typename StepFn>
+void check_jerk_limited_completion(StepFn step_fn) {
+    const fsmh::Setup s = prepared_jerk_limited();
+    State st{};
+    double y = 0.0;
+    double v = 0.0;
+    const std::vector<Command> c = run_escape_world(s, st, 60, 20.0, y, v, step_fn);
+    for (int k = 0; k < 13; ++k) {
+        CHECK(c[static_cast<std::size_t>(k)].ay_mps2 == Approx(0.0).margin(kTol));
+    }
+    for (int k = 0; k < 3; ++k) {
+        const Command& e = c[static_cast<std::size_t>(13 + k)];
+        CHECK(e.phase == Phase::evasive);
+        CHECK(e.why.cfs_lc.value == Approx(1.0).margin(kTol));
+        CHECK(e.ay_mps2 == Approx(k + 0.5).margin(kTolLat));
+    }
+    CHECK(largest_change(c) <= 1.0 * (1.0 + 1e-6));
+    CHECK(reversals(c) == 1);
+    // It ends: v_y and a_y 0 together at dy_clear, then nominal with no command to the end.
+    std::size_t last_evasive = 0;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+        last_evasive = (c[k].phase == Phase::evasive) ? k : last_evasive;
+    }
+    REQUIRE(last_evasive > 16U);
+    REQUIRE(last_evasive + 5U < c.size());
+    for (std::size_t k = last_evasive + 1U; k < c.size(); ++k) {
+        CHECK(c[k].phase == Phase::nominal);
+        CHECK(c[k].ay_mps2 == Approx(0.0).margin(kTol));
+    }
+    CHECK(y == Approx(2.2).margin(kTolLat));
+    CHECK(v == Approx(0.0).margin(kTolLat));
+    CHECK(st.lat_accel_mps2 == Approx(0.0).margin(kTol));
+}
+
+}  // namespace
+
+TEST_CASE("FSM-H jerk-limited command: a_y ramps at J_y, one reversal, v_y and a_y 0 together at dy_clear",
+          "[timeline][fsm_h][completion][jerk]") {
+    check_jerk_limited_completion<fsmh::fsm_h::State>(fsmh::fsm_h::step);
+}
+
+TEST_CASE("FSM-LC jerk-limited command: a_y ramps at J_y, one reversal, v_y and a_y 0 together at dy_clear",
+          "[timeline][fsm_lc][completion][jerk]") {
+    check_jerk_limited_completion<fsmh::fsm_lc::State>(fsmh::fsm_lc::step);
+}
+
+TEST_CASE("Jerk-limited command: a perception that leaves the plan moves the plan, not the jerk limit",
+          "[timeline][fsm_lc][completion][jerk]") {
+    // The same escape; during the completion the plant's lateral speed jumps by +0.5 m/s (a gust,
+    // or a perception error). The stop is re-planned from what is perceived: the command still
+    // changes by at most J_y dt per tick, never reverses its sign a second time, and the
+    // manoeuvre still ends with v_y and a_y 0 (past dy_clear: the extra speed may need more room
+    // than the plateau a_y_evasive leaves).
+    const fsmh::Setup s = prepared_jerk_limited();
+    fsmh::fsm_lc::State st{};
+    double y = 0.0;
+    double v = 0.0;
+    std::vector<Command> c;
+    bool jumped = false;
+    for (int k = 0; k < 80; ++k) {
+        const Command e = fsmh::fsm_lc::step(s, escape_world(20.0, y, v), st);
+        if (!jumped && (e.ay_mps2 < R(0.0))) {
+            v += 0.5;  // in the completion: the jump
+            jumped = true;
+        }
+        c.push_back(e);
+        v += static_cast<double>(e.ay_mps2) * 0.1;
+        y += v * 0.1;
+    }
+    REQUIRE(jumped);
+    CHECK(largest_change(c) <= 1.0 * (1.0 + 1e-6));
+    CHECK(reversals(c) == 1);
+    CHECK(c.back().phase == Phase::nominal);
+    CHECK(v == Approx(0.0).margin(kTolLat));
+    CHECK(y > 2.2);
+    CHECK(st.lat_accel_mps2 == Approx(0.0).margin(kTol));
 }

@@ -40,6 +40,10 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept;
 /// FSM-LC, evasive lane change, lateral only [paper eq. 4-6]. Never brakes.
 namespace fsm_lc {
 struct State {
+    /// The jerk-limited lateral command's acceleration at the end of the last tick (world frame,
+    /// + left; Params::lat_jerk_limited): the next tick's profile starts from it. 0 while no
+    /// manoeuvre is under way, and with the step command.
+    real_t lat_accel_mps2;
     std::int32_t stage_ticks;      ///< ticks spent in the current stage
     std::uint8_t stage;            ///< 0 idle, 1 tau, 2 lane check, 3 reacting
     std::int8_t escape_sign;       ///< latched at the trigger
@@ -54,6 +58,7 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept;
 namespace fsm_h {
 struct State {
     real_t decel_mps2;             ///< only used with fsm_h_brake_rise_limited
+    real_t lat_accel_mps2;         ///< as fsm_lc::State::lat_accel_mps2
     std::int32_t stage_ticks;
     std::uint8_t stage;            ///< 0 idle, 1 tau, 2 lane check (braking), 3 deciding
     std::int8_t escape_sign;

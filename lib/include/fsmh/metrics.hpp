@@ -41,7 +41,11 @@ Metric cfs_lc_positive_metric(const Params& p, real_t ego_speed_mps, real_t lead
 /// CFS-LC negative branch (completing the manoeuvre): for v_y > 0,
 /// -fuzzy(D_rem, d_stop(a_y_comf), d_stop(a_y_evasive)), i.e.
 /// -clip((d_stop_comf - D_rem)/(d_stop_comf - d_stop_evasive), 0, 1); 0 when v_y <= 0.
-Metric cfs_lc_completion_metric(const Params& p, real_t lat_remaining_m, real_t lat_speed_escape_mps) noexcept;
+/// d_stop is the jerk-limited stopping distance from v_y and the lateral acceleration a_y (both
+/// in the escape direction; lateral_stop_distance_from_accel_m), which is
+/// lateral_stop_distance_m(v_y) for a_y = 0 (the step command passes 0).
+Metric cfs_lc_completion_metric(const Params& p, real_t lat_remaining_m, real_t lat_speed_escape_mps,
+                                real_t lat_accel_escape_mps2) noexcept;
 
 /// Geometry of the ego/target pair as the metrics and the JRC gates use it.
 struct PairGeometry {

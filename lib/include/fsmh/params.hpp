@@ -34,6 +34,7 @@
 // | gate_time_margin_s       | 0.1      | [0, 10]       | s      | JRC        |
 // | lat_gate_relative        | 0        | 0 or 1        | -      | decision   |
 // | lat_completion_latched   | 1 (on)   | 0 or 1        | -      | decision   |
+// | lat_jerk_limited         | 1 (on)   | 0 or 1 (1: needs lat_completion_latched = 1) | - | decision |
 // | failsafe_decel_mps2      | 4.0      | [0, 20]       | m/s^2  | decision   |
 // | escape_side_if_centred   | +1 left  | -1 or +1      | -      | decision   |
 // | corridor_margin_lat_m    | 0.3      | [0, 10]       | m      | decision   |
@@ -60,7 +61,8 @@
 // FSM, CC driver and RSS) and count their delays with tau_counting.
 //
 // Cross-field rules: b_comf < b_max; b_comf < fsm_demand_b_max;
-// a_y_comf < a_y_evasive; every delay converts to at most kMaxDelayTicks.
+// a_y_comf < a_y_evasive; lat_jerk_limited = 1 only with lat_completion_latched = 1;
+// every delay converts to at most kMaxDelayTicks.
 #pragma once
 
 #include "fsmh/scalar.hpp"
@@ -117,6 +119,15 @@ struct Params {
     /// escape restarts until v_y is back to 0; 0 = eq. 6 re-evaluated every tick
     /// (fsmh before issue 13: the positive branch may re-fire and a_y chatter).
     std::uint8_t lat_completion_latched = 1U;
+    /// Shape of the lateral command of FSM-LC and FSM-H [decision, docs/models.md "Jerk-limited
+    /// lateral command"]: 1 = jerk-limited (default): a_y is the mean over each tick of an
+    /// acceleration profile with |jerk| <= lat_jerk_mps3, so it changes by at most J_y dt per
+    /// tick; the escape rises towards eq. 6's value at J_y and the latched completion is the
+    /// jerk-limited stop that ends at the clearance target with v_y and a_y 0 together
+    /// (needs lat_completion_latched = 1); 0 = steps: eq. 6's value and the completion's
+    /// deceleration are commanded as they are (fsmh before this field; a vehicle whose lateral
+    /// acceleration follows at a finite jerk then drifts after the manoeuvre).
+    std::uint8_t lat_jerk_limited = 1U;
 
     real_t failsafe_decel_mps2 = R(4.0);  ///< fault command: a_x = -this, a_y = 0
 
@@ -144,7 +155,8 @@ struct Params {
 
 /// The public reference parameter set (`jrc`): JRC float counting for tau.
 Params params_jrc() noexcept;
-/// `paper`: `jrc` with b_max = 0.774 g in FSM's reaction (docs/reference-simulation.md).
+/// `paper`: `jrc` with b_max = 0.774 g in FSM's reaction (docs/reference-simulation.md) and the
+/// step lateral command (lat_jerk_limited = 0; docs/models.md "Jerk-limited lateral command").
 Params params_paper() noexcept;
 
 enum class Status : std::uint8_t {
