@@ -70,6 +70,11 @@ const char* kSweepHelp =
     "  --lat-actuation M    unlimited (default with paper) or limited (J_y rate limit; default with jrc)\n"
     "  --lat-completion C   latched (default: one completion to the clearance target) or reevaluated\n"
     "                       (eq. 6 every tick, fsmh before issue 13: the a_y chatter; not over socketcan)\n"
+    "  --lat-command L      jerk-limited (default with jrc and with limited actuation: a_y changes by at\n"
+    "                       most J_y dt per tick, the completion is a jerk-limited stop) or step (default\n"
+    "                       with paper on unlimited actuation and with --lat-completion reevaluated: eq. 6\n"
+    "                       at once; drifts on limited actuation); not over socketcan (fsmh-ecu runs its\n"
+    "                       param set's)\n"
     "  --transport T        ideal (default), codec, loopback or socketcan (see README: data path)\n"
     "  --bus IFACE          SocketCAN interface for --transport socketcan (fsmh-ecu --lockstep runs there)\n"
     "  --slots N            cases run side by side on the bus, 1..16 (default 16 for bus transports)\n"
@@ -90,8 +95,8 @@ const char* kCaseHelp =
     "               cut-out and car-following, optional: --initial-distance M (default: the model's own)\n"
     "  --model NAME         fsm, fsm-lc, fsm-h, cc-driver, rss or reg157\n"
     "  --trace FILE         write a per-tick CSV with every signal\n"
-    "  --dt S, --param-set NAME, --lat-actuation M, --lat-completion C, --transport T, --bus IFACE,\n"
-    "  --log FILE           as for sweep\n";
+    "  --dt S, --param-set NAME, --lat-actuation M, --lat-completion C, --lat-command L, --transport T,\n"
+    "  --bus IFACE, --log FILE  as for sweep\n";
 
 bool parse_double(const std::string& text, double& out) {
     if (text.empty()) {
@@ -189,6 +194,7 @@ struct CommonOptions {
     std::string param_set = "paper";
     std::string lat_actuation;  // empty: the param set's default
     std::string lat_completion = "latched";
+    std::string lat_command;    // empty: the param set's default
     std::string transport = "ideal";
     std::string bus;            // socketcan interface
     long long slots = 0;        // 0: default per transport
@@ -213,6 +219,10 @@ void add_common(OptionTable& t, CommonOptions& o) {
     });
     t.value("--lat-completion", [&o](const std::string& v) {
         o.lat_completion = v;
+        return std::string();
+    });
+    t.value("--lat-command", [&o](const std::string& v) {
+        o.lat_command = v;
         return std::string();
     });
     t.value("--transport", [&o](const std::string& v) {
@@ -268,6 +278,18 @@ std::string apply_common(const CommonOptions& o, SimConfig& config) {
     } else {
         return "--lat-completion must be latched or reevaluated, not '" + o.lat_completion + "'";
     }
+    if (o.lat_command.empty()) {
+        config.lat_command = fsmh_sim::LatCommand::set_default;
+    } else if (o.lat_command == "jerk-limited") {
+        config.lat_command = fsmh_sim::LatCommand::jerk_limited;
+    } else if (o.lat_command == "step") {
+        config.lat_command = fsmh_sim::LatCommand::step;
+    } else {
+        return "--lat-command must be jerk-limited or step, not '" + o.lat_command + "'";
+    }
+    if (config.lat_command == fsmh_sim::LatCommand::jerk_limited && config.lat_completion_latched == 0U) {
+        return "--lat-command jerk-limited needs --lat-completion latched (the re-evaluated completion commands steps)";
+    }
     return "";
 }
 
@@ -284,6 +306,14 @@ std::string transport_from(const CommonOptions& o, fsmh_sim::TransportFactory& f
     if (kind == fsmh_sim::TransportKind::socketcan && o.lat_completion != "latched") {
         // The external fsmh-ecu runs its parameter set's defaults; nothing on the wire configures it.
         return "--lat-completion " + o.lat_completion + " is not available over socketcan (fsmh-ecu runs latched)";
+    }
+    if (kind == fsmh_sim::TransportKind::socketcan && !o.lat_command.empty()) {
+        return "--lat-command is not available over socketcan (fsmh-ecu runs its param set's lateral command)";
+    }
+    if (kind == fsmh_sim::TransportKind::socketcan && o.param_set == "paper" && o.lat_actuation == "limited") {
+        // In process the limited actuation selects the jerk-limited command; fsmh-ecu runs paper's steps.
+        return "--lat-actuation limited with --param-set paper is not available over socketcan (fsmh-ecu runs the "
+               "paper set's step lateral command)";
     }
     if (kind != fsmh_sim::TransportKind::socketcan && !o.bus.empty()) {
         return "--bus is only for --transport socketcan";
@@ -646,11 +676,12 @@ int cmd_case(int argc, char** argv) {
     } else {
         std::printf("case: %s, %s; ", fsmh_sim::scenario_name(config.scenario), describe_case(rules, spec).c_str());
     }
-    std::printf("model %s, param set %s, dt %s s, lateral actuation %s, lateral completion %s, transport %s\n",
+    std::printf("model %s, param set %s, dt %s s, lateral actuation %s, lateral completion %s, lateral command %s, "
+                "transport %s\n",
                 fsmh::model_name(config.model), fsmh_sim::param_set_name(config.param_set),
                 fsmh_sim::format_double(1.0 / rate).c_str(),
                 config.lat_actuation == fsmh_sim::LatActuation::limited ? "limited" : "unlimited",
-                fsmh_sim::lat_completion_name(config), transport_name.c_str());
+                fsmh_sim::lat_completion_name(config), fsmh_sim::lat_command_name(config), transport_name.c_str());
     if (cut_in) {
         std::printf("cut-in starts at tick %d (t = %.2f s)\n", r.n_preroll, r.n_preroll / rate);
     } else {

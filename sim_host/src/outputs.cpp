@@ -90,6 +90,7 @@ struct ModelStats {
     int reacted = 0;
     int faulted = 0;
     int ay_reversing = 0;  ///< cases whose a_y changes sign more than once within a manoeuvre
+    int lat_drift = 0;     ///< cases whose ego moves sideways with no manoeuvre under way (CaseResult::lat_drift)
     std::vector<double> impact_rel;
     std::vector<double> switch_ttc;
 };
@@ -110,6 +111,7 @@ ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
         s.reacted += (r.react_step >= 0) ? 1 : 0;
         s.faulted += (r.faults_seen != 0U) ? 1 : 0;
         s.ay_reversing += (r.ay_sign_changes_max > 1) ? 1 : 0;
+        s.lat_drift += r.lat_drift ? 1 : 0;
         if (r.crash) {
             s.impact_rel.push_back(r.impact_speed_rel);
         }
@@ -248,12 +250,15 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
     j << "  \"lat_actuation\": \""
       << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited") << "\",\n";
     j << "  \"lat_completion\": \"" << lat_completion_name(request.base) << "\",\n";
+    j << "  \"lat_command\": \"" << lat_command_name(request.base) << "\",\n";
     j << "  \"transport\": \"" << meta.transport << "\",\n";
     j << "  \"definitions\": {\"impact_speed\": \"relative speed du at the first overlap\", "
          "\"switch_ttc\": \"bumper gap / du at the first evasive tick\", "
          "\"pfs_only\": \"reacted, never steered, no crash\", "
          "\"ay_sign_changes_over_1\": \"cases whose commanded a_y changes sign more than once within one lateral "
          "manoeuvre (evasive ticks between instants of zero lateral speed)\", "
+         "\"lat_drift\": \"cases whose ego, after its first evasive tick, moves sideways (|v_y| above the stop "
+         "speed) on a tick that is not evasive\", "
          "\"quantiles\": \"linear interpolation\"},\n";
     j << "  \"models\": {\n";
     for (std::size_t m = 0; m < request.models.size(); ++m) {
@@ -268,6 +273,7 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
         j << "      \"pfs_only\": " << s.pfs_only << ",\n";
         j << "      \"faulted\": " << s.faulted << ",\n";
         j << "      \"ay_sign_changes_over_1\": " << s.ay_reversing << ",\n";
+        j << "      \"lat_drift\": " << s.lat_drift << ",\n";
         j << "      \"by_" << speed_key << "\": [";
         bool first = true;
         for (const auto& kv : s.cases_by_ego) {
@@ -317,7 +323,8 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
     o << ", " << request.cases.size() << " cases, param set " << param_set_name(request.base.param_set) << ", dt "
       << format_double(1.0 / static_cast<double>(request.base.rate_hz)) << " s, lateral actuation "
       << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited")
-      << ", lateral completion " << lat_completion_name(request.base) << ", transport " << meta.transport << "\n";
+      << ", lateral completion " << lat_completion_name(request.base) << ", lateral command "
+      << lat_command_name(request.base) << ", transport " << meta.transport << "\n";
     std::vector<ModelStats> stats;
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         stats.push_back(stats_for(scenario, request.cases, result.results[m]));
@@ -373,7 +380,8 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
     o << ", " << request.cases.size() << " cases, param set " << param_set_name(request.base.param_set) << ", dt "
       << format_double(1.0 / static_cast<double>(request.base.rate_hz)) << " s, lateral actuation "
       << ((request.base.lat_actuation == LatActuation::limited) ? "limited" : "unlimited")
-      << ", lateral completion " << lat_completion_name(request.base) << ", transport " << meta.transport << "\n";
+      << ", lateral completion " << lat_completion_name(request.base) << ", lateral command "
+      << lat_command_name(request.base) << ", transport " << meta.transport << "\n";
     if (!paper) {
         o << "(paper columns are shown for reference only: they belong to the full 75,600-case paper grid)\n";
     }

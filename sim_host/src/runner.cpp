@@ -43,10 +43,25 @@ const char* lat_completion_name(const SimConfig& config) {
     return (config.lat_completion_latched != 0U) ? "latched" : "reevaluated";
 }
 
+const char* lat_command_name(const SimConfig& config) {
+    return (params_for_set(config).lat_jerk_limited != 0U) ? "jerk-limited" : "step";
+}
+
 fsmh::Params params_for_set(const SimConfig& config) {
     fsmh::Params p = (config.param_set == ParamSet::jrc) ? fsmh::params_jrc() : fsmh::params_paper();
     p.dt_s = static_cast<fsmh::real_t>(1.0 / static_cast<double>(config.rate_hz));
     p.lat_completion_latched = config.lat_completion_latched;
+    if (config.lat_command == LatCommand::jerk_limited) {
+        p.lat_jerk_limited = 1U;
+    } else if ((config.lat_command == LatCommand::step) || (config.lat_completion_latched == 0U)) {
+        p.lat_jerk_limited = 0U;  // the re-evaluated completion is defined for the step command only
+    } else if (config.lat_actuation == LatActuation::limited) {
+        // docs/models.md "Jerk-limited lateral command": a vehicle whose a_y follows at most at J_y
+        // follows only a jerk-limited command; the steps would leave it drifting after the manoeuvre.
+        p.lat_jerk_limited = 1U;
+    } else {
+        // the parameter set's own lateral command
+    }
     // The reference runs the CC driver and Reg157 with their cut-in checks in the cut-in and
     // with their plain checks (every reported target is a risk) in the other scenarios.
     p.risk_rule = (config.scenario == ScenarioKind::cut_in) ? fsmh::RiskRule::cut_in : fsmh::RiskRule::immediate;
@@ -110,10 +125,11 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     config_ = config;
     trace_ = trace;
     rate_ = static_cast<double>(config.rate_hz);
-    // The Setup depends on these four fields only: prepare once for a run of cases that share them.
+    // The Setup depends on these fields only: prepare once for a run of cases that share them.
     if (setup_.valid == 0U || prepared_.param_set != config.param_set || prepared_.rate_hz != config.rate_hz ||
         prepared_.model != config.model || prepared_.scenario != config.scenario ||
-        prepared_.lat_completion_latched != config.lat_completion_latched) {
+        prepared_.lat_completion_latched != config.lat_completion_latched ||
+        prepared_.lat_command != config.lat_command) {
         (void)fsmh::prepare(params_for(config), setup_);
         prepared_ = config;
     }
@@ -292,6 +308,9 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
         }
         manoeuvre_ay_sign_ = (sign != 0) ? sign : manoeuvre_ay_sign_;
     }
+    if (r.steered && (cmd.phase != fsmh::Phase::evasive) && (std::fabs(vy_now) > lat_stop_speed_mps_)) {
+        r.lat_drift = true;
+    }
 
     // Ego speed for i+1 (docs/reference-simulation.md "The closed loop", step 2).
     const double v = e.vx[i];
@@ -307,10 +326,15 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     ego_reacted_ = ego_reacted_ || intervening;
     e.vx[i + 1] = v_next;
 
-    // Lateral: commanded a_y, optionally rate-limited by the lateral jerk limit.
+    // Lateral: commanded a_y, optionally rate-limited by the lateral jerk limit. A command within
+    // the limit is applied as it is; the relative 1e-6 lets a jerk-limited command through whose
+    // change of exactly J_y dt the rounding of the library's scalar made a few ulps larger, so that
+    // the limited actuation reproduces it bit for bit (docs/models.md "Jerk-limited lateral command").
     const double ay_cmd = static_cast<double>(cmd.ay_mps2);
-    const double ay = (config_.lat_actuation == LatActuation::limited)
-                          ? w_.ego_ay[i] + clampd(ay_cmd - w_.ego_ay[i], -jerk_step_, jerk_step_)
+    const double ay_change = ay_cmd - w_.ego_ay[i];
+    const double ay = ((config_.lat_actuation == LatActuation::limited) &&
+                       (std::fabs(ay_change) > jerk_step_ * (1.0 + 1e-6)))
+                          ? w_.ego_ay[i] + clampd(ay_change, -jerk_step_, jerk_step_)
                           : ay_cmd;
     w_.ego_ay[i + 1] = ay;
     e.vy[i + 1] = e.vy[i] + ay / rate;

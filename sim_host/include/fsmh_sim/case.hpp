@@ -46,6 +46,13 @@ const char* param_set_name(ParamSet set);
 /// Lateral actuation of the simulated ego (docs/models.md FSM-LC [decision]).
 enum class LatActuation : std::uint8_t { limited = 0, unlimited = 1 };
 
+/// The lateral command of FSM-LC and FSM-H (fsmh::Params::lat_jerk_limited; `fsmh-sim
+/// --lat-command`). set_default: jerk-limited with the limited lateral actuation (whatever the
+/// set), else the parameter set's (`jrc` jerk-limited, `paper` steps); steps with the
+/// re-evaluated completion, which is defined for them only. Or either explicitly (steps on the
+/// limited actuation: fsmh before the jerk-limited command, which drifts; for comparison).
+enum class LatCommand : std::uint8_t { set_default = 0, jerk_limited = 1, step = 2 };
+
 struct SimConfig {
     ScenarioKind scenario = ScenarioKind::cut_in;
     fsmh::Model model = fsmh::Model::fsm;
@@ -56,6 +63,7 @@ struct SimConfig {
     /// fsmh::Params::lat_completion_latched for FSM-LC and FSM-H: 1 latched (default), 0 eq. 6
     /// re-evaluated every tick (fsmh before issue 13; `fsmh-sim --lat-completion reevaluated`).
     std::uint8_t lat_completion_latched = 1U;
+    LatCommand lat_command = LatCommand::set_default;
     /// End the exchange with the reference once the rest of the case is inert
     /// (CaseRunner::inert()): the remaining ticks are run with the nominal
     /// command the reference would give. Outcomes are unchanged (tested on the
@@ -65,6 +73,8 @@ struct SimConfig {
 
 /// "latched" or "reevaluated" (SimConfig::lat_completion_latched; fsmh-sim --lat-completion).
 const char* lat_completion_name(const SimConfig& config);
+/// "jerk-limited" or "step": the lateral command params_for_set() gives (SimConfig::lat_command resolved).
+const char* lat_command_name(const SimConfig& config);
 
 /// The parameter set with dt = 1/rate, the configuration's lateral completion and the
 /// scenario's risk rule for the CC driver and Reg157 (the reference's cut-in checks in the
@@ -99,6 +109,11 @@ struct CaseResult {
     /// evasive ticks; a tick where the ego's lateral speed is back to 0, |v_y| <=
     /// lat_stop_speed_mps, or has changed sign starts a new one; a_y = 0 ticks are skipped).
     std::int32_t ay_sign_changes_max = 0;
+    /// The ego moved sideways with no lateral manoeuvre under way: after its first evasive tick, a
+    /// tick whose command is not evasive while |v_y| > lat_stop_speed_mps (the lateral command's
+    /// manoeuvre is over, or never started again, but the vehicle still drifts: a step command on
+    /// the rate-limited actuation; docs/models.md "Jerk-limited lateral command").
+    bool lat_drift = false;
     std::int32_t n_preroll = 0;
     std::int32_t n_samples = 0;
     std::uint16_t faults_seen = 0;
