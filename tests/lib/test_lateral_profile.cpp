@@ -26,9 +26,15 @@ namespace {
 #if defined(FSMH_SCALAR_FLOAT)
 constexpr double kRel = 1e-5;
 constexpr double kAbs = 2e-6;
+/// The 1e-5 s integration of a whole stop: float32 rounds each duration by up to 6e-8 relative,
+/// and a plateau held for up to ~13 s turns that into some 1e-6 m/s at the end.
+constexpr double kEndSpeed = 1e-5;
+constexpr double kEndDist = 1e-4;
 #else
 constexpr double kRel = 1e-12;
 constexpr double kAbs = 1e-12;
+constexpr double kEndSpeed = 1e-6;
+constexpr double kEndDist = 1e-5;
 #endif
 
 double D(real_t v) { return static_cast<double>(v); }
@@ -240,20 +246,20 @@ TEST_CASE("kinematics/lateral_stop_profile: a 1e-5 s integration ends at rest af
                     }
                 }
                 INFO("v " << v << " a " << a << " D " << d << ": end v " << speed << " a " << acc << " x " << x);
-                CHECK(std::fabs(acc) < 1e-6);
-                CHECK(a_min >= -std::fmax(kA, -a) - 1e-6);
+                CHECK(std::fabs(acc) < kEndSpeed);
+                CHECK(a_min >= -std::fmax(kA, -a) - kEndSpeed);
                 const double v_left = v - ((a < 0.0) ? a * a / (2.0 * kJ) : 0.0);
                 if (v_left > 0.0) {
-                    CHECK(std::fabs(speed) < 1e-6);
+                    CHECK(std::fabs(speed) < kEndSpeed);
                     // It reaches D exactly unless D is too short (the largest plateau overruns it) or too
                     // long for a deceleration already beyond the one D needs (held: it stops short).
                     const double shortest = D(fsmh::lateral_stop_distance_from_accel_m(R(v), R(a), R(kA), R(kJ)));
                     const double p_now = plateau_of(p);
                     if (d >= shortest && p_now > -a + 1e-9) {
-                        CHECK(std::fabs(x - d) < 1e-5);
+                        CHECK(std::fabs(x - d) < kEndDist);
                         ++fitted;
                     } else {
-                        CHECK(x >= std::fmin(d, shortest) - 1e-5);
+                        CHECK(x >= std::fmin(d, shortest) - kEndDist);
                     }
                 }
             }
