@@ -46,6 +46,11 @@ fsmh_stack_selftest(deep "a frame over budget" budget)
 add_executable(fsmh_instr_harness instr_harness.cpp)
 target_include_directories(fsmh_instr_harness SYSTEM PRIVATE ${FSMH_VALGRIND_INCLUDE_DIR})
 target_link_libraries(fsmh_instr_harness PRIVATE fsmh::lib)
+# Bind every dynamic symbol at load time: with lazy binding the first call to a libm function (sqrt,
+# cbrt) costs the dynamic linker's lookup, some 600 instructions, in whichever step() makes it first.
+# That is a once-per-process cost of the host's dynamic linking, not of the step (an ECU links
+# statically); before the jerk-limited command no measured step happened to make the first call.
+target_link_options(fsmh_instr_harness PRIVATE "LINKER:-z,now")
 set(FSMH_INSTR ${CMAKE_CURRENT_SOURCE_DIR}/run_instructions.py)
 add_test(NAME "budget: instructions per step (callgrind) within budget for every controller and phase"
   COMMAND ${FSMH_PYTHON3} ${FSMH_INSTR} --harness $<TARGET_FILE:fsmh_instr_harness> --valgrind ${FSMH_VALGRIND}

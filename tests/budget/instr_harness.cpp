@@ -8,6 +8,10 @@
 // (the call, the body, the libm calls it makes, the return). Outside callgrind
 // the client requests are no-ops and the program just runs.
 //
+// Every scenario runs with both parameter sets: `paper` (FSM-LC and FSM-H command eq. 6 as
+// steps) and `jrc` (their jerk-limited lateral command, the library's default); the maximum
+// per controller and phase covers both.
+//
 // Scenarios (ego follows the command, 0.1 s ticks, the target keeps its speed):
 //   nominal  lead 150 m ahead in the ego lane at the ego's speed
 //   braking  slower lead 40 m ahead in the ego lane, both adjacent lanes blocked
@@ -150,26 +154,35 @@ void dump(Model m, const Command& c, const char* scenario) {
     ++g_dumps;
 }
 
+/// The closed-loop scenarios of one controller with one parameter set.
+void run_scenarios(Model m, const fsmh::Setup& setup) {
+    for (const Scenario& sc : kScenarios) {
+        World w(sc);
+        States st;
+        st.reset();
+        for (int t = 0; t < sc.ticks; ++t) {
+            const Command c = measured_step(m, setup, w.perceive(), st);
+            dump(m, c, sc.name);
+            w.advance(c);
+        }
+    }
+}
+
 }  // namespace
 
 int main() {
-    fsmh::Setup setup{};
-    if (fsmh::prepare(fsmh::params_paper(), setup).status != fsmh::Status::ok) {
+    fsmh::Setup setups[2]{};
+    if ((fsmh::prepare(fsmh::params_paper(), setups[0]).status != fsmh::Status::ok) ||
+        (fsmh::prepare(fsmh::params_jrc(), setups[1]).status != fsmh::Status::ok)) {
         std::fprintf(stderr, "instr_harness: prepare failed\n");
         return 2;
     }
     CALLGRIND_ZERO_STATS;
     for (const Model m : kModels) {
-        for (const Scenario& sc : kScenarios) {
-            World w(sc);
-            States st;
-            st.reset();
-            for (int t = 0; t < sc.ticks; ++t) {
-                const Command c = measured_step(m, setup, w.perceive(), st);
-                dump(m, c, sc.name);
-                w.advance(c);
-            }
+        for (const fsmh::Setup& s : setups) {
+            run_scenarios(m, s);
         }
+        const fsmh::Setup& setup = setups[0];
         // Faults: each from the middle of a reaction (state untouched by a faulted tick).
         const World base(kScenarios[2]);
         Perception bad[6];
