@@ -140,6 +140,22 @@ assert reversals(sys.argv[1]) == 1, reversals(sys.argv[1])   # latched: one esca
 assert reversals(sys.argv[2]) == 3, reversals(sys.argv[2])   # issue 13's chatter
 print("a_y reversals: latched 1, reevaluated 3")
 PY
+  # The rate-limited actuation runs the jerk-limited command (docs/models.md "Jerk-limited lateral command"):
+  # the case header names it, the command changes by at most J_y dt = 1 m/s^2 per tick, the actuated a_y is
+  # the command, and the ego ends at rest (|v_y| <= 1e-3) at |y| = 2.2 m.
+  "$sim" case --ego 130 --cutin 50 --dist 50 --lat 1 --model fsm-h --lat-actuation limited \
+    --trace "$work/trace_jl.csv" >"$work/case_jl.txt" || fail "case --lat-actuation limited failed"
+  grep -q 'lateral command jerk-limited' "$work/case_jl.txt" || fail "the jerk-limited command not printed"
+  "$py" - "$work/trace_jl.csv" <<'PY' || exit 1
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+ay = [float(r["cmd_ay_mps2"]) for r in rows]
+assert max(abs(b - a) for a, b in zip(ay, ay[1:])) <= 1.0 + 1e-6
+assert max(abs(float(r["ego_ay_mps2"]) - float(r["cmd_ay_mps2"])) for r in rows) <= 1e-9
+assert abs(float(rows[-1]["ego_vy_mps"])) <= 1e-3, rows[-1]["ego_vy_mps"]
+assert abs(abs(float(rows[-1]["ego_y_m"])) - 2.2) <= 2e-3, rows[-1]["ego_y_m"]
+print("limited actuation: jerk-limited command followed, at rest at |y| = 2.2 m")
+PY
   ;;
 errors)
   expect_error 2 "$sim"
@@ -154,6 +170,10 @@ errors)
   expect_error 2 "$sim" sweep --grid paper --param-set best --out "$work/e"
   expect_error 2 "$sim" sweep --grid paper --lat-completion sometimes --out "$work/e"
   expect_error 2 "$sim" sweep --grid paper --lat-completion reevaluated --transport socketcan --bus vcan0 --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --lat-command smooth --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --lat-command jerk-limited --lat-completion reevaluated --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --lat-command step --transport socketcan --bus vcan0 --out "$work/e"
+  expect_error 2 "$sim" sweep --grid paper --lat-actuation limited --transport socketcan --bus vcan0 --out "$work/e"
   expect_error 2 "$sim" sweep --grid paper --out
   expect_error 2 "$sim" case --ego 130 --cutin 50 --dist 50 --model fsm
   expect_error 2 "$sim" case --ego fast --cutin 50 --dist 50 --lat 1 --model fsm
