@@ -2,6 +2,8 @@
 // "Jerk-limited lateral command").
 #include "lateral_command.hpp"
 
+#include <cstdint>
+
 #include "fsmh/kinematics.hpp"
 
 namespace fsmh::detail {
@@ -11,7 +13,7 @@ namespace {
 /// False-position steps on the tick for the instant the completion starts: bounded, independent
 /// of the input (two steps bring the stop's plateau to within about 1 % of a_y_comf; the stop is
 /// re-planned from the next tick on, so what is left only changes the plateau, not the landing).
-constexpr int kSwitchSteps = 2;
+constexpr std::int32_t kSwitchSteps = 2;
 
 /// The escape profile at time t of the tick, and how far the comfortable stop from there would
 /// fall short of the aim (>= 0: it still reaches the target, < 0: it overruns it).
@@ -63,7 +65,7 @@ JerkLimitedTick escape_tick(const Params& p, real_t speed_mps, real_t remaining_
         real_t hi_s = dt;
         real_t hi_m = end.margin_m;
         switch_s = lo_s + (hi_s - lo_s) * lo_m / (lo_m - hi_m);
-        for (int k = 0; k < kSwitchSteps; ++k) {
+        for (std::int32_t k = 0; k < kSwitchSteps; ++k) {
             const real_t m = escape_at(p, ramp, speed_mps, aim, switch_s).margin_m;
             if (m < R(0.0)) {
                 hi_s = switch_s;
