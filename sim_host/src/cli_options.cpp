@@ -112,6 +112,10 @@ void add_common(OptionTable& t, CommonOptions& o) {
         o.lat_actuation = v;
         return std::string();
     });
+    t.value("--lat-command", [&o](const std::string& v) {
+        o.lat_command = v;
+        return std::string();
+    });
     t.value("--lat-completion", [&o](const std::string& v) {
         o.lat_completion = v;
         return std::string();
@@ -169,6 +173,18 @@ std::string apply_common(const CommonOptions& o, SimConfig& config) {
     } else {
         return "--lat-completion must be latched or reevaluated, not '" + o.lat_completion + "'";
     }
+    if (o.lat_command.empty()) {
+        config.lat_command = LatCommand::set_default;
+    } else if (o.lat_command == "jerk-limited") {
+        config.lat_command = LatCommand::jerk_limited;
+    } else if (o.lat_command == "step") {
+        config.lat_command = LatCommand::step;
+    } else {
+        return "--lat-command must be jerk-limited or step, not '" + o.lat_command + "'";
+    }
+    if (config.lat_command == LatCommand::jerk_limited && config.lat_completion_latched == 0U) {
+        return "--lat-command jerk-limited needs --lat-completion latched (the re-evaluated completion commands steps)";
+    }
     return "";
 }
 
@@ -185,6 +201,14 @@ std::string transport_from(const CommonOptions& o, TransportFactory& factory, st
     if (kind == TransportKind::socketcan && o.lat_completion != "latched") {
         // The external fsmh-ecu runs its parameter set's defaults; nothing on the wire configures it.
         return "--lat-completion " + o.lat_completion + " is not available over socketcan (fsmh-ecu runs latched)";
+    }
+    if (kind == TransportKind::socketcan && !o.lat_command.empty()) {
+        return "--lat-command is not available over socketcan (fsmh-ecu runs its param set's lateral command)";
+    }
+    if (kind == TransportKind::socketcan && o.param_set == "paper" && o.lat_actuation == "limited") {
+        // In process the limited actuation selects the jerk-limited command; fsmh-ecu runs paper's steps.
+        return "--lat-actuation limited with --param-set paper is not available over socketcan (fsmh-ecu runs the "
+               "paper set's step lateral command)";
     }
     if (kind != TransportKind::socketcan && !o.bus.empty()) {
         return "--bus is only for --transport socketcan";

@@ -67,6 +67,7 @@ struct CommonOptions {
     std::string param_set = "paper";
     std::string lat_actuation;  // empty: the param set's default
     std::string lat_completion = "latched";
+    std::string lat_command;    // empty: the param set's default
     std::string transport = "ideal";
     std::string bus;            // socketcan interface
     long long slots = 0;        // 0: default per transport

@@ -36,6 +36,11 @@ const char* kSweepHelp =
     "  --lat-actuation M    unlimited (default with paper) or limited (J_y rate limit; default with jrc)\n"
     "  --lat-completion C   latched (default: one completion to the clearance target) or reevaluated\n"
     "                       (eq. 6 every tick, fsmh before issue 13: the a_y chatter; not over socketcan)\n"
+    "  --lat-command L      jerk-limited (default with jrc and with limited actuation: a_y changes by at\n"
+    "                       most J_y dt per tick, the completion is a jerk-limited stop) or step (default\n"
+    "                       with paper on unlimited actuation and with --lat-completion reevaluated: eq. 6\n"
+    "                       at once; drifts on limited actuation); not over socketcan (fsmh-ecu runs its\n"
+    "                       param set's)\n"
     "  --sensor SPEC        an imperfect sensor between the world and the controller, per case, seeded from\n"
     "                       the case's values: KEY=VALUE,... with latency (ticks, 0..50), sigma_x, sigma_y (m),\n"
     "                       sigma_v, sigma_vy, sigma_ego (m/s), dropout (probability per tick), dropout_ticks\n"
@@ -72,7 +77,7 @@ const char* kSensitivityHelp =
     "  --sensor SPEC        the base sensor (as for sweep); sensor keys given to --vary replace its values\n"
     "  --shard K/N          as for sweep: DIR/shard-K-of-N.bin, then `fsmh-sim merge DIR`\n"
     "  --grid, --cases, --models, --threads, --seed, --every, --scenario, --dt, --param-set,\n"
-    "  --lat-actuation, --lat-completion, --exhaustive, --quiet   as for sweep (in process: transport ideal)\n";
+    "  --lat-actuation, --lat-completion, --lat-command, --exhaustive, --quiet   as for sweep (in process: transport ideal)\n";
 
 const char* kMergeHelp =
     "usage: fsmh-sim merge DIR [DIR ...] [--out OUT] [--quiet]\n"

@@ -50,7 +50,7 @@ const char* kCaseHelp =
     "                       what the controller saw, the world columns the truth)\n"
     "  --sensor SPEC        the imperfect sensor of sweep --sensor; the noise is seeded from the case's values,\n"
     "                       so the case gets the same noise here as in any sweep\n"
-    "  --dt S, --param-set NAME, --lat-actuation M, --lat-completion C, --transport T, --bus IFACE,\n"
+    "  --dt S, --param-set NAME, --lat-actuation M, --lat-completion C, --lat-command L, --transport T, --bus IFACE,\n"
     "  --log FILE           as for sweep\n";
 
 /// The one-line description of a case for `fsmh-sim case`.
@@ -200,11 +200,12 @@ int cmd_case(int argc, char** argv) {
     } else {
         std::printf("case: %s, %s; ", fsmh_sim::scenario_name(config.scenario), describe_case(rules, spec).c_str());
     }
-    std::printf("model %s, param set %s, dt %s s, lateral actuation %s, lateral completion %s, transport %s\n",
+    std::printf("model %s, param set %s, dt %s s, lateral actuation %s, lateral completion %s, lateral command %s, "
+                "transport %s\n",
                 fsmh::model_name(config.model), fsmh_sim::param_set_name(config.param_set),
                 fsmh_sim::format_double(1.0 / rate).c_str(),
                 config.lat_actuation == fsmh_sim::LatActuation::limited ? "limited" : "unlimited",
-                fsmh_sim::lat_completion_name(config), transport_name.c_str());
+                fsmh_sim::lat_completion_name(config), fsmh_sim::lat_command_name(config), transport_name.c_str());
     if (sensor.active()) {
         std::printf("sensor: %s\n", fsmh_sim::sensor_text(sensor).c_str());
     }

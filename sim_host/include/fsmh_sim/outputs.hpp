@@ -36,6 +36,7 @@ struct ModelStats {
     int reacted = 0;
     int faulted = 0;
     int ay_reversing = 0;  ///< cases whose a_y changes sign more than once within a manoeuvre
+    int lat_drift = 0;     ///< cases whose ego moves sideways with no manoeuvre under way (CaseResult::lat_drift)
     std::vector<double> impact_rel;  ///< impact_speed_rel of the crashes
     std::vector<double> switch_ttc;  ///< finite switch_ttc of the cases that steered
 };
