@@ -48,13 +48,13 @@
  *                          lat_stop_comf_m 192, lat_stop_evasive_m 200, brake_demand_mps2 208,
  *                          ticks_left 216 (int32), escape_sign 220 (int8), escape_blocked 221, overlap 222,
  *                          reacted 223, pfs_object 224, cfs_object 225, lat_object 226, rule_object 227,
- *                          blocking_object 228, reserved[3] 229
+ *                          blocking_object 228, brake_committed 229, reserved[2] 230
  *   fsmh_command      256: ax_mps2 0, ay_mps2 8, why 16, faults 248 (uint16), phase 250, reserved0 251,
  *                          reserved1 252 (uint32)
  *   fsmh_params       296: 36 doubles at 0, 8, ..., 280 in the order declared below, then tau_counting 288,
  *                          lane_check_counting 289, fsm_h_brake_rise_limited 290, lat_gate_relative 291,
  *                          lat_completion_latched 292, escape_side_if_centred 293 (int8), risk_rule 294,
- *                          reserved 295
+ *                          lat_jerk_limited 295
  *
  * Errors: every function that can fail returns an fsmh_status (FSMH_OK = 0). A NULL pointer
  * argument is FSMH_E_NULL, never a crash. Stepping is total, as in the C++ library: a perception
@@ -217,7 +217,7 @@ typedef struct fsmh_params {
     uint8_t lat_completion_latched;   /**< 0 or 1 */
     int8_t escape_side_if_centred;    /**< +1 left, -1 right */
     uint8_t risk_rule;                /**< FSMH_RISK_* */
-    uint8_t reserved;                 /**< write 0 */
+    uint8_t lat_jerk_limited;         /**< 0 or 1: FSM-LC/FSM-H's jerk-limited lateral command (1 needs lat_completion_latched = 1) */
 } fsmh_params;
 
 /** The public reference's set `jrc` (Table I plus the JRC extras, JRC float counting of tau). */
@@ -295,7 +295,8 @@ typedef struct fsmh_explanation {
     uint8_t lat_object;
     uint8_t rule_object;
     uint8_t blocking_object;
-    uint8_t reserved[3];
+    uint8_t brake_committed; /**< 1: FSM-H brakes like the FSM and keeps braking though a side reopened */
+    uint8_t reserved[2];
 } fsmh_explanation;
 
 typedef struct fsmh_command {

@@ -116,7 +116,7 @@ fsmh_params to_c(const fsmh::Params& p) noexcept {
     out.lat_completion_latched = p.lat_completion_latched;
     out.escape_side_if_centred = p.escape_side_if_centred;
     out.risk_rule = static_cast<std::uint8_t>(p.risk_rule);
-    out.reserved = 0U;
+    out.lat_jerk_limited = p.lat_jerk_limited;
     return out;
 }
 
@@ -133,6 +133,7 @@ fsmh::Params to_cpp(const fsmh_params& p) noexcept {
     out.lat_completion_latched = p.lat_completion_latched;
     out.escape_side_if_centred = p.escape_side_if_centred;
     out.risk_rule = static_cast<fsmh::RiskRule>(p.risk_rule);
+    out.lat_jerk_limited = p.lat_jerk_limited;
     return out;
 }
 
@@ -198,6 +199,7 @@ fsmh_command to_c(const fsmh::Command& c) noexcept {
     out.why.lat_object = w.lat_object;
     out.why.rule_object = w.rule_object;
     out.why.blocking_object = w.blocking_object;
+    out.why.brake_committed = w.brake_committed;
     out.faults = c.faults;
     out.phase = static_cast<std::uint8_t>(c.phase);
     return out;

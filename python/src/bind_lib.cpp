@@ -34,7 +34,7 @@ const std::vector<const char*>& param_field_names() {
         "b_comf_mps2", "b_max_mps2", "b_lead_max_mps2", "fsm_demand_b_max_mps2", "decel_rise_limit_mps3",
         "decel_cap_mps2", "fsm_h_brake_rise_limited", "a_y_comf_mps2", "a_y_evasive_mps2", "lat_jerk_mps3",
         "lane_width_m", "lat_clearance_m", "lat_stop_speed_mps", "ego_length_m", "ego_width_m", "gate_time_margin_s",
-        "lat_gate_relative", "lat_completion_latched", "failsafe_decel_mps2", "corridor_margin_lat_m",
+        "lat_gate_relative", "lat_completion_latched", "lat_jerk_limited", "failsafe_decel_mps2", "corridor_margin_lat_m",
         "corridor_margin_lon_m", "escape_side_if_centred", "risk_rule", "cc_reaction_time_s",
         "cc_release_decel_mps2", "cc_critical_ttc_s", "rss_response_time_s", "rss_accel_max_mps2",
         "rss_brake_min_mps2", "rss_lead_brake_max_mps2", "rss_lat_accel_max_mps2", "rss_lat_margin_m",
@@ -181,6 +181,7 @@ void bind_lib(py::module_& m) {
     FSMH_PY_FIELD(gate_time_margin_s);
     FSMH_PY_FIELD(lat_gate_relative);
     FSMH_PY_FIELD(lat_completion_latched);
+    FSMH_PY_FIELD(lat_jerk_limited);
     FSMH_PY_FIELD(failsafe_decel_mps2);
     FSMH_PY_FIELD(corridor_margin_lat_m);
     FSMH_PY_FIELD(corridor_margin_lon_m);

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -504,6 +505,45 @@ py::dict trace_columns(const std::vector<fsmh_sim::TraceRow>& rows) {
             col = whole([](const Row& r) { return r.called ? 1 : 0; });
         } else if (name == "target") {
             col = whole([](const Row& r) { return r.target; });
+        } else if (name == "pfs_object" || name == "cfs_object" || name == "lat_object" || name == "rule_object" ||
+                   name == "blocking_object") {
+            // The explanation's deciding objects (trace.csv: -1 for none).
+            std::uint8_t fsmh::Explanation::*slot = (name == "pfs_object")   ? &fsmh::Explanation::pfs_object
+                                                    : (name == "cfs_object") ? &fsmh::Explanation::cfs_object
+                                                    : (name == "lat_object") ? &fsmh::Explanation::lat_object
+                                                    : (name == "rule_object") ? &fsmh::Explanation::rule_object
+                                                                              : &fsmh::Explanation::blocking_object;
+            col = whole([slot](const Row& r) {
+                const std::uint8_t v = r.command.why.*slot;
+                return (v == fsmh::kNoObject) ? std::int64_t{-1} : static_cast<std::int64_t>(v);
+            });
+        } else if (name == "brake_committed") {
+            col = whole([](const Row& r) { return r.command.why.brake_committed; });
+        } else if (name == "n_objects") {
+            col = whole([](const Row& r) {
+                std::int64_t count = 0;
+                for (const fsmh::Object& o : r.perception.objects) {
+                    count += (o.valid != 0U) ? 1 : 0;
+                }
+                return count;
+            });
+        } else if (name.rfind("obj", 0) == 0 && name.size() > 5 && (name[3] == '1' || name[3] == '2') && name[4] == '_') {
+            // obj1_/obj2_: the neighbours in object slots 1 and 2 (NaN where the slot is empty,
+            // as trace.csv's blank cells read).
+            const std::size_t k = static_cast<std::size_t>(name[3] - '0');
+            const std::string field = name.substr(5);
+            fsmh::real_t fsmh::Object::*member = (field == "rel_x_m")   ? &fsmh::Object::rel_x_m
+                                                 : (field == "rel_y_m") ? &fsmh::Object::rel_y_m
+                                                 : (field == "speed_mps") ? &fsmh::Object::speed_mps
+                                                                          : nullptr;
+            if (member == nullptr) {
+                throw std::logic_error("fsmh._core: trace.csv has a column '" + name +
+                                       "' that python/src/bind_sim.cpp does not know");
+            }
+            col = real([k, member](const Row& r) {
+                const fsmh::Object& o = r.perception.objects[k];
+                return (o.valid != 0U) ? static_cast<double>(o.*member) : std::numeric_limits<double>::quiet_NaN();
+            });
         } else {
             throw std::logic_error("fsmh._core: trace.csv has a column '" + name +
                                    "' that python/src/bind_sim.cpp does not know");

@@ -128,6 +128,7 @@ void visit_fields(R& r, F& f) {
     f(r.switch_ttc);
     f(r.min_brake_ax);
     f(r.ay_sign_changes_max);
+    f(r.lat_drift);
     f(r.n_preroll);
     f(r.n_samples);
     f(r.faults_seen);

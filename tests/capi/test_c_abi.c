@@ -101,7 +101,8 @@ static void check_layouts(void) {
         {"why.lat_object", offsetof(fsmh_explanation, lat_object), 226},
         {"why.rule_object", offsetof(fsmh_explanation, rule_object), 227},
         {"why.blocking_object", offsetof(fsmh_explanation, blocking_object), 228},
-        {"why.reserved", offsetof(fsmh_explanation, reserved), 229},
+        {"why.brake_committed", offsetof(fsmh_explanation, brake_committed), 229},
+        {"why.reserved", offsetof(fsmh_explanation, reserved), 230},
         {"command.ax_mps2", offsetof(fsmh_command, ax_mps2), 0},
         {"command.ay_mps2", offsetof(fsmh_command, ay_mps2), 8},
         {"command.why", offsetof(fsmh_command, why), 16},
@@ -119,7 +120,7 @@ static void check_layouts(void) {
         {"params.lat_completion_latched", offsetof(fsmh_params, lat_completion_latched), 292},
         {"params.escape_side_if_centred", offsetof(fsmh_params, escape_side_if_centred), 293},
         {"params.risk_rule", offsetof(fsmh_params, risk_rule), 294},
-        {"params.reserved", offsetof(fsmh_params, reserved), 295},
+        {"params.lat_jerk_limited", offsetof(fsmh_params, lat_jerk_limited), 295},
     };
     size_t k;
     for (k = 0; k < sizeof(offsets) / sizeof(offsets[0]); ++k) {

@@ -106,7 +106,7 @@ bool same_command(const fsmh_command& a, const fsmh::Command& b) {
            w.ticks_left == v.ticks_left && w.escape_sign == v.escape_sign && w.escape_blocked == v.escape_blocked &&
            w.overlap == v.overlap && w.reacted == v.reacted && w.pfs_object == v.pfs_object &&
            w.cfs_object == v.cfs_object && w.lat_object == v.lat_object && w.rule_object == v.rule_object &&
-           w.blocking_object == v.blocking_object && a.reserved0 == 0U && a.reserved1 == 0U;
+           w.blocking_object == v.blocking_object && w.brake_committed == v.brake_committed && a.reserved0 == 0U && a.reserved1 == 0U;
 }
 
 struct Block {

@@ -35,7 +35,9 @@ def test_named_sets_and_defaults():
     # the per-model counting of the simulator
     assert fsmh.params("paper", model="fsm-h").tau_counting == fsmh.DelayCounting.exact
     assert fsmh.params("paper", model="fsm").tau_counting == fsmh.DelayCounting.jrc_float
-    assert len(fsmh.Params.fields) == 43 and fsmh.Params.fields[0] == "dt_s"
+    assert len(fsmh.Params.fields) == 44 and fsmh.Params.fields[0] == "dt_s"
+    # the lateral command (docs/models.md "Jerk-limited lateral command"): jerk-limited in jrc, steps in paper
+    assert jrc.lat_jerk_limited == 1 and paper.lat_jerk_limited == 0
     assert set(paper.to_dict()) == set(fsmh.Params.fields)
 
 

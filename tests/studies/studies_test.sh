@@ -162,10 +162,14 @@ import sys; p = sys.argv[1]; b = bytearray(open(p, 'rb').read()); b[len(b) // 2]
   expect_error 1 "belongs to another study" "$sim" merge "$work/mixed"
   ls "$work/cut" "$work/flip" "$work/mixed" | grep -q -E 'cases.csv|summary.json' && fail "a failed merge left outputs"
   # A killed shard leaves no file (and no temporary one); merge names it.
-  kargs=(sensitivity --vary latency=0:3:1 --sensor sigma_x=0.1 --grid paper --every 10 --quiet --out "$work/kill")
+  # The shard to kill must still be running when the signal comes: the whole paper grid under a
+  # sensor (no fast path) is seconds of work per shard, and a kill that finds it already gone
+  # fails the test instead of passing it vacuously.
+  kargs=(sensitivity --vary latency=0:3:1 --sensor sigma_x=0.1 --grid paper --quiet --out "$work/kill")
   "$sim" "${kargs[@]}" --shard 1/20 2>/dev/null || fail "shard 1/20"
   "$sim" "${kargs[@]}" --shard 2/20 >/dev/null 2>&1 & pid=$!
-  sleep 0.5; kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  sleep 0.2; kill -9 "$pid" 2>/dev/null || fail "the shard to kill had already finished (make its work larger)"
+  wait "$pid" 2>/dev/null
   [ ! -e "$work/kill/shard-2-of-20.bin" ] || fail "the killed shard left its file"
   [ -z "$(ls -A "$work/kill" | grep -v '^shard-1-of-20.bin$')" ] || fail "the killed shard left: $(ls -A "$work/kill")"
   expect_error 1 "shard 2 of 20 is missing" "$sim" merge "$work/kill"
