@@ -19,3 +19,6 @@ add_test(NAME "sim: cli full paper sweep"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh full-sweep $<TARGET_FILE:fsmh-sim> ${FSMH_TEST_DATA_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/cli_full)
 set_tests_properties("sim: cli full paper sweep" PROPERTIES LABELS "sim;slow")
+add_test(NAME "sim: fast path equals --exhaustive on the full grids"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fast_path_full.sh $<TARGET_FILE:fsmh-sim> ${CMAKE_CURRENT_BINARY_DIR}/fast_full)
+set_tests_properties("sim: fast path equals --exhaustive on the full grids" PROPERTIES LABELS "sim;slow")

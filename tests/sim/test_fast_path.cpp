@@ -1,0 +1,166 @@
+// fsmh-sim — the fast sweep path against the tick-by-tick reference path, byte for byte
+// (issue 15: "the outputs stay byte-identical to today's tick-by-tick simulation").
+//
+// The fast path (SweepRequest::fast: direct stepping, the quiet prefix skipped, a case ended once
+// CaseRunner::outcome_settled() proves the rest cannot change it) must write exactly the cases.csv,
+// summary.json and report.txt of the exhaustive path (every tick of every case through the ideal
+// transport), which is the one the parity tests hold against the public reference. Here: a reduced
+// paper grid and a reduced jrc-high grid under both parameter sets and both lateral actuations, and
+// seeded random cases with the edge values the proofs must survive (no lateral motion, tiny and huge
+// gaps, equal speeds, a standing cut-in car), at 10 Hz and 100 Hz. The full grids are compared by
+// `sim: fast path equals --exhaustive on the full grids` (label slow, cli_test.sh).
+#include <catch2/catch.hpp>
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "fsmh_sim/grids.hpp"
+#include "fsmh_sim/sweep.hpp"
+
+namespace {
+
+using fsmh_sim::CaseSpec;
+using fsmh_sim::SweepMeta;
+using fsmh_sim::SweepRequest;
+using fsmh_sim::SweepResult;
+
+std::vector<CaseSpec> every_kth(const std::vector<CaseSpec>& all, std::size_t k, std::size_t offset) {
+    std::vector<CaseSpec> out;
+    for (std::size_t i = offset; i < all.size(); i += k) {
+        out.push_back(all[i]);
+    }
+    return out;
+}
+
+struct Outputs {
+    std::string cases;
+    std::string summary;
+    std::string report;
+};
+
+Outputs run(SweepRequest request, bool fast) {
+    request.fast = fast;
+    const SweepResult result = fsmh_sim::run_sweep(request);
+    REQUIRE(result.error.empty());
+    SweepMeta meta;
+    meta.grid = "test";
+    return Outputs{fsmh_sim::cases_csv(request, result), fsmh_sim::summary_json(request, result, meta),
+                   fsmh_sim::report_text(request, result, meta)};
+}
+
+/// The first line where two outputs differ, for a readable failure.
+std::string first_difference(const std::string& a, const std::string& b) {
+    std::size_t line = 1;
+    std::size_t start = 0;
+    for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
+        if (a[i] != b[i]) {
+            const std::size_t end_a = a.find('\n', i);
+            const std::size_t end_b = b.find('\n', i);
+            return "line " + std::to_string(line) + ":\n  fast:       " + a.substr(start, end_a - start) +
+                   "\n  exhaustive: " + b.substr(start, end_b - start);
+        }
+        if (a[i] == '\n') {
+            ++line;
+            start = i + 1;
+        }
+    }
+    return (a.size() == b.size()) ? std::string("none") : std::string("one output is a prefix of the other");
+}
+
+void require_identical(const SweepRequest& request, const std::string& what) {
+    const Outputs fast = run(request, true);
+    const Outputs exhaustive = run(request, false);
+    INFO(what << ", " << request.cases.size() << " cases");
+    INFO("cases.csv: " << first_difference(fast.cases, exhaustive.cases));
+    CHECK(fast.cases == exhaustive.cases);
+    INFO("summary.json: " << first_difference(fast.summary, exhaustive.summary));
+    CHECK(fast.summary == exhaustive.summary);
+    CHECK(fast.report == exhaustive.report);
+}
+
+SweepRequest request_for(std::vector<CaseSpec> cases, fsmh_sim::ParamSet set, fsmh_sim::LatActuation actuation,
+                         std::int32_t rate_hz) {
+    SweepRequest r;
+    r.cases = std::move(cases);
+    r.models = {fsmh::Model::fsm, fsmh::Model::fsm_lc, fsmh::Model::fsm_h};
+    r.base.param_set = set;
+    r.base.lat_actuation = actuation;
+    r.base.rate_hz = rate_hz;
+    r.threads = 2;
+    return r;
+}
+
+const char* set_name(fsmh_sim::ParamSet s) { return (s == fsmh_sim::ParamSet::paper) ? "paper" : "jrc"; }
+const char* act_name(fsmh_sim::LatActuation a) {
+    return (a == fsmh_sim::LatActuation::limited) ? "limited" : "unlimited";
+}
+
+}  // namespace
+
+TEST_CASE("fast path equals the tick-by-tick path: reduced paper and jrc-high grids, both sets, both actuations",
+          "[fast][sim]") {
+    // Every 151st paper case (501: all seven ego speeds and every cut-in speed) and every 97th
+    // jrc-high case (145), offset so that neither starts at the grids' first corner.
+    const std::vector<CaseSpec> paper = every_kth(fsmh_sim::grid_paper(157), 151, 17);
+    const std::vector<CaseSpec> high = every_kth(fsmh_sim::grid_jrc_high(), 97, 5);
+    for (const fsmh_sim::ParamSet set : {fsmh_sim::ParamSet::paper, fsmh_sim::ParamSet::jrc}) {
+        for (const fsmh_sim::LatActuation act : {fsmh_sim::LatActuation::unlimited, fsmh_sim::LatActuation::limited}) {
+            const std::string tag = std::string(set_name(set)) + ", " + act_name(act);
+            require_identical(request_for(paper, set, act, 10), "paper grid, " + tag);
+            require_identical(request_for(high, set, act, 10), "jrc-high grid, " + tag);
+        }
+    }
+}
+
+TEST_CASE("fast path equals the tick-by-tick path: seeded random cases with edge values, 10 Hz and 100 Hz",
+          "[fast][sim]") {
+    // The proofs' corners: no lateral motion (w = 0: the cut-in never comes), equal speeds (du = 0),
+    // a standing cut-in car, gaps from 0 to far beyond any safe distance, the slowest and fastest
+    // lateral speeds; the rest uniform over the paper grid's ranges and beyond.
+    std::mt19937_64 rng(15U);
+    std::uniform_real_distribution<double> ego(10.0, 160.0);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const double gaps[] = {0.0, 0.01, 0.5, 2.0, 5.0, 150.0, 400.0, 899.0};
+    const double lats[] = {0.0, 0.01, 0.1, 3.0, 10.0};
+    std::vector<CaseSpec> cases;
+    for (int k = 0; k < 1500; ++k) {
+        CaseSpec c;
+        c.ego_kmh = ego(rng);
+        const double pick = unit(rng);
+        if (pick < 0.15) {
+            c.cutin_kmh = c.ego_kmh;  // equal speeds
+        } else if (pick < 0.2) {
+            c.cutin_kmh = 0.0;  // a standing car cutting in
+        } else {
+            c.cutin_kmh = c.ego_kmh * (0.2 + 1.0 * unit(rng));  // slower and faster
+        }
+        c.long_dist_m = (unit(rng) < 0.25) ? gaps[k % 8] : 1.0 + 120.0 * unit(rng);
+        c.lat_vel_mps = (unit(rng) < 0.25) ? lats[k % 5] : 0.2 + 2.8 * unit(rng);
+        cases.push_back(c);
+    }
+    for (const fsmh_sim::ParamSet set : {fsmh_sim::ParamSet::paper, fsmh_sim::ParamSet::jrc}) {
+        for (const fsmh_sim::LatActuation act : {fsmh_sim::LatActuation::unlimited, fsmh_sim::LatActuation::limited}) {
+            require_identical(request_for(cases, set, act, 10),
+                              std::string("random cases, 10 Hz, ") + set_name(set) + ", " + act_name(act));
+        }
+    }
+    // 100 Hz: ten times the ticks, so a fifth of the cases.
+    const std::vector<CaseSpec> fewer = every_kth(cases, 5, 2);
+    require_identical(request_for(fewer, fsmh_sim::ParamSet::paper, fsmh_sim::LatActuation::unlimited, 100),
+                      "random cases, 100 Hz, paper, unlimited");
+    require_identical(request_for(fewer, fsmh_sim::ParamSet::jrc, fsmh_sim::LatActuation::limited, 100),
+                      "random cases, 100 Hz, jrc, limited");
+}
+
+TEST_CASE("fast path equality can fail: a changed case changes the bytes the check compares", "[fast][sim]") {
+    // The comparison itself must see a difference: the same request with one case moved closer
+    // (a crash instead of none) writes a different cases.csv.
+    std::vector<CaseSpec> cases = every_kth(fsmh_sim::grid_paper(157), 2000, 3);
+    const SweepRequest a = request_for(cases, fsmh_sim::ParamSet::paper, fsmh_sim::LatActuation::unlimited, 10);
+    cases[0].long_dist_m = 0.0;
+    cases[0].lat_vel_mps = 3.0;
+    const SweepRequest b = request_for(cases, fsmh_sim::ParamSet::paper, fsmh_sim::LatActuation::unlimited, 10);
+    CHECK(run(a, true).cases != run(b, false).cases);
+}
