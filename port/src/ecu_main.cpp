@@ -26,6 +26,7 @@
 #include "fsmh_port/socketcan_bus.hpp"
 #include "fsmh_port/timing_stats.hpp"
 #include "fsmh_port/unix_dgram_bus.hpp"
+#include "cli_numbers.hpp"
 
 namespace {
 
@@ -61,19 +62,8 @@ const char* kHelp =
     "                       histograms as JSON to FILE (atomically) and print them in one line\n"
     "  --quiet              no counter summary on exit\n";
 
-bool parse_long(const char* text, long& out) {
-    char* end = nullptr;
-    errno = 0;
-    out = std::strtol(text, &end, 10);
-    return errno == 0 && end != text && *end == '\0';
-}
-
-bool parse_double(const char* text, double& out) {
-    char* end = nullptr;
-    errno = 0;
-    out = std::strtod(text, &end);
-    return errno == 0 && end != text && *end == '\0';
-}
+using fsmh_port::cli::parse_double;
+using fsmh_port::cli::parse_long;
 
 void print_counters(const fsmh_port::EcuCounters& c, std::uint64_t sent) {
     std::fprintf(stderr,

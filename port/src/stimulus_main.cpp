@@ -42,6 +42,7 @@
 #include "fsmh_port/clock.hpp"
 #include "fsmh_port/timing_stats.hpp"
 #include "fsmh_port/unix_dgram_bus.hpp"
+#include "cli_numbers.hpp"
 
 namespace {
 
@@ -66,19 +67,8 @@ int usage_error(const std::string& msg) {
     return 2;
 }
 
-bool parse_long(const char* text, long& out) {
-    char* end = nullptr;
-    errno = 0;
-    out = std::strtol(text, &end, 10);
-    return errno == 0 && end != text && *end == '\0';
-}
-
-bool parse_double(const char* text, double& out) {
-    char* end = nullptr;
-    errno = 0;
-    out = std::strtod(text, &end);
-    return errno == 0 && end != text && *end == '\0';
-}
+using fsmh_port::cli::parse_double;
+using fsmh_port::cli::parse_long;
 
 /// The ticks of a case: frames[first[k] .. first[k + 1]) are tick k.
 struct Case {
