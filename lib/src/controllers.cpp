@@ -38,10 +38,13 @@ real_t fsm_demand(const Params& p, real_t pfs, real_t cfs) noexcept {
 void longitudinal_metrics(const Params& p, const Perception& in, bool with_cfs, LongitudinalPick pick,
                           Explanation& why) noexcept {
     const detail::ObjectSpan span = detail::valid_span(in);
-    why.pfs = unused_metric(Branch::no_target);
-    why.cfs = unused_metric(with_cfs ? Branch::no_target : Branch::not_evaluated);
-    why.pfs_object = kNoObject;
-    why.cfs_object = kNoObject;
+    const Branch unused_cfs = with_cfs ? Branch::no_target : Branch::not_evaluated;
+    // The deciding object's metrics are kept here and written to why once (a sweep steps this
+    // every tick: each Metric copy into the explanation is five scalars).
+    Metric best_pfs = unused_metric(Branch::no_target);
+    Metric best_cfs = unused_metric(unused_cfs);
+    std::uint8_t best_object = kNoObject;
+    std::uint8_t overlap = why.overlap;
     real_t best_score = R(0.0);
     real_t best_gap = kInf;
     for (std::size_t k = span.first; k < span.end; ++k) {
@@ -50,7 +53,7 @@ void longitudinal_metrics(const Params& p, const Perception& in, bool with_cfs, 
             continue;
         }
         const PairGeometry g = pair_geometry(p, in, o);
-        why.overlap = static_cast<std::uint8_t>(why.overlap | g.overlap);
+        overlap = static_cast<std::uint8_t>(overlap | g.overlap);
         const Branch gate = threat_gate(p, g, in.ego_speed_mps, o.speed_mps);
         Metric pfs{};
         Metric cfs{};
@@ -65,16 +68,20 @@ void longitudinal_metrics(const Params& p, const Perception& in, bool with_cfs, 
                            : unused_metric(Branch::not_evaluated);
         }
         const real_t score = (pick == LongitudinalPick::fsm_demand) ? fsm_demand(p, pfs.value, cfs.value) : pfs.value;
-        const bool first = (why.pfs_object == kNoObject);
+        const bool first = (best_object == kNoObject);
         if (first || (score > best_score) || (!(score < best_score) && (g.gap_m < best_gap))) {
             best_score = score;
             best_gap = g.gap_m;
-            why.pfs = pfs;
-            why.cfs = cfs;
-            why.pfs_object = static_cast<std::uint8_t>(k);
-            why.cfs_object = with_cfs ? static_cast<std::uint8_t>(k) : kNoObject;
+            best_pfs = pfs;
+            best_cfs = cfs;
+            best_object = static_cast<std::uint8_t>(k);
         }
     }
+    why.overlap = overlap;
+    why.pfs = best_pfs;
+    why.cfs = best_cfs;
+    why.pfs_object = best_object;
+    why.cfs_object = with_cfs ? best_object : kNoObject;
 }
 
 // -------------------------------------------------------- lateral metrics --
@@ -565,12 +572,15 @@ namespace fsm {
 void reset(State& state) noexcept { state = State{}; }
 
 Command step(const Setup& setup, const Perception& in, State& state) noexcept {
+    // One named result, returned once (as in FSM-LC and FSM-H): built in the caller's return
+    // slot, where a second return statement would cost a Command copy per tick.
+    Command c{};
     const std::uint16_t faults = tick_faults(setup, in);
     if (faults != 0U) {
-        return failsafe_command(setup, faults);
+        set_failsafe(setup, faults, c);
+        return c;
     }
     const Params& p = setup.params;
-    Command c{};
     c.why.pfs_lc = unused_metric(Branch::not_evaluated);
     c.why.cfs_lc = unused_metric(Branch::not_evaluated);
     c.why.lat_object = kNoObject;
@@ -581,8 +591,6 @@ Command step(const Setup& setup, const Perception& in, State& state) noexcept {
     const real_t cfs = c.why.cfs.value;
     // JRC: unsafe if PFS + CFS != 0; the reaction time counts unsafe ticks only.
     const bool unsafe = (pfs > R(0.0)) || (cfs > R(0.0));
-    c.ax_mps2 = R(0.0);
-    c.phase = Phase::nominal;
     if (unsafe) {
         state.reacted = 1U;
         if (state.unsafe_ticks < setup.tau_ticks) {

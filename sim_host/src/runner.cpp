@@ -406,7 +406,11 @@ bool CaseRunner::inert() const {
     const std::size_t i = i_;
     const Track& e = w_.ego;
     const Track& o = w_.others[0];
-    if (!is_zero(e.vy[i]) || !is_zero(w_.ego_ay[i])) {
+    // Laterally still: no commanded a_y, and at most the residue of a manoeuvre's rounding in
+    // v_y (a few 1e-17 m/s after a completion): 1e-9 m/s moves the ego by less than 1e-7 m over
+    // any case, far inside every margin below (1 cm), and no metric, gate or fault reads it then.
+    constexpr double kStill_mps = 1e-9;
+    if (std::fabs(e.vy[i]) > kStill_mps || !is_zero(w_.ego_ay[i])) {
         return false;
     }
     const double length = (e.length_m + o.length_m) / 2.0;
@@ -418,6 +422,19 @@ bool CaseRunner::inert() const {
     // so every metric is 0 and every model nominal.
     if (ahead_gap > 0.0 && v >= u) {
         return true;
+    }
+    // (c) Beside each other for good: both laterally still (the car's lane change is over), the
+    // lateral gap positive by 1 cm. The threat gate then stays closed (gate_lateral: a gap with no
+    // lateral approach) whatever the longitudinal distance, so every metric is 0 and every fuzzy
+    // model nominal; no footprint can overlap, and each sample's TTC is at least its lateral part,
+    // min(g_y / 0.001, 4) = 4 (docs/reference-simulation.md "Outputs per case").
+    const fsmh::Model fuzzy = config_.model;
+    const bool fuzzy_model = (fuzzy == fsmh::Model::fsm || fuzzy == fsmh::Model::fsm_lc || fuzzy == fsmh::Model::fsm_h);
+    if (fuzzy_model && i > w_.n_preroll && is_zero(o.vy[i])) {
+        const double lat_gap_m = (std::fabs(o.y[i] - e.y[i]) - e.width_m / 2.0) - o.width_m / 2.0;
+        if (lat_gap_m > 0.01) {
+            return true;
+        }
     }
     // (b) Behind, not faster: the gap never shrinks, CFS/CFS-LC are 0 (du <= 0), and PFS/PFS-LC
     // stay 0 if the gap exceeds their safe distance now (both speeds stay constant while the
@@ -534,7 +551,8 @@ bool CaseRunner::outcome_settled() const {
     // samples' TTC is 10 (ego fully ahead) or 4 (behind and not faster; docs "Outputs per case").
     if (inert()) {
         const bool ahead = (e.x[i] - o.x[i]) - length > 0.0;
-        return min_ttc <= (ahead ? 10.0 : 4.0);
+        const bool beside = (std::fabs(o.y[i] - e.y[i]) - e.width_m / 2.0) - o.width_m / 2.0 > 0.01;
+        return min_ttc <= ((ahead && !beside) ? 10.0 : 4.0);
     }
     // (B) A braking model that has reacted: its commanded a_x is never positive (FSM: -decel with
     // decel >= 0; FSM-H: -PFS b_comf or 0), so the ego's speed never rises again and du <= du_now.
@@ -550,7 +568,10 @@ bool CaseRunner::outcome_settled() const {
     const double du = v - u;
     const double gap = (o.x[i] - e.x[i]) - length;  // bumper gap, ego behind
     const double horizon_s = static_cast<double>(w_.n_samples - i) / rate_;
-    const double gap_min = gap - std::max(du, 0.0) * horizon_s - kEps_m;  // no future gap is smaller
+    // No future gap is smaller: the ego at most keeps today's closing speed to the end, or, in
+    // the braking tail (braking_tail_bound), its braking holds the gap above a level of its own.
+    const TailBound tail = braking_tail_bound();
+    const double gap_min = std::max(gap - std::max(du, 0.0) * horizon_s - kEps_m, tail.gap_low_m);
     if (!(gap_min > kEps_m)) {
         return false;  // a crash stays possible
     }
@@ -567,11 +588,27 @@ bool CaseRunner::outcome_settled() const {
     const double s_now = v * tau + v * v / (2.0 * static_cast<double>(p.b_comf_mps2)) -
                          u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2)) + static_cast<double>(p.d_margin_m);
     const double d_min = gap_min - static_cast<double>(p.pfs_gap_margin_m);
-    if (r_.max_pfs < 1.0 && s_now >= d_min) {
+    if (tail.valid) {
+        if (!(tail.pfs_max <= r_.max_pfs)) {
+            return false;  // the tail's own bound on every future PFS
+        }
+    } else if (r_.max_pfs < 1.0 && s_now >= d_min) {
         const double d_margin = static_cast<double>(p.d_margin_m);
         if (!(d_margin > 0.0) || !((s_now - d_min) / d_margin < r_.max_pfs * (1.0 - 1e-9))) {
             return false;
         }
+    }
+    // min_brake_ax: with no future PFS above max_pfs (and CFS 0, below), no future demand exceeds
+    // max_pfs b_comf, computed as the controller computes it (eq. 3 with CFS = 0, eq. 7; rounding
+    // is monotone), and the ramp and cap only lower it. The deceleration applied so far must
+    // have reached it already (the ramp or the delay may have held it back).
+    // In the braking tail the tail's own bound may be the lower one (its slack covers the rounding).
+    const fsmh::real_t peak_demand_mps2 = static_cast<fsmh::real_t>(r_.max_pfs) * p.b_comf_mps2;
+    const bool demand_reached =
+        (static_cast<double>(peak_demand_mps2) <= -r_.min_brake_ax) ||
+        (tail.valid && (tail.pfs_max * static_cast<double>(p.b_comf_mps2) * (1.0 + 1e-6) <= -r_.min_brake_ax));
+    if (!demand_reached) {
+        return false;
     }
     if (du > 0.0) {
         double closing_bound_m = 0.0;
@@ -581,6 +618,9 @@ bool CaseRunner::outcome_settled() const {
             const double a_max = std::max(static_cast<double>(p.decel_cap_mps2), static_cast<double>(p.b_comf_mps2));
             closing_bound_m = std::max(du * tau + du * du / (2.0 * static_cast<double>(p.b_comf_mps2)),
                                        tau * tau * a_max / 2.0);
+            if (r_.max_cfs >= 1.0 && !(-r_.min_brake_ax >= static_cast<double>(p.decel_cap_mps2))) {
+                return false;  // CFS may still demand up to the cap, more than applied so far
+            }
             if (r_.max_cfs >= 1.0) {
                 closing_bound_m = 0.0;  // CFS cannot exceed 1: its maximum is already final
             }
@@ -596,6 +636,71 @@ bool CaseRunner::outcome_settled() const {
         }
     }
     return true;
+}
+
+CaseRunner::TailBound CaseRunner::braking_tail_bound() const {
+    // The braking tail of FSM and FSM-H after a cut-in: the ego behind the car, faster, braking
+    // on PFS (eq. 3 with CFS = 0, eq. 7), both laterally still. Notation: v the ego's speed, u
+    // the car's (constant), b = b_comf, g the bumper gap, S(v) = v tau + v^2/(2b) - u^2/(2 b_lead)
+    // + d_margin and W(v) = S(v) - U(v) = v^2 (1/(2b) - 1/(2 b_max)) + d_margin, so that on the
+    // ramp PFS = X/W with X = S(v) - (g - m). The speed never rises (a_x <= 0 once reacted), so
+    // X(k+1) <= X(k) + (v(k+1) - u) dt, and while v(k+1) > u braking lowers S by at least
+    // d(k) dt (tau + u/b). Claim: X <= B at every future tick, for B >= X now with
+    //   du dt + W(v) (need/b + e) <= B,  need = du / (tau + u/b) <= min(rise per tick, cap),
+    // du = v - u now (an upper bound of every future du). Induction: if X(k) <= B - du dt, one
+    // tick adds at most du dt; otherwise PFS(k) >= (B - du dt)/W(v) - e >= need/b, so the
+    // ramped deceleration is at least min(rise, cap, b PFS) >= need and the tick's braking
+    // takes back at least the du dt it closes. Once v <= u, X and W fall together by at least
+    // the same amount and PFS = X/W <= 1 cannot rise. Hence PFS <= B/W(u) + e for every future
+    // tick (W grows with v) and g >= m + S(u) - B (S grows with v; the gap grows once v <= u).
+    // e = 1e-3 covers the controller's rounding of its inputs (float32 included); the metres
+    // get 1 mm. Everything else stays with outcome_settled(): CFS, CFS-LC and TTC on the gap
+    // bound, and the deceleration that the bound on PFS demands against min_brake_ax.
+    TailBound t{};
+    const std::size_t i = i_;
+    const Track& e = w_.ego;
+    const Track& o = w_.others[0];
+    const fsmh::Params& p = setup_.params;
+    const double v = e.vx[i];
+    const double u = o.vx[i];
+    const double du = v - u;
+    if (!(du > 0.0) || !(r_.min_brake_ax < 0.0) || i <= w_.n_preroll || !is_zero(o.vy[i])) {
+        return t;  // not closing, never braked (the delay may still be running), or the car still moving sideways
+    }
+    const double lat_gap_m = (std::fabs(o.y[i] - e.y[i]) - e.width_m / 2.0) - o.width_m / 2.0;
+    if (!(lat_gap_m < -1e-3)) {
+        return t;  // laterally overlapping, so the threat gate stays open (ramp) while the ego is behind
+    }
+    const double b = static_cast<double>(p.b_comf_mps2);
+    const double b_max = static_cast<double>(p.b_max_mps2);
+    const double tau = static_cast<double>(p.tau_s);
+    const double d_margin = static_cast<double>(p.d_margin_m);
+    if (!(b > 0.0) || !(b_max >= b) || !(d_margin > 0.0) || !(tau >= 0.0)) {
+        return t;
+    }
+    const double dt = 1.0 / rate_;
+    const double lead_stop_m = u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2));
+    auto safe_m = [&](double s) { return s * tau + s * s / (2.0 * b) - lead_stop_m + d_margin; };
+    auto band_m = [&](double s) { return s * s / (2.0 * b) - s * s / (2.0 * b_max) + d_margin; };
+    const double need = du / (tau + u / b);
+    double floor_decel = static_cast<double>(p.decel_cap_mps2);
+    if ((config_.model == fsmh::Model::fsm) || (p.fsm_h_brake_rise_limited != 0U)) {
+        floor_decel = std::min(floor_decel, static_cast<double>(setup_.decel_rise_per_tick_mps2));
+    }
+    constexpr double kPfsEps = 1e-3;
+    constexpr double kDistEps_m = 1e-3;
+    if (!(need * (1.0 + 1e-6) < floor_decel)) {
+        return t;
+    }
+    const double gap = (o.x[i] - e.x[i]) - (e.length_m + o.length_m) / 2.0;
+    const double excess_now = safe_m(v) - (gap - static_cast<double>(p.pfs_gap_margin_m));
+    const double bound = std::max(excess_now + kDistEps_m, du * dt + band_m(v) * (need / b + kPfsEps)) *
+                             (1.0 + 1e-9) + kDistEps_m;
+    const double w_u = band_m(u);
+    t.valid = true;
+    t.pfs_max = bound / w_u + kPfsEps;
+    t.gap_low_m = static_cast<double>(p.pfs_gap_margin_m) + safe_m(u) - bound - kDistEps_m;
+    return t;
 }
 
 std::size_t CaseRunner::skip_quiet_prefix() {

@@ -158,6 +158,16 @@ public:
     std::size_t skip_quiet_prefix();
     /// The JRC threat gate is closed for the cut-in car at prefix sample k, by a safe margin.
     bool threat_gate_closed(std::size_t k) const;
+    /// outcome_settled()'s second argument for a braking model still closing in on the cut-in
+    /// car: while the ego is faster, its braking on PFS keeps the excess X = S(v) - (gap - margin)
+    /// below a bound B, so every future PFS is at most B / W(u) and no future gap below
+    /// margin + S(u) - B (docs/reference-simulation.md "How fsmh-sim runs it", the braking tail).
+    struct TailBound {
+        bool valid = false;
+        double gap_low_m = -1.0;  ///< no future bumper gap is smaller (-1: no bound)
+        double pfs_max = 1.0;     ///< no future PFS is larger
+    };
+    TailBound braking_tail_bound() const;
     const World& world() const { return w_; }
 
 private:
