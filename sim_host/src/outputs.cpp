@@ -143,22 +143,59 @@ namespace {
 std::string csv_bool(bool v) { return v ? "True" : "False"; }
 
 /// The outcome columns every scenario shares, from crash to cfs_lc_steered (README "fsmh-sim").
+// The cells are appended in place (no temporary string per cell): a sweep writes several
+// hundred thousand rows and their formatting runs after the parallel part, on one thread.
+void append_double(std::string& out, double v) {
+    if (std::isnan(v)) {
+        out += "nan";
+    } else if (std::isinf(v)) {
+        out += (v > 0.0) ? "inf" : "-inf";
+    } else {
+        char buf[64];
+        const auto res = std::to_chars(buf, buf + sizeof(buf), v);  // as format_double
+        out.append(buf, res.ptr);
+    }
+}
+
+void append_int(std::string& out, long long v) {
+    char buf[24];
+    const auto res = std::to_chars(buf, buf + sizeof(buf), v);  // as std::to_string
+    out.append(buf, res.ptr);
+}
+
 void outcome_cells(std::string& out, const CaseResult& r, bool lateral) {
     out += r.crash ? ",True," : ",False,";
-    out += std::to_string(r.crash_type) + ',' + std::to_string(r.crash_step) + ',';
+    append_int(out, r.crash_type);
+    out += ',';
+    append_int(out, r.crash_step);
+    out += ',';
     if (r.crash) {
-        out += format_double(r.impact_speed_ego) + ',' + format_double(r.impact_speed_rel);
+        append_double(out, r.impact_speed_ego);
+        out += ',';
+        append_double(out, r.impact_speed_rel);
     } else {
         out += ',';
     }
-    out += ',' + std::to_string(r.react_step) + ',' + format_double(r.max_pfs) + ',' + format_double(r.max_cfs) + ',' +
-           (r.has_min_ttc ? format_double(r.min_ttc) : std::string()) + ',';
+    out += ',';
+    append_int(out, r.react_step);
+    out += ',';
+    append_double(out, r.max_pfs);
+    out += ',';
+    append_double(out, r.max_cfs);
+    out += ',';
+    if (r.has_min_ttc) {
+        append_double(out, r.min_ttc);
+    }
+    out += ',';
     if (lateral) {
         out += r.steered ? "True," : "False,";
         out += r.pfs_only ? "True," : "False,";
         if (r.switch_step >= 0) {
-            out += std::to_string(r.switch_step) + ',' +
-                   (std::isfinite(r.switch_ttc) ? format_double(r.switch_ttc) : std::string());
+            append_int(out, r.switch_step);
+            out += ',';
+            if (std::isfinite(r.switch_ttc)) {
+                append_double(out, r.switch_ttc);
+            }
         } else {
             out += ',';
         }
@@ -195,17 +232,27 @@ std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
         // the cut-in's columns are the original ones: its only other vehicle is the cut-in
     }
     out += ",case_id\n";
+    // Each case's own columns are formatted once, for all models (offsets into one buffer).
+    std::string case_cells;
+    std::vector<std::size_t> case_end(request.cases.size());
+    for (std::size_t c = 0; c < request.cases.size(); ++c) {
+        for (const CaseColumn& col : rules.columns()) {
+            case_cells += ',';
+            append_double(case_cells, request.cases[c].*(col.field));
+        }
+        case_end[c] = case_cells.size();
+    }
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         const bool lateral = is_lateral(request.models[m]);
+        const char* model = fsmh::model_name(request.models[m]);
         for (std::size_t c = 0; c < request.cases.size(); ++c) {
-            const CaseSpec& s = request.cases[c];
             const CaseResult& r = result.results[m][c];
-            out += fsmh::model_name(request.models[m]);
-            for (const CaseColumn& col : rules.columns()) {
-                out += ',' + format_double(s.*(col.field));
-            }
+            out += model;
+            const std::size_t begin = (c == 0U) ? 0U : case_end[c - 1U];
+            out.append(case_cells, begin, case_end[c] - begin);
             outcome_cells(out, r, lateral);
-            const std::string crash_with = (r.crash_with >= 0) ? rules.vehicle_name(r.crash_with) : "";
+            const std::string crash_with =
+                ((scenario != ScenarioKind::cut_in) && (r.crash_with >= 0)) ? rules.vehicle_name(r.crash_with) : "";
             if (scenario == ScenarioKind::cut_out) {
                 out += ',' + crash_with + ',' + csv_bool(r.other_crash) + ',' + std::to_string(r.other_crash_step) +
                        ',' + format_double(r.initial_distance_m) + ',' + std::to_string(r.first_control_step) + ',' +
@@ -218,7 +265,9 @@ std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
             } else {
                 // cut-in: no extra columns
             }
-            out += ',' + std::to_string(c) + '\n';
+            out += ',';
+            append_int(out, static_cast<long long>(c));
+            out += '\n';
         }
     }
     return out;
