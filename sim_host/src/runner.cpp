@@ -166,6 +166,7 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     ego_reacted_ = false;
     has_last_ = false;
     last_nominal_zero_ = false;
+    last_decel_mps2_ = 0.0;
     in_ = fsmh::Perception{};
     // Telemetry of the metrics (max_pfs / max_cfs per model, see README); the regulation's
     // rule-based models have none (the reference writes PFS/CFS for the FSM only).
@@ -389,6 +390,7 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     has_last_ = true;
     last_nominal_zero_ = (cmd.phase == fsmh::Phase::nominal) && (cmd.faults == 0U) && is_zero(cmd.ax_mps2) &&
                          is_zero(cmd.ay_mps2);
+    last_decel_mps2_ = (cmd.phase == fsmh::Phase::braking) ? -static_cast<double>(cmd.ax_mps2) : 0.0;
     ++calls_;
     r.end_step = idx;
     if (!rules_->after_tick(i, target_, w_, cmd, r)) {
@@ -580,7 +582,7 @@ bool CaseRunner::outcome_settled() const {
     // a relative margin for its rounding.
     const double ratio = (du > 0.0) ? gap_min / du : 4.0;
     const bool capped = !(ratio < 4.0);
-    if (capped ? !(min_ttc <= 4.0) : !(min_ttc <= ratio * (1.0 - 1e-12))) {
+    if ((capped ? !(min_ttc <= 4.0) : !(min_ttc <= ratio * (1.0 - 1e-12))) && !tail_ttc_holds(tail, min_ttc)) {
         return false;
     }
     // PFS: S grows with the ego speed and S - U >= d_margin, so PFS <= (S(v_now) - d'_min)/d_margin.
@@ -664,12 +666,17 @@ CaseRunner::TailBound CaseRunner::braking_tail_bound() const {
     const double v = e.vx[i];
     const double u = o.vx[i];
     const double du = v - u;
-    if (!(du > 0.0) || !(r_.min_brake_ax < 0.0) || i <= w_.n_preroll || !is_zero(o.vy[i])) {
-        return t;  // not closing, never braked (the delay may still be running), or the car still moving sideways
+    if (!(du > 0.0) || !(r_.min_brake_ax < 0.0) || (o.vy[i] > 0.0)) {
+        return t;  // not closing, or never braked (the delay may still be running)
     }
-    const double lat_gap_m = (std::fabs(o.y[i] - e.y[i]) - e.width_m / 2.0) - o.width_m / 2.0;
-    if (!(lat_gap_m < -1e-3)) {
-        return t;  // laterally overlapping, so the threat gate stays open (ramp) while the ego is behind
+    // The threat gate stays open (ramp) while the footprints overlap laterally. The cut-in's
+    // lateral speed is never positive (it moves into the ego's lane and stops there,
+    // scenario_cut_in.cpp), so its y is monotone and |dy| over the remaining samples is at most
+    // the larger of now and the last sample's (the ego stays at its y).
+    const double dy_max_m = std::max(std::fabs(o.y[i] - e.y[i]), std::fabs(o.y[w_.n_samples - 1U] - e.y[i]));
+    const double lat_gap_max_m = (dy_max_m - e.width_m / 2.0) - o.width_m / 2.0;
+    if (!(lat_gap_max_m < -1e-3)) {
+        return t;
     }
     const double b = static_cast<double>(p.b_comf_mps2);
     const double b_max = static_cast<double>(p.b_max_mps2);
@@ -683,24 +690,61 @@ CaseRunner::TailBound CaseRunner::braking_tail_bound() const {
     auto safe_m = [&](double s) { return s * tau + s * s / (2.0 * b) - lead_stop_m + d_margin; };
     auto band_m = [&](double s) { return s * s / (2.0 * b) - s * s / (2.0 * b_max) + d_margin; };
     const double need = du / (tau + u / b);
-    double floor_decel = static_cast<double>(p.decel_cap_mps2);
-    if ((config_.model == fsmh::Model::fsm) || (p.fsm_h_brake_rise_limited != 0U)) {
-        floor_decel = std::min(floor_decel, static_cast<double>(setup_.decel_rise_per_tick_mps2));
-    }
+    // The JRC ramp (FSM; FSM-H optionally) raises the deceleration by at most `rise` per tick:
+    // from the state's last deceleration (never negative) it reaches `need` within K ticks of
+    // a demand at least `need`, and from the last commanded one within K0 ticks; until then each
+    // tick may still add du dt to X. Without the ramp the demand applies at once (K = K0 = 0).
+    const bool ramped = (config_.model == fsmh::Model::fsm) || (p.fsm_h_brake_rise_limited != 0U);
+    const double rise = static_cast<double>(setup_.decel_rise_per_tick_mps2);
     constexpr double kPfsEps = 1e-3;
     constexpr double kDistEps_m = 1e-3;
-    if (!(need * (1.0 + 1e-6) < floor_decel)) {
+    if (!(need * (1.0 + 1e-6) < static_cast<double>(p.decel_cap_mps2)) || !(need * (1.0 + 1e-6) < b) ||
+        (ramped && !(rise > 0.0))) {
         return t;
     }
+    const double ramp_ticks = ramped ? std::ceil(need * (1.0 + 1e-6) / rise) : 0.0;
+    const double ramp_ticks_now =
+        ramped ? std::ceil(std::max(need * (1.0 + 1e-6) - last_decel_mps2_, 0.0) / rise) : 0.0;
+    // X above `threshold` means PFS >= need/b + the rounding slack, so a demand of at least need.
+    const double threshold = band_m(v) * (need / b + kPfsEps);
     const double gap = (o.x[i] - e.x[i]) - (e.length_m + o.length_m) / 2.0;
     const double excess_now = safe_m(v) - (gap - static_cast<double>(p.pfs_gap_margin_m));
-    const double bound = std::max(excess_now + kDistEps_m, du * dt + band_m(v) * (need / b + kPfsEps)) *
-                             (1.0 + 1e-9) + kDistEps_m;
+    const double bound = std::max(excess_now + ramp_ticks_now * du * dt + kDistEps_m,
+                                  threshold + (ramp_ticks + 1.0) * du * dt) *
+                             (1.0 + 1e-9) +
+                         kDistEps_m;
     const double w_u = band_m(u);
     t.valid = true;
+    t.excess_max_m = bound;
     t.pfs_max = bound / w_u + kPfsEps;
     t.gap_low_m = static_cast<double>(p.pfs_gap_margin_m) + safe_m(u) - bound - kDistEps_m;
     return t;
+}
+
+bool CaseRunner::tail_ttc_holds(const TailBound& tail, double min_ttc) const {
+    // In the braking tail no future sample's TTC is below min_ttc (<= 4, the cap): a sample with
+    // du <= 0 has TTC 4 (docs "Outputs per case"), and one with du > 0 has v in (u, v_now] and
+    // h = g + (L_c - L_e)/2 >= m + S(v) - B + (L_c - L_e)/2 (braking_tail_bound), so
+    // h - T du >= f(v) = m + S(v) - B + (L_c - L_e)/2 - T (v - u), convex in v, minimal at
+    // v = b (T - tau) clamped to [u, v_now]. f > 1e-6 m there gives h/du > T by far more than rounding.
+    if (!tail.valid || !(min_ttc <= 4.0)) {
+        return false;
+    }
+    const std::size_t i = i_;
+    const Track& e = w_.ego;
+    const Track& o = w_.others[0];
+    const fsmh::Params& p = setup_.params;
+    const double v_now = e.vx[i];
+    const double u = o.vx[i];
+    const double b = static_cast<double>(p.b_comf_mps2);
+    const double tau = static_cast<double>(p.tau_s);
+    const double lead_stop_m = u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2));
+    const double v_worst = std::max(u, std::min(v_now, b * (min_ttc - tau)));
+    const double safe_worst_m =
+        v_worst * tau + v_worst * v_worst / (2.0 * b) - lead_stop_m + static_cast<double>(p.d_margin_m);
+    const double f_min = static_cast<double>(p.pfs_gap_margin_m) + safe_worst_m - tail.excess_max_m +
+                         (o.length_m - e.length_m) / 2.0 - min_ttc * (v_worst - u);
+    return f_min > 1e-6;
 }
 
 std::size_t CaseRunner::skip_quiet_prefix() {

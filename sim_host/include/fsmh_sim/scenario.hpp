@@ -166,8 +166,11 @@ public:
         bool valid = false;
         double gap_low_m = -1.0;  ///< no future bumper gap is smaller (-1: no bound)
         double pfs_max = 1.0;     ///< no future PFS is larger
+        double excess_max_m = 0.0;  ///< B: no future X is larger
     };
     TailBound braking_tail_bound() const;
+    /// In the braking tail, no future TTC sample lies below min_ttc (see braking_tail_bound()).
+    bool tail_ttc_holds(const TailBound& tail, double min_ttc) const;
     const World& world() const { return w_; }
 
 private:
@@ -190,6 +193,7 @@ private:
     std::int32_t manoeuvre_ay_changes_ = 0;  ///< its sign changes so far
     bool has_last_ = false;
     bool last_nominal_zero_ = false;  ///< the last command: phase nominal, no fault, a_x = a_y = 0
+    double last_decel_mps2_ = 0.0;    ///< the last command's deceleration if braking, else 0 (a lower bound of the state's)
     /// Which explanation metrics are the model's max_pfs / max_cfs (nullptr: none, the rule models).
     fsmh::Metric fsmh::Explanation::*pfs_metric_ = nullptr;
     fsmh::Metric fsmh::Explanation::*cfs_metric_ = nullptr;
