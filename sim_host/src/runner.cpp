@@ -432,7 +432,13 @@ bool CaseRunner::inert() const {
     // min(g_y / 0.001, 4) = 4 (docs/reference-simulation.md "Outputs per case").
     const fsmh::Model fuzzy = config_.model;
     const bool fuzzy_model = (fuzzy == fsmh::Model::fsm || fuzzy == fsmh::Model::fsm_lc || fuzzy == fsmh::Model::fsm_h);
-    if (fuzzy_model && i > w_.n_preroll && is_zero(o.vy[i])) {
+    // With the ego's v_y residue the gate's closing speed is that residue (< 1e-9 m/s), and the
+    // gate stays closed only if the pass time gross/du is finite: equal speeds give an infinite
+    // one and an open gate, so the residue is accepted only with |du| > 1 cm/s (the pass time is
+    // then below 1e6 s, the lateral gap over the closing speed above 1e7 s). Nominal commands
+    // keep both speeds constant.
+    const bool ego_lat_zero = is_zero(e.vy[i]) || (std::fabs(e.vx[i] - o.vx[i]) > 0.01);
+    if (fuzzy_model && ego_lat_zero && i > w_.n_preroll && is_zero(o.vy[i])) {
         const double lat_gap_m = (std::fabs(o.y[i] - e.y[i]) - e.width_m / 2.0) - o.width_m / 2.0;
         if (lat_gap_m > 0.01) {
             return true;

@@ -12,6 +12,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstdint>
+#include <algorithm>
 #include <random>
 #include <string>
 #include <vector>
@@ -117,7 +118,7 @@ TEST_CASE("fast path equals the tick-by-tick path: reduced paper and jrc-high gr
 TEST_CASE("fast path equals the tick-by-tick path: seeded random cases with edge values, 10 Hz and 100 Hz",
           "[fast][sim]") {
     // The proofs' corners: no lateral motion (w = 0: the cut-in never comes), equal speeds (du = 0),
-    // a standing cut-in car, gaps from 0 to far beyond any safe distance, the slowest and fastest
+    // a standing cut-in car, a car a few km/h slower (the braking tail), gaps from 0 to far beyond any safe distance, the slowest and fastest
     // lateral speeds; the rest uniform over the paper grid's ranges and beyond.
     std::mt19937_64 rng(15U);
     std::uniform_real_distribution<double> ego(10.0, 160.0);
@@ -133,6 +134,9 @@ TEST_CASE("fast path equals the tick-by-tick path: seeded random cases with edge
             c.cutin_kmh = c.ego_kmh;  // equal speeds
         } else if (pick < 0.2) {
             c.cutin_kmh = 0.0;  // a standing car cutting in
+        } else if (pick < 0.35) {
+            // a little slower: the braking tail, where the ego closes in at a few km/h for long
+            c.cutin_kmh = std::max(0.0, c.ego_kmh - 0.1 - 8.0 * unit(rng));
         } else {
             c.cutin_kmh = c.ego_kmh * (0.2 + 1.0 * unit(rng));  // slower and faster
         }
