@@ -9,40 +9,39 @@ namespace fsmh::detail {
 
 inline bool within(real_t v, real_t lo, real_t hi) noexcept { return (v >= lo) && (v <= hi); }
 
-/// Fault bits of one valid object (types.hpp table).
+/// Fault bits of one valid object (types.hpp table). A value inside its range is finite (NaN and
+/// inf fail every range comparison), so the common case is one chain of comparisons and only a
+/// value outside its range asks whether it is a non-finite one (reported as such) or a range fault.
 inline std::uint16_t check_object(const Object& o) noexcept {
+    const bool object_in_range = within(o.rel_x_m, -InputRanges::rel_x_abs_max_m, InputRanges::rel_x_abs_max_m) &&
+                          within(o.rel_y_m, -InputRanges::rel_y_abs_max_m, InputRanges::rel_y_abs_max_m) &&
+                          within(o.speed_mps, R(0.0), InputRanges::target_speed_max_mps) &&
+                          within(o.lat_speed_mps, -InputRanges::lat_speed_abs_max_mps,
+                                 InputRanges::lat_speed_abs_max_mps) &&
+                          (o.length_m > R(0.0)) && !(o.length_m > InputRanges::length_max_m) &&
+                          (o.width_m > R(0.0)) && !(o.width_m > InputRanges::width_max_m);
+    if (object_in_range) {
+        return 0U;
+    }
     const bool finite = is_finite(o.rel_x_m) && is_finite(o.rel_y_m) && is_finite(o.speed_mps) &&
                         is_finite(o.lat_speed_mps) && is_finite(o.length_m) && is_finite(o.width_m);
-    if (!finite) {
-        return fault::kTargetNonFinite;
-    }
-    if (!within(o.rel_x_m, -InputRanges::rel_x_abs_max_m, InputRanges::rel_x_abs_max_m) ||
-        !within(o.rel_y_m, -InputRanges::rel_y_abs_max_m, InputRanges::rel_y_abs_max_m) ||
-        !within(o.speed_mps, R(0.0), InputRanges::target_speed_max_mps) ||
-        !within(o.lat_speed_mps, -InputRanges::lat_speed_abs_max_mps, InputRanges::lat_speed_abs_max_mps) ||
-        !(o.length_m > R(0.0)) || (o.length_m > InputRanges::length_max_m) || !(o.width_m > R(0.0)) ||
-        (o.width_m > InputRanges::width_max_m)) {
-        return fault::kTargetRange;
-    }
-    return 0U;
+    return finite ? fault::kTargetRange : fault::kTargetNonFinite;
 }
 
-/// Fault bits for a perception (types.hpp table). NaN fails every comparison,
-/// so finiteness is checked first and reported separately. Empty object slots
-/// are not checked (their fields are ignored); their valid byte is.
+/// Fault bits for a perception (types.hpp table). NaN fails every comparison, so a non-finite
+/// value is reported separately from one out of its range (checked only when a range fails).
+/// Empty object slots are not checked (their fields are ignored); their valid byte is.
 inline std::uint16_t check_perception(const Perception& in) noexcept {
     std::uint16_t faults = 0U;
-    const bool ego_finite = is_finite(in.ego_speed_mps) && is_finite(in.ego_accel_mps2) &&
-                            is_finite(in.ego_lat_pos_m) && is_finite(in.ego_lat_speed_mps);
-    if (!ego_finite) {
-        faults |= fault::kEgoNonFinite;
-    } else if (!within(in.ego_speed_mps, R(0.0), InputRanges::ego_speed_max_mps) ||
-               !within(in.ego_accel_mps2, -InputRanges::ego_accel_abs_max_mps2, InputRanges::ego_accel_abs_max_mps2) ||
-               !within(in.ego_lat_pos_m, -InputRanges::ego_lat_pos_abs_max_m, InputRanges::ego_lat_pos_abs_max_m) ||
-               !within(in.ego_lat_speed_mps, -InputRanges::lat_speed_abs_max_mps, InputRanges::lat_speed_abs_max_mps)) {
-        faults |= fault::kEgoRange;
-    } else {
-        // ego fine
+    const bool ego_in_range =
+        within(in.ego_speed_mps, R(0.0), InputRanges::ego_speed_max_mps) &&
+        within(in.ego_accel_mps2, -InputRanges::ego_accel_abs_max_mps2, InputRanges::ego_accel_abs_max_mps2) &&
+        within(in.ego_lat_pos_m, -InputRanges::ego_lat_pos_abs_max_m, InputRanges::ego_lat_pos_abs_max_m) &&
+        within(in.ego_lat_speed_mps, -InputRanges::lat_speed_abs_max_mps, InputRanges::lat_speed_abs_max_mps);
+    if (!ego_in_range) {
+        const bool ego_finite = is_finite(in.ego_speed_mps) && is_finite(in.ego_accel_mps2) &&
+                                is_finite(in.ego_lat_pos_m) && is_finite(in.ego_lat_speed_mps);
+        faults |= ego_finite ? fault::kEgoRange : fault::kEgoNonFinite;
     }
     if ((in.left_lane_free > 1U) || (in.right_lane_free > 1U)) {
         faults |= fault::kFlags;
