@@ -422,7 +422,12 @@ bool CaseRunner::inert() const {
     const double u = o.vx[i];
     // (a) Ahead and not slower: the gate's "ego ahead" early-out holds for ever,
     // so every metric is 0 and every model nominal.
-    if (ahead_gap > 0.0 && v >= u) {
+    // Both gaps need a margin over the rounding of the positions: at equal speeds a gap of a
+    // few ulps stays one only on the precomputed profile; the loop's own running sum of the
+    // positions can close it and make the footprints overlap (a crash at gap 0 found by a
+    // sensitivity study with b_lead_max = 3 m/s^2, where PFS is 0 even at gap 0).
+    constexpr double kGapEps_m = 1e-6;
+    if (ahead_gap > kGapEps_m && v >= u) {
         return true;
     }
     // (c) Beside each other for good: both laterally still (the car's lane change is over), the
@@ -449,7 +454,7 @@ bool CaseRunner::inert() const {
     // commands are nominal, so the safe distance does), with a margin of 2 cm that covers the
     // wire's quantisation of what the controller sees. Only the fuzzy models are covered.
     const fsmh::Model model = config_.model;
-    if (!(behind_gap > 0.0 && v <= u) ||
+    if (!(behind_gap > kGapEps_m && v <= u) ||
         (model != fsmh::Model::fsm && model != fsmh::Model::fsm_lc && model != fsmh::Model::fsm_h)) {
         return false;
     }
