@@ -11,13 +11,14 @@
 // `sim: fast path equals --exhaustive on the full grids` (label slow, cli_test.sh).
 #include <catch2/catch.hpp>
 
-#include <cstdint>
 #include <algorithm>
+#include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "fsmh_sim/grids.hpp"
+#include "fsmh_sim/overrides.hpp"
 #include "fsmh_sim/sweep.hpp"
 
 namespace {
@@ -167,4 +168,38 @@ TEST_CASE("fast path equality can fail: a changed case changes the bytes the che
     cases[0].lat_vel_mps = 3.0;
     const SweepRequest b = request_for(cases, fsmh_sim::ParamSet::paper, fsmh_sim::LatActuation::unlimited, 10);
     CHECK(run(a, true).cases != run(b, false).cases);
+}
+
+TEST_CASE("fast path equals the tick-by-tick path under parameter overrides that empty the PFS band at gap 0",
+          "[fast][sim]") {
+    // b_lead_max = 3 m/s^2 < b_comf: at equal speeds S = v tau + v^2/(2 b_comf) - v^2/(2 b_lead) + d_margin
+    // is negative, so PFS is 0 even at gap 0. A cut-in merging at gap 0 then has a bumper gap of a few
+    // ulps, which the loop's own running sum of positions can close (a crash that an inert() without a
+    // margin over rounding missed). The cases: such merges, plus random ones, for a few bands.
+    std::vector<CaseSpec> cases;
+    for (const double kmh : {30.0, 84.39583234981251, 99.46264036822394, 130.0}) {
+        for (const double lat : {0.3, 0.8512960524928899, 1.0421007830856994, 2.5}) {
+            CaseSpec c;
+            c.ego_kmh = kmh;
+            c.cutin_kmh = kmh;
+            c.long_dist_m = 0.0;
+            c.lat_vel_mps = lat;
+            cases.push_back(c);
+        }
+    }
+    const std::vector<CaseSpec> grid = every_kth(fsmh_sim::grid_paper(157), 97, 5);
+    cases.insert(cases.end(), grid.begin(), grid.end());
+    std::uint8_t b_lead = 0U;
+    std::uint8_t d_margin = 0U;
+    std::string error;
+    REQUIRE(fsmh_sim::find_param_field("b_lead_max_mps2", b_lead, error));
+    REQUIRE(fsmh_sim::find_param_field("d_margin_m", d_margin, error));
+    for (const double lead : {1.0, 3.0, 5.0}) {
+        for (const double margin : {0.0, 2.0}) {
+            SweepRequest r = request_for(cases, fsmh_sim::ParamSet::paper, fsmh_sim::LatActuation::unlimited, 10);
+            REQUIRE(r.base.overrides.set(b_lead, lead));
+            REQUIRE(r.base.overrides.set(d_margin, margin));
+            require_identical(r, "overrides b_lead_max " + std::to_string(lead) + ", d_margin " + std::to_string(margin));
+        }
+    }
 }
