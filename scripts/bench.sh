@@ -6,27 +6,47 @@
 # perceiving/braking one. Reported, never asserted (docs/design.md
 # "Determinism and timing").
 #
+# Then the sweep table (issue 15): `fsmh-sim sweep --grid paper --models M`
+# for fsm, fsm-lc and fsm-h on one and on two threads, and the three models
+# together, each run FSMH_BENCH_REPEAT times; per model the median wall time
+# of the whole command (start-up, sweep, writing cases.csv and summary.json)
+# divided by the paper grid's cases as summary.json counts them, the ns per
+# step from bench_step's medians for that controller, and the ratio of the
+# public reference's ~1.2 ms per case to the one-thread figure; then the peak
+# RSS of the three-model sweep on two threads (getrusage of the child).
+#
 # usage: scripts/bench.sh [Catch2 options for bench_step...]
 #   e.g. scripts/bench.sh --benchmark-samples 200
-# Environment: FSMH_BENCH_PRESET (default: release) selects the CMake preset.
+# Environment: FSMH_BENCH_PRESET (default: release) selects the CMake preset;
+# FSMH_BENCH_REPEAT (default: 3) the runs per sweep row (the median is kept).
 #
 # The full Catch2 output goes to <build dir>/bench_step.log; the table printed
-# at the end holds the median over the samples of ns per step.
+# after it holds the median over the samples of ns per step. The sweeps write
+# into a temporary directory, removed at the end.
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
 preset=${FSMH_BENCH_PRESET:-release}
+repeat=${FSMH_BENCH_REPEAT:-3}
 build_dir=build/$preset
+py=/usr/bin/python3
+if ! [[ "$repeat" =~ ^[1-9][0-9]*$ ]]; then
+    echo "bench.sh: FSMH_BENCH_REPEAT must be a whole number >= 1, not '$repeat'" >&2
+    exit 2
+fi
 
 cmake --preset "$preset" >/dev/null
-cmake --build --preset "$preset" --target bench_step -- -j"$(nproc 2>/dev/null || echo 2)" >/dev/null
+cmake --build --preset "$preset" --target bench_step fsmh-sim -- -j"$(nproc 2>/dev/null || echo 2)" >/dev/null
 
 bin=$build_dir/tests/bench/bench_step
+sim=$build_dir/sim_host/fsmh-sim
 log=$build_dir/bench_step.log
-if [[ ! -x "$bin" ]]; then
-    echo "bench.sh: $bin was not built" >&2
-    exit 1
-fi
+for b in "$bin" "$sim"; do
+    if [[ ! -x "$b" ]]; then
+        echo "bench.sh: $b was not built" >&2
+        exit 1
+    fi
+done
 
 echo "bench.sh: running $bin (log: $log)"
 if ! "$bin" "$@" >"$log" 2>&1; then
@@ -48,3 +68,65 @@ if [[ "$count" -eq 0 ]]; then
     echo "bench.sh: no benchmark results in $log" >&2
     exit 1
 fi
+
+# ---- the sweep table ------------------------------------------------------
+work=$(mktemp -d "${TMPDIR:-/tmp}/fsmh-bench.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+
+# run_sweep OUT THREADS MODELS: one sweep of the paper grid; prints "wall_s max_rss_kib cases".
+# Wall time and peak RSS of the child come from Python's clock and getrusage (no extra package).
+run_sweep() {
+    local out=$1 threads=$2 models=$3
+    rm -rf "$out"
+    "$py" - "$out" "$sim" sweep --grid paper --models "$models" --threads "$threads" --quiet --out "$out" <<'PY'
+import json, resource, subprocess, sys, time
+out, cmd = sys.argv[1], sys.argv[2:]
+t0 = time.perf_counter()
+done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+wall = time.perf_counter() - t0
+if done.returncode != 0:
+    sys.exit("bench.sh: %s failed (%d): %s" % (" ".join(cmd), done.returncode, done.stderr.strip()))
+cases = json.load(open(out + "/summary.json"))["cases"]
+print("%.6f %d %d" % (wall, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, cases))
+PY
+}
+
+# median_sweep THREADS MODELS: FSMH_BENCH_REPEAT runs; prints "median_wall_s max_rss_kib cases".
+median_sweep() {
+    local threads=$1 models=$2 k
+    for ((k = 0; k < repeat; ++k)); do
+        run_sweep "$work/s" "$threads" "$models" || return 1
+    done | sort -n | awk -v n="$repeat" '{w[NR] = $1; if ($2 > rss) rss = $2; c = $3}
+        END {m = (n % 2) ? w[(n + 1) / 2] : (w[n / 2] + w[n / 2 + 1]) / 2; printf "%.6f %d %d\n", m, rss, c}'
+}
+
+# ns per step of one controller from bench_step's medians, "nominal/braking/evasive".
+step_ns() {
+    local controller=$1
+    grep -o "^median: $controller / [^:]*: [0-9.]*" "$log" | sed -E 's/^.*: ([0-9.]+)$/\1/' | paste -sd/ -
+}
+
+echo
+echo "Sweeps: $sim sweep --grid paper --models M --threads T --quiet --out TMP"
+echo "  median of $repeat runs; wall time of the whole command; $(nproc 2>/dev/null || echo '?') CPUs," \
+     "$(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //'), load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+printf '%-7s %6s %12s %12s %8s %22s %12s\n' "model" "cases" "us/case 1T" "us/case 2T" "2T/1T" "ns/step (nom/brk/eva)" "1.2 ms / 1T"
+printf '%-7s %6s %12s %12s %8s %22s %12s\n' "-------" "------" "------------" "------------" "--------" \
+    "----------------------" "------------"
+for model in fsm fsm-lc fsm-h all; do
+    read -r wall1 _ cases < <(median_sweep 1 "$model")
+    read -r wall2 rss2 _ < <(median_sweep 2 "$model")
+    case $model in
+        all) runs=$((cases * 3)); label="all 3"; ns="-" ;;
+        *) runs=$cases; label=$model; ns=$(step_ns "${model//-/_}") ;;
+    esac
+    awk -v l="$label" -v c="$runs" -v w1="$wall1" -v w2="$wall2" -v ns="${ns:--}" 'BEGIN {
+        u1 = 1e6 * w1 / c; u2 = 1e6 * w2 / c
+        printf "%-7s %6d %12.2f %12.2f %7.2fx %22s %11.0fx\n", l, c, u1, u2, w1 / w2, ns, 1200 / u1 }'
+    if [[ $model == all ]]; then
+        all_wall1=$wall1 all_wall2=$wall2 all_rss=$rss2
+    fi
+done
+echo "all 3: the $runs case-runs (cases x 3 models) in ${all_wall1} s wall on 1 thread, ${all_wall2} s on 2 threads;" \
+     "peak RSS on 2 threads $((all_rss / 1024)) MiB (getrusage ru_maxrss, the largest of the $repeat runs)"
+echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg) (the machine is shared: figures under load are upper bounds)"

@@ -4,13 +4,13 @@
 set -euo pipefail
 
 packages=(
-  g++ make cmake binutils   # build (nm from binutils is used by a test)
+  g++ make cmake binutils   # build (nm and readelf from binutils are used by tests)
   catch2                    # unit tests (Catch2 v2.13)
   python3                   # CSV/JSON checks in the end-to-end tests (/usr/bin/python3)
   python3-canmatrix         # independent DBC decoding in tests/can (Debian canmatrix 0.9.5)
   python3-can               # the bench-client test over SocketCAN (tests/bench, python-can 4.1)
   clang-tidy-14 cppcheck    # the static-analysis gate (tests/gate, misra_notes/)
-  clang-14 libclang-rt-14-dev  # libFuzzer + ASan/UBSan fuzz targets (tests/fuzz)
+  clang-14 libclang-rt-14-dev  # libFuzzer + ASan/UBSan fuzz targets (tests/fuzz); clang++-14 for the clang preset (tests/sim compiler identity)
   valgrind                  # callgrind instruction budgets, valgrind/callgrind.h (tests/budget)
   python3-matplotlib python3-numpy python3-scipy   # fsmh-report: figures and report.md of a sweep
   pybind11-dev python3-pybind11 python3-dev python3-pytest   # the Python module fsmh (python/, ctest -L python)

@@ -22,3 +22,16 @@ set_tests_properties("sim: cli full paper sweep" PROPERTIES LABELS "sim;slow")
 add_test(NAME "sim: fast path equals --exhaustive on the full grids"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fast_path_full.sh $<TARGET_FILE:fsmh-sim> ${CMAKE_CURRENT_BINARY_DIR}/fast_full)
 set_tests_properties("sim: fast path equals --exhaustive on the full grids" PROPERTIES LABELS "sim;slow")
+# g++ and clang++ write the same bytes (issue 15): this build's fsmh-sim against the clang preset's
+# (build/clang, built by scripts/test-all.sh before the release ctest; absent -> the test exits 77).
+# Registered only where the two can agree: a g++ build with the double scalar and no sanitizers (the
+# float32 and debug presets compute, or are instrumented, differently; README "Tests per preset").
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FSMH_SCALAR_FLOAT AND NOT FSMH_SANITIZE)
+  set(FSMH_CLANG_SIM "${PROJECT_SOURCE_DIR}/build/clang/sim_host/fsmh-sim" CACHE FILEPATH
+      "fsmh-sim built by clang++ (the clang preset), compared byte for byte with this build's")
+  add_test(NAME "sim: g++ and clang++ builds write identical sweeps"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compiler_identity.sh $<TARGET_FILE:fsmh-sim> ${FSMH_CLANG_SIM}
+                   ${CMAKE_CURRENT_BINARY_DIR}/compiler_identity)
+  set_tests_properties("sim: g++ and clang++ builds write identical sweeps" PROPERTIES
+                       LABELS "sim;compiler" SKIP_RETURN_CODE 77 PROCESSORS 2 TIMEOUT 600)
+endif()
