@@ -1,6 +1,7 @@
 file(GLOB FSMH_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(test_sim ${FSMH_SIM_TEST_SOURCES})
 target_link_libraries(test_sim PRIVATE fsmh_sim Catch2::Catch2WithMain fsmh_warnings)
+target_include_directories(test_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)  # fsmh_test_thin.hpp
 # The public reference's results that the tests compare with are carried in the
 # repository (tests/data/README.md says where they come from): no test reads
 # anything outside the project.

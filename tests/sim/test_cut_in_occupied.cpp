@@ -11,6 +11,7 @@
 
 #include "fsmh_sim/grids.hpp"
 #include "fsmh_sim/scenario.hpp"
+#include "fsmh_test_thin.hpp"
 
 namespace {
 
@@ -58,8 +59,10 @@ void check_same(const fsmh_sim::CaseResult& a, const fsmh_sim::CaseResult& b) {
 }  // namespace
 
 TEST_CASE("occupied cut-in: the free road is the cut-in, case for case, for every model", "[occupied]") {
-    // Every 97th case of the paper grid (780 cut-ins), all six models, and both lateral actuations.
+    // Every 97th case of the paper grid (780 cut-ins), all six models, and both lateral actuations;
+    // every 97 x FSMH_TEST_THIN-th in the debug preset (fsmh_test_thin.hpp).
     const std::vector<fsmh_sim::CaseSpec> paper = fsmh_sim::grid_paper(fsmh_sim::kDefaultPaperSeed);
+    const std::size_t stride = 97U * fsmh_test::thinning();
     for (auto actuation : {fsmh_sim::LatActuation::unlimited, fsmh_sim::LatActuation::limited}) {
         for (std::uint8_t m = 0; m < fsmh::kModelCount; ++m) {
             const auto model = static_cast<fsmh::Model>(m);
@@ -68,7 +71,7 @@ TEST_CASE("occupied cut-in: the free road is the cut-in, case for case, for ever
             cut_in.lat_actuation = actuation;
             fsmh_sim::SimConfig occupied = occupied_config(model);
             occupied.lat_actuation = actuation;
-            for (std::size_t k = 0; k < paper.size(); k += 97U) {
+            for (std::size_t k = 0; k < paper.size(); k += stride) {
                 const fsmh_sim::CaseSpec free_road = paper[k];  // occupied_lanes 0
                 INFO("model " << fsmh::model_name(model) << " case " << k);
                 check_same(fsmh_sim::run_case_ideal(free_road, cut_in), fsmh_sim::run_case_ideal(free_road, occupied));

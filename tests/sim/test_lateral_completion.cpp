@@ -16,6 +16,7 @@
 
 #include "fsmh_sim/scenario.hpp"
 #include "fsmh_sim/sweep.hpp"
+#include "fsmh_test_thin.hpp"
 
 using fsmh::Phase;
 
@@ -200,12 +201,16 @@ TEST_CASE("randomised paper-range cases: a_y changes sign at most once per manoe
     const double stop = static_cast<double>(p.lat_stop_speed_mps);
     const double clear = static_cast<double>(p.lat_clearance_m);
     const double overshoot_max = static_cast<double>(p.a_y_evasive_mps2) * 0.1 * 0.1 / 8.0;
+    // The debug preset thins the cases (fsmh_test_thin.hpp): every 25 x FSMH_TEST_THIN-th.
+    const std::size_t stride = 25U * fsmh_test::thinning();
+    const int min_steered = 500 / static_cast<int>(fsmh_test::thinning());
     const auto all = fsmh_sim::grid_paper(2024U);
+    REQUIRE(all.size() == 75600U);
     std::vector<fsmh_sim::CaseSpec> cases;
-    for (std::size_t k = 0; k < all.size(); k += 25) {
+    for (std::size_t k = 0; k < all.size(); k += stride) {
         cases.push_back(all[k]);
     }
-    REQUIRE(cases.size() == 3024U);
+    REQUIRE(cases.size() == (75600U + stride - 1U) / stride);  // 3024 unthinned
     for (const fsmh::Model model : {fsmh::Model::fsm_lc, fsmh::Model::fsm_h}) {
         const fsmh_sim::SimConfig config = config_for(model, 1U);
         int steered = 0;
@@ -229,7 +234,7 @@ TEST_CASE("randomised paper-range cases: a_y changes sign at most once per manoe
         }
         INFO(fsmh::model_name(model) << ": " << steered << " of " << cases.size() << " cases steer; |y| at the end "
                                      << min_end << " .. " << max_end);
-        CHECK(steered > 500);
+        CHECK(steered > min_steered);
         CHECK(bound_broken == 0);
         CHECK(counter_disagrees == 0);
         CHECK(unfinished == 0);
@@ -311,12 +316,16 @@ TEST_CASE("randomised paper-range cases, rate-limited actuation: at most one sig
     const double stop = static_cast<double>(p.lat_stop_speed_mps);
     const double clear = static_cast<double>(p.lat_clearance_m);
     const double jerk_step = static_cast<double>(p.lat_jerk_mps3) * 0.1;
+    // The debug preset thins the cases (fsmh_test_thin.hpp): every 25 x FSMH_TEST_THIN-th.
+    const std::size_t stride = 25U * fsmh_test::thinning();
+    const int min_steered = 500 / static_cast<int>(fsmh_test::thinning());
     const auto all = fsmh_sim::grid_paper(2024U);
+    REQUIRE(all.size() == 75600U);
     std::vector<fsmh_sim::CaseSpec> cases;
-    for (std::size_t k = 0; k < all.size(); k += 25) {
+    for (std::size_t k = 0; k < all.size(); k += stride) {
         cases.push_back(all[k]);
     }
-    REQUIRE(cases.size() == 3024U);
+    REQUIRE(cases.size() == (75600U + stride - 1U) / stride);  // 3024 unthinned
     for (const fsmh_sim::ParamSet set : {fsmh_sim::ParamSet::paper, fsmh_sim::ParamSet::jrc}) {
         for (const fsmh::Model model : {fsmh::Model::fsm_lc, fsmh::Model::fsm_h}) {
             const fsmh_sim::SimConfig config = limited_config_for(model, set);
@@ -360,7 +369,7 @@ TEST_CASE("randomised paper-range cases, rate-limited actuation: at most one sig
                                                << cases.size() << " cases steer; " << within_1mm << " of " << ended
                                                << " end within 1 mm; |y| at the end " << min_end << " .. " << max_end
                                                << "; largest drift " << max_drift);
-            CHECK(steered > 500);
+            CHECK(steered > min_steered);
             CHECK(bound_broken == 0);
             CHECK(counter_disagrees == 0);
             CHECK(unfinished == 0);

@@ -2,6 +2,7 @@
 # Reduced grids in CI (2 cores); the full paper grid under label slow. Labels: studies, mpi (ranks), report, slow.
 add_executable(test_studies test_sensor.cpp test_study.cpp)
 target_link_libraries(test_studies PRIVATE fsmh_sim Catch2::Catch2WithMain fsmh_warnings)
+target_include_directories(test_studies PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)  # fsmh_test_thin.hpp
 catch_discover_tests(test_studies TEST_PREFIX "studies: " PROPERTIES LABELS "studies")
 
 # End-to-end checks of the command line (need /usr/bin/python3 for the CSV/JSON checks).

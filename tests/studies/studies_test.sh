@@ -7,6 +7,11 @@ mode=$1; sim=$2; mpi=$3; work=$4
 py=/usr/bin/python3
 rm -rf "$work"; mkdir -p "$work"
 fail() { echo "FAIL: $*"; exit 1; }
+# FSMH_TEST_THIN (whole number >= 1, default 1): the debug (ASan + UBSan) test preset sets it so that the
+# heaviest modes run every FSMH_TEST_THIN-th of their cases there (README.md "Tests per preset").
+thin=${FSMH_TEST_THIN:-1}
+[[ "$thin" =~ ^[1-9][0-9]*$ ]] || thin=1
+[ "$thin" -eq 1 ] || echo "FSMH_TEST_THIN=$thin: the sensitivity study and the killed shard run every ${thin}th of their cases"
 
 # A command must fail with the given exit code, print exactly one line on stderr starting with
 # "fsmh-sim: " (and, if given, containing TEXT), and nothing on stdout.
@@ -49,13 +54,14 @@ mpirun_n() {
 case "$mode" in
 sensitivity)
   # Two parameters over every 50th paper case, per-setting cases on request.
-  args=(sensitivity --vary tau=0.75,1.5 --vary tau_check_lane=0:1:0.5 --grid paper --every 50 --setting-cases --quiet)
+  every=$((50 * thin)); n=$(((75600 + every - 1) / every))   # 1512 cases unthinned
+  args=(sensitivity --vary tau=0.75,1.5 --vary tau_check_lane=0:1:0.5 --grid paper --every $every --setting-cases --quiet)
   "$sim" "${args[@]}" --out "$work/a" --threads 2 >"$work/a.txt" || fail "sensitivity failed"
   cmp "$work/a.txt" "$work/a/report.txt" || fail "stdout is not report.txt"
   [ -d "$work/a/settings/005" ] && [ ! -e "$work/a/settings/006" ] || fail "expected settings 000..005"
   ls -A "$work/a" | grep -q '^\.settings' && fail "a staging directory was left behind"
   # The setting with the parameter set's own values (tau 0.75, tau_check_lane 0.5: setting 1) is the plain sweep.
-  "$sim" sweep --grid paper --every 50 --out "$work/plain" --threads 2 --quiet >/dev/null 2>&1 || fail "sweep failed"
+  "$sim" sweep --grid paper --every $every --out "$work/plain" --threads 2 --quiet >/dev/null 2>&1 || fail "sweep failed"
   cmp "$work/plain/cases.csv" "$work/a/settings/001/cases.csv" || fail "setting 1 (the defaults) differs from the sweep"
   # Fast path against every tick of every case, and 1 against 2 threads: the same bytes.
   "$sim" "${args[@]}" --out "$work/b" --threads 1 --exhaustive >/dev/null 2>&1 || fail "exhaustive failed"
@@ -65,12 +71,13 @@ sensitivity)
   same_files "$work/a" "$work/b" sensitivity.csv report.txt
   # Every number of sensitivity.csv, recomputed from each setting's cases.csv by definitions written
   # out here (README "Sensitivity"), not by the code under test.
-  "$py" - "$work/a" <<'PY' || exit 1
+  "$py" - "$work/a" "$n" <<'PY' || exit 1
 import csv, json, math, os, sys
 d = sys.argv[1]
+n = int(sys.argv[2])   # ceil(75600 / every)
 rows = list(csv.DictReader(open(d + "/sensitivity.csv")))
 s = json.load(open(d + "/summary.json"))
-assert s["study"] == "sensitivity" and s["settings"] == 6 and s["cases"] == 1512, s
+assert s["study"] == "sensitivity" and s["settings"] == 6 and s["cases"] == n, s
 assert [a["name"] for a in s["varied"]] == ["tau_s", "tau_check_lane_s"]
 assert [a["values"] for a in s["varied"]] == [[0.75, 1.5], [0, 0.5, 1]]
 assert len(rows) == 6 * 3
@@ -91,7 +98,7 @@ for r in rows:
     ss = json.load(open(sub + "/summary.json"))
     assert ss["overrides"] == {"tau_s": order[k][0], "tau_check_lane_s": order[k][1]}, ss["overrides"]
     crashes = sum(c["crash"] == "True" for c in cases)
-    assert int(r["cases"]) == len(cases) == 1512
+    assert int(r["cases"]) == len(cases) == n
     assert int(r["crashes"]) == crashes, (r, crashes)
     assert same(r["crash_rate"], crashes / len(cases)), r
     assert int(r["steered"]) == sum(c["steered"] == "True" for c in cases)
@@ -116,7 +123,7 @@ print("sensitivity.csv recomputed from 6 settings' cases.csv: all 18 rows agree;
       "FSM-H crashes at tau 0.75 vs tau_check_lane 0/0.5/1:", [lane[(0.75, l)] for l in (0, 0.5, 1)])
 PY
   # Without --setting-cases: no settings directory; the same sensitivity.csv.
-  "$sim" sensitivity --vary tau=0.75,1.5 --vary tau_check_lane=0:1:0.5 --grid paper --every 50 --quiet \
+  "$sim" sensitivity --vary tau=0.75,1.5 --vary tau_check_lane=0:1:0.5 --grid paper --every $every --quiet \
     --out "$work/c" --threads 2 >/dev/null 2>&1 || fail "sensitivity (no setting cases) failed"
   [ ! -e "$work/c/settings" ] || fail "settings/ written without --setting-cases"
   cmp "$work/a/sensitivity.csv" "$work/c/sensitivity.csv" || fail "sensitivity.csv depends on --setting-cases"
@@ -136,7 +143,7 @@ shards)
   same_files "$work/one" "$work/sh" cases.csv summary.json report.txt
   cmp "$work/one.txt" "$work/merged.txt" || fail "merge printed another report"
   # A sensitivity study with a sensor axis and per-setting cases, its two shards in two directories.
-  sargs=(sensitivity --vary latency=0,2 --vary sigma_x=0,0.3 --sensor dropout=0.02 --grid paper --every 100
+  sargs=(sensitivity --vary latency=0,2 --vary sigma_x=0,0.3 --sensor dropout=0.02 --grid paper --every $((100 * thin))
          --setting-cases --quiet)
   "$sim" "${sargs[@]}" --out "$work/s1" --threads 2 >/dev/null 2>&1 || fail "sensitivity"
   "$sim" "${sargs[@]}" --out "$work/d1" --shard 1/2 2>/dev/null || fail "shard 1/2"
@@ -165,7 +172,8 @@ import sys; p = sys.argv[1]; b = bytearray(open(p, 'rb').read()); b[len(b) // 2]
   # The shard to kill must still be running when the signal comes: the whole paper grid under a
   # sensor (no fast path) is seconds of work per shard, and a kill that finds it already gone
   # fails the test instead of passing it vacuously.
-  kargs=(sensitivity --vary latency=0:3:1 --sensor sigma_x=0.1 --grid paper --quiet --out "$work/kill")
+  # Thinned (debug preset) it is still seconds under the sanitizers.
+  kargs=(sensitivity --vary latency=0:3:1 --sensor sigma_x=0.1 --grid paper --every "$thin" --quiet --out "$work/kill")
   "$sim" "${kargs[@]}" --shard 1/20 2>/dev/null || fail "shard 1/20"
   "$sim" "${kargs[@]}" --shard 2/20 >/dev/null 2>&1 & pid=$!
   sleep 0.2; kill -9 "$pid" 2>/dev/null || fail "the shard to kill had already finished (make its work larger)"

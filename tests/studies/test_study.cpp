@@ -11,6 +11,7 @@
 #include "fsmh_sim/distribute.hpp"
 #include "fsmh_sim/overrides.hpp"
 #include "fsmh_sim/study.hpp"
+#include "fsmh_test_thin.hpp"
 
 using fsmh_sim::Study;
 using fsmh_sim::SweepRequest;
@@ -139,11 +140,12 @@ TEST_CASE("study: every setting is checked with prepare(), one line names the fi
 
 TEST_CASE("study: overrides reach the fast path and the tick-by-tick path alike", "[study]") {
     // The fast path's early ends and quiet prefix are proofs over the parameters: with other parameters
-    // they must still leave every output as the tick-by-tick run gives it. Every 100th paper case (756),
-    // extremes of the study's ranges and a smaller b_comf, compared byte for byte.
+    // they must still leave every output as the tick-by-tick run gives it. Every 100th paper case (756;
+    // every 100 x FSMH_TEST_THIN-th in the debug preset, fsmh_test_thin.hpp), extremes of the study's
+    // ranges and a smaller b_comf, compared byte for byte.
     Study s;
     s.kind = fsmh_sim::StudyKind::sensitivity;
-    s.request = reduced(100);
+    s.request = reduced(100U * fsmh_test::thinning());
     s.request.fast = true;
     s.axes = {axis("tau=0.5,1.5"), axis("tau_check_lane=0,1"), axis("b_comf=2,4")};
     REQUIRE(fsmh_sim::check_study(s).empty());
