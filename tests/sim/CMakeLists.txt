@@ -26,7 +26,7 @@ set_tests_properties("sim: fast path equals --exhaustive on the full grids" PROP
 # g++ and clang++ write the same bytes (issue 15): this build's fsmh-sim against the clang preset's
 # (build/clang, built by scripts/test-all.sh before the release ctest; absent -> the test exits 77).
 # Registered only where the two can agree: a g++ build with the double scalar and no sanitizers (the
-# float32 and debug presets compute, or are instrumented, differently; README "Tests per preset").
+# float32 and debug presets compute, or are instrumented, differently; README.md "Tests per preset").
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FSMH_SCALAR_FLOAT AND NOT FSMH_SANITIZE)
   set(FSMH_CLANG_SIM "${PROJECT_SOURCE_DIR}/build/clang/sim_host/fsmh-sim" CACHE FILEPATH
       "fsmh-sim built by clang++ (the clang preset), compared byte for byte with this build's")
