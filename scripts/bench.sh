@@ -127,6 +127,6 @@ for model in fsm fsm-lc fsm-h all; do
         all_wall1=$wall1 all_wall2=$wall2 all_rss=$rss2
     fi
 done
-echo "all 3: the $runs case-runs (cases x 3 models) in ${all_wall1} s wall on 1 thread, ${all_wall2} s on 2 threads;" \
-     "peak RSS on 2 threads $((all_rss / 1024)) MiB (getrusage ru_maxrss, the largest of the $repeat runs)"
+printf 'all 3: the %d case-runs (cases x 3 models) in %.2f s wall on 1 thread, %.2f s on 2 threads; peak RSS on 2 threads %d MiB (getrusage ru_maxrss, the largest of the %d runs)\n' \
+    "$runs" "$all_wall1" "$all_wall2" "$((all_rss / 1024))" "$repeat"
 echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg) (the machine is shared: figures under load are upper bounds)"
