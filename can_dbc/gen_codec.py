@@ -18,7 +18,13 @@ understand or that breaks the fsmh wire rules (README.md):
     messages' id ranges overlap;
   * [min|max] of every signal is a whole number of raw steps inside its bit
     field; scaled signals' raw values are at most 2^24 in magnitude (exact in
-    float), integer signals at most 32 bits.
+    float), integer signals at most 32 bits;
+  * simple multiplexing: at most one multiplexor (`M`) per message, an unsigned
+    integer signal (factor 1, offset 0) of at most 8 bits; `mN` signals exist
+    only while the multiplexor is N (N inside its [min|max]); plain signals of
+    a multiplexed message exist under every multiplexor value; two signals
+    may share bits only when both are `mN` with different N. Extended
+    multiplexing (`mNM`, SG_MUL_VAL_) is refused.
 
 Exit status 0 on success; 1 with one line "gen_codec: <file>:<line>: <why>" on
 a DBC problem; 2 on a usage error.
@@ -65,6 +71,7 @@ class Signal:
         self.raw_min = None
         self.raw_max = None
         self.divisor = 0
+        self.mux_role = None  # None: plain; "M": the multiplexor; an int N: present only when mux == N
 
 
 class Message:
@@ -187,12 +194,15 @@ def parse(path):
             m = SG_RE.fullmatch(st)
             if not m:
                 raise DbcError(lineno, "cannot parse signal line: %s" % st)
-            if m.group("mux"):
-                raise DbcError(lineno, "multiplexed signals are not supported (%s)" % m.group("name"))
+            mux = m.group("mux")
+            if mux and not re.fullmatch(r"M|m\d+", mux):
+                raise DbcError(lineno, "extended multiplexing (%s) is not supported (%s)" % (mux, m.group("name")))
             sig = Signal(lineno, m.group("name"), int(m.group("start")), int(m.group("len")),
                          m.group("order") == "1", m.group("sign") == "-", m.group("factor"), m.group("offset"),
                          m.group("min"), m.group("max"), m.group("unit"),
                          [r for r in re.split(r"[\s,]+", m.group("rx")) if r])
+            if mux:
+                sig.mux_role = "M" if mux == "M" else int(mux[1:])
             if any(s.name == sig.name for s in current.signals):
                 raise DbcError(lineno, "duplicate signal %s in %s" % (sig.name, current.name))
             current.signals.append(sig)
@@ -343,13 +353,17 @@ def validate(nodes, messages, attr_defs, attr_defaults):
         if msg.struct in structs or msg.struct == "unknown":
             raise DbcError(msg.line, "%s: struct name %s clashes" % (msg.name, msg.struct))
         structs.add(msg.struct)
-        used = [None] * 64
+        used = [[] for _ in range(64)]
         for sig in msg.signals:
             validate_signal(msg, sig, nodes)
             for b in range(sig.start, sig.start + sig.length):
-                if used[b] is not None:
-                    raise DbcError(sig.line, "%s.%s overlaps %s at bit %d" % (msg.name, sig.name, used[b], b))
-                used[b] = sig.name
+                for other in used[b]:
+                    # mN signals of different pages may share bits: only one of them is on the wire.
+                    if not (isinstance(sig.mux_role, int) and isinstance(other.mux_role, int) and
+                            sig.mux_role != other.mux_role):
+                        raise DbcError(sig.line, "%s.%s overlaps %s at bit %d" % (msg.name, sig.name, other.name, b))
+                used[b].append(sig)
+        validate_mux(msg)
         crc = find_signal(msg, msg.name + "_CRC")
         ctr = find_signal(msg, msg.name + "_Counter")
         if crc is None or (crc.start, crc.length, crc.signed) != (0, 8, False):
@@ -368,6 +382,29 @@ def validate(nodes, messages, attr_defs, attr_defaults):
             if sig.name in ("kKind", "kName") or sig.name.startswith("k"):
                 raise DbcError(sig.line, "%s.%s: signal names must not start with a lower-case k" %
                                (msg.name, sig.name))
+
+
+def validate_mux(msg):
+    muxers = [s for s in msg.signals if s.mux_role == "M"]
+    msg.mux = None
+    if len(muxers) > 1:
+        raise DbcError(muxers[1].line, "%s: more than one multiplexor (M)" % msg.name)
+    if muxers:
+        mux = muxers[0]
+        if mux.kind in ("crc", "counter") or mux.name in (msg.name + "_CRC", msg.name + "_Counter"):
+            raise DbcError(mux.line, "%s.%s: the E2E signals cannot be the multiplexor" % (msg.name, mux.name))
+        if mux.kind == "scaled" or mux.signed or mux.length > 8:
+            raise DbcError(mux.line, "%s.%s: the multiplexor must be an unsigned integer of at most 8 bits" %
+                           (msg.name, mux.name))
+        msg.mux = mux
+    for sig in msg.signals:
+        if isinstance(sig.mux_role, int):
+            if msg.mux is None:
+                raise DbcError(sig.line, "%s.%s: m%d without a multiplexor (M) in the message" %
+                               (msg.name, sig.name, sig.mux_role))
+            if not (msg.mux.raw_min <= sig.mux_role <= msg.mux.raw_max):
+                raise DbcError(sig.line, "%s.%s: m%d outside the multiplexor's [min|max]" %
+                               (msg.name, sig.name, sig.mux_role))
 
 
 def validate_signal(msg, sig, nodes):
@@ -485,6 +522,14 @@ def format_decimal(x):
     return s.rstrip("0").rstrip(".")
 
 
+def mux_literal(sig):
+    if sig.mux_role == "M":
+        return "kMuxSelector"
+    if isinstance(sig.mux_role, int):
+        return "%d" % sig.mux_role
+    return "kMuxAlways"
+
+
 def payload(msg):
     return [s for s in msg.signals if s.kind not in ("crc", "counter")]
 
@@ -503,8 +548,9 @@ def emit_header(dbc_name, messages):
     w("//   NaN is sent as raw 0. Fills id = base + slot, DLC 8, the counter (low 4")
     w("//   bits of `counter`) and the CRC. Status ok / saturated / invalid (frame")
     w("//   written) or bad_slot (slot >= kSlots, `out` untouched).")
-    w("// decode(in, m, counter, slot): checks id in base..base+kSlots-1, DLC 8, CRC;")
-    w("//   status ok / wrong_id / wrong_dlc / bad_crc; outputs written only for ok.")
+    w("// decode(in, m, counter, slot): checks id in base..base+kSlots-1, DLC 8, CRC,")
+    w("//   and the multiplexor inside its [min|max] (multiplexed messages);")
+    w("//   status ok / wrong_id / wrong_dlc / bad_crc / bad_mux; outputs written only for ok.")
     w("//   phys = raw / N + offset when 1/factor is an integer N (so the value is the")
     w("//   real_t nearest the decimal raw * factor), else raw * factor + offset.")
     w("//   The counter is NOT checked here: use check_counter() (fsmh_can/e2e.hpp).")
@@ -564,6 +610,10 @@ def emit_header(dbc_name, messages):
                 detail = "%s%s, resolution %s" % (fmt_range(sig), unit, sig.factor_s)
             else:
                 detail = "%s%s" % (fmt_range(sig), unit)
+            if sig.mux_role == "M":
+                detail += ", the multiplexor (decode: bad_mux outside the range)"
+            elif isinstance(sig.mux_role, int):
+                detail += ", only when %s == %d (else not sent; 0 after decoding)" % (msg.mux.name, sig.mux_role)
             w("    %s %s;  ///< %s: %s" % (typ, sig.name, detail, sig.comment))
         w("};")
     w("")
@@ -599,11 +649,11 @@ def emit_header(dbc_name, messages):
     w("inline constexpr std::array<SignalInfo, kSignalCount> kSignals{{")
     for msg in messages:
         for sig in msg.signals:
-            w("    {%dU, %s, %dU, %dU, %dU, SignalKind::%s, %s, %s, %s, %s, %s, %s, %s, %s, %s}," % (
+            w("    {%dU, %s, %dU, %dU, %dU, SignalKind::%s, %s, %s, %s, %s, %s, %s, %s, %s, %s, %s}," % (
                 msg.index, c_string(sig.name), sig.start, sig.length, 1 if sig.signed else 0, sig.kind,
                 double_literal(sig.factor_s), double_literal(sig.offset_s), double_literal(sig.min_s),
                 double_literal(sig.max_s), int_literal(sig.raw_min), int_literal(sig.raw_max),
-                int_literal(sig.divisor), c_string(sig.unit), c_string(sig.comment)))
+                int_literal(sig.divisor), c_string(sig.unit), c_string(sig.comment), mux_literal(sig)))
     w("}};")
     w("")
     w("constexpr const MessageInfo& message_info(MessageKind kind) noexcept {")
@@ -633,21 +683,31 @@ def emit_source(dbc_name, messages):
         w("        return EncodeStatus::bad_slot;")
         w("    }")
         w("    detail::Packer p{0U, 0U, 0U};")
+        if msg.mux is not None and any(isinstance(x.mux_role, int) for x in msg.signals):
+            # The page the frame carries: the multiplexor as it goes on the wire (clamped like any signal).
+            w("    const std::int64_t page = detail::clamp_page(static_cast<std::int64_t>(m.%s), %s, %s);" % (
+                msg.mux.name, int_literal(msg.mux.raw_min), int_literal(msg.mux.raw_max)))
         for sig in payload(msg):
             lo, hi = int_literal(sig.raw_min), int_literal(sig.raw_max)
+            indent = "    "
+            if isinstance(sig.mux_role, int):
+                w("    if (page == %dLL) {" % sig.mux_role)
+                indent = "        "
             if sig.kind == "scaled":
                 value = "m.%s" % sig.name
                 if sig.offset != 0:
                     value = "(m.%s - %s)" % (sig.name, real_literal(sig.offset))
                 if sig.divisor:
-                    w("    detail::put_scaled_mul(p, %s, fsmh::R(%d.0), %s, %s, %dU, %dU);" % (
-                        value, sig.divisor, lo, hi, sig.start, sig.length))
+                    w("%sdetail::put_scaled_mul(p, %s, fsmh::R(%d.0), %s, %s, %dU, %dU);" % (
+                        indent, value, sig.divisor, lo, hi, sig.start, sig.length))
                 else:
-                    w("    detail::put_scaled_div(p, %s, %s, %s, %s, %dU, %dU);" % (
-                        value, real_literal(sig.factor), lo, hi, sig.start, sig.length))
+                    w("%sdetail::put_scaled_div(p, %s, %s, %s, %s, %dU, %dU);" % (
+                        indent, value, real_literal(sig.factor), lo, hi, sig.start, sig.length))
             else:
-                w("    detail::put_int(p, static_cast<std::int64_t>(m.%s), %s, %s, %dU, %dU);" % (
-                    sig.name, lo, hi, sig.start, sig.length))
+                w("%sdetail::put_int(p, static_cast<std::int64_t>(m.%s), %s, %s, %dU, %dU);" % (
+                    indent, sig.name, lo, hi, sig.start, sig.length))
+            if isinstance(sig.mux_role, int):
+                w("    }")
         w("    return detail::finish(p, msg::%s::kBaseId + slot, counter, out);" % s)
         w("}")
         w("")
@@ -657,6 +717,21 @@ def emit_source(dbc_name, messages):
         w("        return status;")
         w("    }")
         w("    const std::uint64_t bits = detail::load_bits(in);")
+        if msg.mux is not None:
+            paged = any(isinstance(x.mux_role, int) for x in msg.signals)
+            below = msg.mux.raw_min > 0
+            above = msg.mux.raw_max < (1 << msg.mux.length) - 1
+            if paged or below or above:
+                w("    const std::uint64_t page = detail::get_unsigned(bits, %dU, %dU);" % (msg.mux.start, msg.mux.length))
+            tests = []
+            if below:
+                tests.append("(page < %dULL)" % msg.mux.raw_min)
+            if above:
+                tests.append("(page > %dULL)" % msg.mux.raw_max)
+            if tests:
+                w("    if (%s) {" % " || ".join(tests))
+                w("        return DecodeStatus::bad_mux;")
+                w("    }")
         for sig in payload(msg):
             get = "detail::get_signed" if sig.signed else "detail::get_unsigned"
             if sig.kind == "scaled":
@@ -669,10 +744,15 @@ def emit_source(dbc_name, messages):
                     expr = "detail::raw_mul(%s, %s)" % (raw, real_literal(sig.factor))
                 if sig.offset != 0:
                     expr = "%s + %s" % (expr, real_literal(sig.offset))
-                w("    m.%s = %s;" % (sig.name, expr))
+                zero = "fsmh::R(0.0)"
             else:
-                w("    m.%s = static_cast<%s>(%s(bits, %dU, %dU));" % (
-                    sig.name, cpp_type(sig), get, sig.start, sig.length))
+                expr = "static_cast<%s>(%s(bits, %dU, %dU))" % (cpp_type(sig), get, sig.start, sig.length)
+                zero = "static_cast<%s>(0)" % cpp_type(sig)
+            if isinstance(sig.mux_role, int):
+                # Not on the wire under another page: a defined 0.
+                w("    m.%s = (page == %dULL) ? %s : %s;" % (sig.name, sig.mux_role, expr, zero))
+            else:
+                w("    m.%s = %s;" % (sig.name, expr))
         w("    counter = detail::counter_of(in);")
         w("    slot = static_cast<std::uint8_t>(in.id - msg::%s::kBaseId);" % s)
         w("    return DecodeStatus::ok;")
@@ -723,7 +803,7 @@ def emit_source(dbc_name, messages):
     w("")
     w("const char* decode_status_name(DecodeStatus status) noexcept {")
     w("    switch (status) {")
-    for n in ("ok", "wrong_id", "wrong_dlc", "bad_crc"):
+    for n in ("ok", "wrong_id", "wrong_dlc", "bad_crc", "bad_mux"):
         w('        case DecodeStatus::%s: return "%s";' % (n, n))
     w("    }")
     w('    return "unknown";')

@@ -47,6 +47,11 @@ inline std::int64_t clamp_raw(Packer& p, std::int64_t raw, std::int64_t lo, std:
 }
 
 /// Integer signal (factor 1, offset 0).
+/// The multiplexor value a frame carries (the encoder clamps it to [lo, hi] like any signal).
+inline std::int64_t clamp_page(std::int64_t value, std::int64_t lo, std::int64_t hi) noexcept {
+    return (value < lo) ? lo : ((value > hi) ? hi : value);
+}
+
 inline void put_int(Packer& p, std::int64_t value, std::int64_t lo, std::int64_t hi, std::uint32_t start,
                     std::uint32_t length) noexcept {
     put_raw(p, clamp_raw(p, value, lo, hi), start, length);

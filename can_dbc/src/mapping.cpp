@@ -56,40 +56,59 @@ EncodeStatus round_trip(const Msg& in, Msg& out) noexcept {
 
 }  // namespace
 
-void perception_to_messages(const fsmh::Perception& in, msg::EgoLong& ego_long, msg::EgoLat& ego_lat,
-                            msg::TargetPos& target_pos, msg::TargetMotion& target_motion) noexcept {
-    ego_long.EgoSpeed = in.ego_speed_mps;
-    ego_long.EgoAccel = in.ego_accel_mps2;
-    ego_lat.EgoLatPos = in.ego_lat_pos_m;
-    ego_lat.EgoLatSpeed = in.ego_lat_speed_mps;
-    ego_lat.LeftLaneFree = in.left_lane_free;
-    ego_lat.RightLaneFree = in.right_lane_free;
-    target_pos.TargetRelX = in.objects[0].rel_x_m;
-    target_pos.TargetRelY = in.objects[0].rel_y_m;
-    target_pos.TargetPresent = in.objects[0].valid;
-    target_motion.TargetSpeed = in.objects[0].speed_mps;
-    target_motion.TargetLatSpeed = in.objects[0].lat_speed_mps;
-    target_motion.TargetLength = in.objects[0].length_m;
-    target_motion.TargetWidth = in.objects[0].width_m;
+std::uint8_t object_count(const fsmh::Perception& in) noexcept {
+    std::uint8_t count = 0U;
+    for (std::size_t k = 0U; k < fsmh::kMaxObjects; ++k) {
+        if (in.objects[k].valid != 0U) {
+            count = static_cast<std::uint8_t>(k + 1U);
+        }
+    }
+    return count;
 }
 
-fsmh::Perception perception_from_messages(const msg::EgoLong& ego_long, const msg::EgoLat& ego_lat,
-                                          const msg::TargetPos& target_pos,
-                                          const msg::TargetMotion& target_motion) noexcept {
+void perception_to_messages(const fsmh::Perception& in, PerceptionMessages& out) noexcept {
+    out.ego_long.EgoSpeed = in.ego_speed_mps;
+    out.ego_long.EgoAccel = in.ego_accel_mps2;
+    out.ego_lat.EgoLatPos = in.ego_lat_pos_m;
+    out.ego_lat.EgoLatSpeed = in.ego_lat_speed_mps;
+    out.ego_lat.LeftLaneFree = in.left_lane_free;
+    out.ego_lat.RightLaneFree = in.right_lane_free;
+    out.object_count = object_count(in);
+    for (std::size_t k = 0U; k < fsmh::kMaxObjects; ++k) {
+        const fsmh::Object& o = in.objects[k];
+        const auto index = static_cast<std::uint8_t>(k);
+        out.pos[k].ObjIndex = index;
+        out.pos[k].ObjRelX = o.rel_x_m;
+        out.pos[k].ObjRelY = o.rel_y_m;
+        out.pos[k].ObjValid = o.valid;
+        out.motion[k].ObjIndex = index;
+        out.motion[k].ObjSpeed = o.speed_mps;
+        out.motion[k].ObjLatSpeed = o.lat_speed_mps;
+        out.size[k].ObjIndex = index;
+        out.size[k].ObjLength = o.length_m;
+        out.size[k].ObjWidth = o.width_m;
+    }
+}
+
+fsmh::Perception perception_from_messages(const PerceptionMessages& in) noexcept {
     fsmh::Perception out{};
-    out.ego_speed_mps = ego_long.EgoSpeed;
-    out.ego_accel_mps2 = ego_long.EgoAccel;
-    out.ego_lat_pos_m = ego_lat.EgoLatPos;
-    out.ego_lat_speed_mps = ego_lat.EgoLatSpeed;
-    out.objects[0].rel_x_m = target_pos.TargetRelX;
-    out.objects[0].rel_y_m = target_pos.TargetRelY;
-    out.objects[0].speed_mps = target_motion.TargetSpeed;
-    out.objects[0].lat_speed_mps = target_motion.TargetLatSpeed;
-    out.objects[0].length_m = target_motion.TargetLength;
-    out.objects[0].width_m = target_motion.TargetWidth;
-    out.objects[0].valid = target_pos.TargetPresent;
-    out.left_lane_free = ego_lat.LeftLaneFree;
-    out.right_lane_free = ego_lat.RightLaneFree;
+    out.ego_speed_mps = in.ego_long.EgoSpeed;
+    out.ego_accel_mps2 = in.ego_long.EgoAccel;
+    out.ego_lat_pos_m = in.ego_lat.EgoLatPos;
+    out.ego_lat_speed_mps = in.ego_lat.EgoLatSpeed;
+    const std::size_t count = (in.object_count < fsmh::kMaxObjects) ? in.object_count : fsmh::kMaxObjects;
+    for (std::size_t k = 0U; k < count; ++k) {
+        fsmh::Object& o = out.objects[k];
+        o.rel_x_m = in.pos[k].ObjRelX;
+        o.rel_y_m = in.pos[k].ObjRelY;
+        o.speed_mps = in.motion[k].ObjSpeed;
+        o.lat_speed_mps = in.motion[k].ObjLatSpeed;
+        o.length_m = in.size[k].ObjLength;
+        o.width_m = in.size[k].ObjWidth;
+        o.valid = in.pos[k].ObjValid;
+    }
+    out.left_lane_free = in.ego_lat.LeftLaneFree;
+    out.right_lane_free = in.ego_lat.RightLaneFree;
     return out;
 }
 
@@ -152,20 +171,18 @@ fsmh::Command command_from_messages(const CommandMessages& in) noexcept {
 }
 
 fsmh::Perception quantize(const fsmh::Perception& in, EncodeStatus& status) noexcept {
-    msg::EgoLong ego_long{};
-    msg::EgoLat ego_lat{};
-    msg::TargetPos target_pos{};
-    msg::TargetMotion target_motion{};
-    perception_to_messages(in, ego_long, ego_lat, target_pos, target_motion);
-    msg::EgoLong ego_long_rx{};
-    msg::EgoLat ego_lat_rx{};
-    msg::TargetPos target_pos_rx{};
-    msg::TargetMotion target_motion_rx{};
-    status = round_trip(ego_long, ego_long_rx);
-    status = worst(status, round_trip(ego_lat, ego_lat_rx));
-    status = worst(status, round_trip(target_pos, target_pos_rx));
-    status = worst(status, round_trip(target_motion, target_motion_rx));
-    return perception_from_messages(ego_long_rx, ego_lat_rx, target_pos_rx, target_motion_rx);
+    PerceptionMessages tx{};
+    perception_to_messages(in, tx);
+    PerceptionMessages rx{};
+    rx.object_count = tx.object_count;
+    status = round_trip(tx.ego_long, rx.ego_long);
+    status = worst(status, round_trip(tx.ego_lat, rx.ego_lat));
+    for (std::size_t k = 0U; k < tx.object_count; ++k) {
+        status = worst(status, round_trip(tx.pos[k], rx.pos[k]));
+        status = worst(status, round_trip(tx.motion[k], rx.motion[k]));
+        status = worst(status, round_trip(tx.size[k], rx.size[k]));
+    }
+    return perception_from_messages(rx);
 }
 
 fsmh::Perception quantize(const fsmh::Perception& in) noexcept {

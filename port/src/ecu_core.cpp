@@ -113,10 +113,8 @@ void EcuCore::reject(std::size_t slot, std::uint16_t wire_fault) noexcept {
     status_wire_faults_ = static_cast<std::uint16_t>(status_wire_faults_ | wire_fault);
 }
 
-std::int64_t EcuCore::stale_after(DataMsg msg) const noexcept {
-    // Cycle times from the DBC: TargetPos 100 ms, the on-change messages at least every 1000 ms.
-    const std::int64_t cycle_ms = (msg == kTargetPos) ? std::int64_t{fsmh_can::msg::TargetPos::kCycleMs}
-                                                      : std::int64_t{fsmh_can::msg::EgoLong::kCycleMs};
+std::int64_t EcuCore::stale_after(std::int64_t cycle_ms) const noexcept {
+    // Cycle times from the DBC: ObjectPos 100 ms, the on-change messages at least every 1000 ms.
     const std::int64_t cycles = config_.timeout_cycles;
     if (config_.mode == EcuMode::lockstep) {
         // In syncs of the slot: one sync is dt.
@@ -151,12 +149,14 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     std::uint8_t decoded_slot = 0U;
     DecodeStatus status = DecodeStatus::ok;
     fsmh_can::CounterState* counter_state = nullptr;
-    DataMsg data = kDataMsgs;
+    DataMsg data = kEgoMsgs;
+    ObjectMsg object = kObjectMsgs;
     fsmh_can::msg::Sync sync{};
     fsmh_can::msg::EgoLong ego_long{};
     fsmh_can::msg::EgoLat ego_lat{};
-    fsmh_can::msg::TargetPos target_pos{};
-    fsmh_can::msg::TargetMotion target_motion{};
+    fsmh_can::msg::ObjectPos object_pos{};
+    fsmh_can::msg::ObjectMotion object_motion{};
+    fsmh_can::msg::ObjectSize object_size{};
     switch (kind) {
         case MessageKind::Sync:
             status = fsmh_can::decode(frame, sync, counter, decoded_slot);
@@ -170,13 +170,17 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
             status = fsmh_can::decode(frame, ego_lat, counter, decoded_slot);
             data = kEgoLat;
             break;
-        case MessageKind::TargetPos:
-            status = fsmh_can::decode(frame, target_pos, counter, decoded_slot);
-            data = kTargetPos;
+        case MessageKind::ObjectPos:
+            status = fsmh_can::decode(frame, object_pos, counter, decoded_slot);
+            object = kObjectPos;
             break;
-        case MessageKind::TargetMotion:
-            status = fsmh_can::decode(frame, target_motion, counter, decoded_slot);
-            data = kTargetMotion;
+        case MessageKind::ObjectMotion:
+            status = fsmh_can::decode(frame, object_motion, counter, decoded_slot);
+            object = kObjectMotion;
+            break;
+        case MessageKind::ObjectSize:
+            status = fsmh_can::decode(frame, object_size, counter, decoded_slot);
+            object = kObjectSize;
             break;
         default:
             ++counters_.rx_wrong_direction;  // not reached: ECU->SIM kinds returned above
@@ -187,14 +191,24 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
             ++counters_.rx_crc_errors;
         } else if (status == DecodeStatus::wrong_dlc) {
             ++counters_.rx_dlc_errors;
+        } else if (status == DecodeStatus::bad_mux) {
+            // Not reachable with fsmh.dbc (ObjIndex's 3 bits are all object indices): a
+            // malformed frame of a served id, rejected like a CRC error.
+            ++counters_.rx_crc_errors;
+            reject(slot, fsmh_can::wire_fault::kCrc);
+            return 0U;
         } else {
             ++counters_.rx_unknown_id;
         }
         reject(slot, wire_fault_for(status));
         return 0U;
     }
-    if (data != kDataMsgs) {
+    if (data != kEgoMsgs) {
         counter_state = &s.rx[data].counter;
+    } else if (object != kObjectMsgs) {
+        counter_state = &s.object_counter[object];
+    } else {
+        // the sync's own counter
     }
     std::uint8_t lost = 0U;
     const fsmh_can::CounterResult cr = fsmh_can::check_counter(*counter_state, counter, lost);
@@ -208,14 +222,25 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
         counters_.rx_counter_lost += lost;
         reject(slot, fsmh_can::wire_fault::kCounter);  // frames were lost: flag this step, keep the data
     }
-    if (data != kDataMsgs) {
-        RxMessage& rx = s.rx[data];
-        const std::int64_t now = (config_.mode == EcuMode::lockstep) ? s.sync_ticks : now_ns;
-        if ((config_.mode == EcuMode::realtime) && (rx.received != 0U) && (data == kTargetPos)) {
-            // Early/late apply to the cyclic message (the others are sent on change),
-            // against the ECU's own period: at 100 Hz the simulator sends every 10 ms.
+    const std::int64_t now = (config_.mode == EcuMode::lockstep) ? s.sync_ticks : now_ns;
+    if (object != kObjectMsgs) {
+        std::uint8_t index = 0U;
+        if (object == kObjectPos) {
+            index = object_pos.ObjIndex;
+        } else if (object == kObjectMotion) {
+            index = object_motion.ObjIndex;
+        } else {
+            index = object_size.ObjIndex;
+        }
+        if (index >= fsmh::kMaxObjects) {
+            return 0U;  // not reachable: the 3-bit multiplexor holds 0..7 only
+        }
+        ObjectAge& age = s.object_age[object][index];
+        if ((config_.mode == EcuMode::realtime) && (age.received != 0U) && (object == kObjectPos)) {
+            // Early/late apply to the cyclic message of each object (the others are sent on
+            // change), against the ECU's own period: at 100 Hz the simulator sends every 10 ms.
             const auto cycle_ns = static_cast<std::int64_t>(static_cast<double>(config_.params.dt_s) * 1e9);
-            const std::int64_t gap = now_ns - rx.last_rx;
+            const std::int64_t gap = now_ns - age.last_rx;
             if (gap * 2 < cycle_ns) {
                 ++counters_.rx_early;
             } else if (gap * 2 > cycle_ns * 3) {
@@ -224,22 +249,28 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
                 // on time
             }
         }
+        age.last_rx = now;
+        age.received = 1U;
+        age.stale = 0U;  // the outage (if any) is over: a later one is a new timeout event
+        if (object == kObjectPos) {
+            s.perception.pos[index] = object_pos;
+            s.pos_since_sync = static_cast<std::uint8_t>(s.pos_since_sync | (1U << index));
+        } else if (object == kObjectMotion) {
+            s.perception.motion[index] = object_motion;
+        } else {
+            s.perception.size[index] = object_size;
+        }
+        return 0U;
+    }
+    if (data != kEgoMsgs) {
+        RxMessage& rx = s.rx[data];
         rx.last_rx = now;
         rx.received = 1U;
         rx.stale = 0U;  // the outage (if any) is over: a later one is a new timeout event
-        switch (data) {
-            case kEgoLong:
-                s.ego_long = ego_long;
-                break;
-            case kEgoLat:
-                s.ego_lat = ego_lat;
-                break;
-            case kTargetPos:
-                s.target_pos = target_pos;
-                break;
-            default:
-                s.target_motion = target_motion;
-                break;
+        if (data == kEgoLong) {
+            s.perception.ego_long = ego_long;
+        } else {
+            s.perception.ego_lat = ego_lat;
         }
         return 0U;
     }
@@ -259,6 +290,13 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
                     rx.last_rx = 0;
                 }
             }
+            for (auto& per_msg : s.object_age) {
+                for (ObjectAge& age : per_msg) {
+                    if (age.received != 0U) {
+                        age.last_rx = 0;
+                    }
+                }
+            }
         }
     } else if ((config_.mode == EcuMode::lockstep) && (s.has_tick != 0U) && (sync.Tick != s.last_tick + 1U)) {
         // Lockstep only: in real time the slot's tick advances with the ECU's cycles
@@ -270,6 +308,7 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     }
     s.last_tick = sync.Tick;
     s.has_tick = 1U;
+    s.object_count = sync.ObjectCount;
     if (config_.mode != EcuMode::lockstep) {
         return 0U;  // real time steps on its own clock; the sync only selects the model
     }
@@ -286,6 +325,7 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     tick_slots_ = static_cast<std::uint16_t>(tick_slots_ | bit);
     std::size_t n = step_slot(slot, sync.Tick, s.sync_ticks, out, capacity);
     ++s.sync_ticks;
+    s.pos_since_sync = 0U;  // the next tick's objects must arrive again
     if (tick_begins && ((ecu_tick_ % status_every_ticks_) == 0)) {
         n += emit_status(out + n, capacity - n);  // after this sync's Command
     }
@@ -302,6 +342,11 @@ std::size_t EcuCore::on_cycle(std::int64_t now_ns, Frame* out, std::size_t capac
         bool any = false;
         for (const RxMessage& rx : s.rx) {
             any = any || (rx.received != 0U);
+        }
+        for (const auto& per_msg : s.object_age) {
+            for (const ObjectAge& age : per_msg) {
+                any = any || (age.received != 0U);
+            }
         }
         if (!any) {
             continue;
@@ -324,16 +369,58 @@ std::size_t EcuCore::on_cycle(std::int64_t now_ns, Frame* out, std::size_t capac
     return n;
 }
 
+bool EcuCore::objects_stale(Slot& s, std::int64_t now) noexcept {
+    bool stale = false;
+    if (s.object_count > fsmh::kMaxObjects) {
+        // Objects 8..14 cannot arrive: the objects the sync names are missing (one event per outage).
+        if (s.count_fault == 0U) {
+            s.count_fault = 1U;
+            ++counters_.timeouts;
+        }
+        return true;
+    }
+    s.count_fault = 0U;
+    const std::int64_t cycle_ms[kObjectMsgs] = {std::int64_t{fsmh_can::msg::ObjectPos::kCycleMs},
+                                                std::int64_t{fsmh_can::msg::ObjectMotion::kCycleMs},
+                                                std::int64_t{fsmh_can::msg::ObjectSize::kCycleMs}};
+    for (std::size_t k = 0U; k < s.object_count; ++k) {
+        const bool valid = (s.perception.pos[k].ObjValid != 0U);
+        for (std::size_t m = 0U; m < kObjectMsgs; ++m) {
+            ObjectAge& age = s.object_age[m][k];
+            bool missing = false;
+            if ((m == kObjectPos) && (config_.mode == EcuMode::lockstep)) {
+                // Lockstep: the tick is complete only with this object's position since the previous sync.
+                missing = ((s.pos_since_sync >> k) & 1U) == 0U;
+            } else if ((m != kObjectPos) && !valid) {
+                missing = false;  // an empty slot: its motion and size are not used
+            } else {
+                missing = (age.received == 0U) || ((now - age.last_rx) > stale_after(cycle_ms[m]));
+            }
+            if (missing) {
+                stale = true;
+                if (age.stale == 0U) {
+                    // One timeout event per object message and outage; the message's counter check
+                    // starts afresh (frames lost in the outage are the timeout, not counter errors).
+                    age.stale = 1U;
+                    ++counters_.timeouts;
+                    fsmh_can::reset_counter(s.object_counter[m]);
+                }
+            }
+        }
+    }
+    return stale;
+}
+
 std::size_t EcuCore::step_slot(std::size_t slot, std::uint32_t tick, std::int64_t now, Frame* out,
                                std::size_t capacity) noexcept {
     Slot& s = slots_[slot];
     ++counters_.steps;
     std::uint16_t wire = s.pending_wire_faults;
     s.pending_wire_faults = 0U;
-    bool stale = false;
-    for (std::uint8_t m = 0U; m < kDataMsgs; ++m) {
+    bool stale = objects_stale(s, now);
+    for (std::uint8_t m = 0U; m < kEgoMsgs; ++m) {
         RxMessage& rx = s.rx[m];
-        if ((rx.received == 0U) || ((now - rx.last_rx) > stale_after(static_cast<DataMsg>(m)))) {
+        if ((rx.received == 0U) || ((now - rx.last_rx) > stale_after(std::int64_t{fsmh_can::msg::EgoLong::kCycleMs}))) {
             stale = true;
             if (rx.stale == 0U) {
                 // One timeout event per message and outage; the counter check starts afresh
@@ -360,8 +447,8 @@ std::size_t EcuCore::step_slot(std::size_t slot, std::uint32_t tick, std::int64_
         cmd.phase = fsmh::Phase::fault;
         cmd.faults = wire;
     } else {
-        const fsmh::Perception in =
-            fsmh_can::perception_from_messages(s.ego_long, s.ego_lat, s.target_pos, s.target_motion);
+        s.perception.object_count = s.object_count;  // <= kMaxObjects here (objects_stale)
+        const fsmh::Perception in = fsmh_can::perception_from_messages(s.perception);
         cmd = fsmh::step(setup, in, s.state);
     }
     if (cmd.phase == fsmh::Phase::fault) {

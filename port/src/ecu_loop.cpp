@@ -65,7 +65,7 @@ void EcuLoop::cycle(std::int64_t now_ns, LatencyLog* latency, bool& bus_failed) 
             return;
         }
         std::uint8_t slot = 0U;
-        if (fsmh_can::identify(in.frame.id, slot) == fsmh_can::MessageKind::TargetPos) {
+        if (fsmh_can::identify(in.frame.id, slot) == fsmh_can::MessageKind::ObjectPos) {
             newest_target_rx_ns_ = in.rx_time_ns;
         }
         (void)core_.on_frame(in.frame, now_ns, out_, kOutCapacity);

@@ -346,7 +346,7 @@ bool RealtimeStats::write_json(const Totals& t, std::string& error) const {
     s += "  \"cycle_us\": " + histogram_json(cycle_, "wake-up to the cycle's last frame sent", "  ") + ",\n";
     s += "  \"latency_us\": " +
          histogram_json(latency_,
-                        "frame in (kernel receive time of the newest FSMH_TargetPos used) to frame out (after the "
+                        "frame in (kernel receive time of the newest FSMH_ObjectPos used) to frame out (after the "
                         "cycle's send), CLOCK_REALTIME",
                         "  ") +
          "\n";

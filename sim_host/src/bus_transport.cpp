@@ -84,42 +84,56 @@ void SimWire::build(std::size_t count, const std::uint8_t* active, const std::in
         }
         SlotState& s = slots_[k];
         const auto slot = static_cast<std::uint8_t>(k);
-        fsmh_can::msg::EgoLong ego_long{};
-        fsmh_can::msg::EgoLat ego_lat{};
-        fsmh_can::msg::TargetPos target_pos{};
-        fsmh_can::msg::TargetMotion target_motion{};
-        fsmh_can::perception_to_messages(in[k], ego_long, ego_lat, target_pos, target_motion);
-        fsmh_can::Frame frames[4]{};
-        (void)fsmh_can::encode(ego_long, s.tx[0].counter, slot, frames[0]);
-        (void)fsmh_can::encode(ego_lat, s.tx[1].counter, slot, frames[1]);
-        (void)fsmh_can::encode(target_pos, s.tx[2].counter, slot, frames[2]);
-        (void)fsmh_can::encode(target_motion, s.tx[3].counter, slot, frames[3]);
-        const bool always[4] = {false, false, true, false};  // TargetPos is cyclic every tick
-        for (int m = 0; m < 4; ++m) {
-            TxState& tx = s.tx[m];
-            const bool changed = !tx.sent || !fsmh_can::payload_equal(tx.last, frames[m]);
-            const bool due = (tx.since_sent + 1) >= refresh_ticks_;
-            if (always[m] || changed || due || s.case_start) {
-                out.push_back(frames[m]);
-                tx.last = frames[m];
-                tx.sent = true;
-                tx.counter = static_cast<std::uint8_t>((tx.counter + 1U) & 0x0FU);
-                tx.since_sent = 0;
-            } else {
-                ++tx.since_sent;
+        fsmh_can::PerceptionMessages pm{};
+        fsmh_can::perception_to_messages(in[k], pm);
+        fsmh_can::Frame f{};
+        (void)fsmh_can::encode(pm.ego_long, s.ego[0].counter, slot, f);
+        send_on_change(s.ego[0], f, s.case_start, s.ego[0].counter, out);
+        (void)fsmh_can::encode(pm.ego_lat, s.ego[1].counter, slot, f);
+        send_on_change(s.ego[1], f, s.case_start, s.ego[1].counter, out);
+        // The objects the sync names (0..count-1): the position every tick, motion and size on
+        // change (docs: can_dbc/README.md "The object list").
+        for (std::size_t j = 0; j < fsmh::kMaxObjects; ++j) {
+            if (j >= pm.object_count) {
+                // Not on the wire this tick: when it comes back, its motion and size go again at once.
+                s.motion[j].sent = false;
+                s.size[j].sent = false;
+                continue;
             }
+            (void)fsmh_can::encode(pm.pos[j], s.pos_counter, slot, f);
+            out.push_back(f);
+            s.pos_counter = fsmh_can::next_counter(s.pos_counter);
+            (void)fsmh_can::encode(pm.motion[j], s.motion_counter, slot, f);
+            send_on_change(s.motion[j], f, s.case_start, s.motion_counter, out);
+            (void)fsmh_can::encode(pm.size[j], s.size_counter, slot, f);
+            send_on_change(s.size[j], f, s.case_start, s.size_counter, out);
         }
         fsmh_can::msg::Sync sync{};
         sync.Tick = static_cast<std::uint32_t>(tick[k]);
         sync.Model = static_cast<std::uint8_t>(s.model);
         sync.CaseStart = s.case_start ? 1U : 0U;
-        fsmh_can::Frame f{};
-        (void)fsmh_can::encode(sync, s.tx[4].counter, slot, f);
-        s.tx[4].counter = static_cast<std::uint8_t>((s.tx[4].counter + 1U) & 0x0FU);
+        sync.ObjectCount = pm.object_count;
+        (void)fsmh_can::encode(sync, s.sync_counter, slot, f);
+        s.sync_counter = fsmh_can::next_counter(s.sync_counter);
         out.push_back(f);
         s.case_start = false;
         s.expected_tick = static_cast<std::uint32_t>(tick[k]);
         s.answered = false;
+    }
+}
+
+void SimWire::send_on_change(TxState& tx, const fsmh_can::Frame& frame, bool always, std::uint8_t& counter,
+                             std::vector<fsmh_can::Frame>& out) const {
+    const bool changed = !tx.sent || !fsmh_can::payload_equal(tx.last, frame);
+    const bool due = (tx.since_sent + 1) >= refresh_ticks_;
+    if (always || changed || due) {
+        out.push_back(frame);
+        tx.last = frame;
+        tx.sent = true;
+        counter = fsmh_can::next_counter(counter);
+        tx.since_sent = 0;
+    } else {
+        ++tx.since_sent;
     }
 }
 

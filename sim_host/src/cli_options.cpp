@@ -213,10 +213,6 @@ std::string transport_from(const CommonOptions& o, TransportFactory& factory, st
     if (kind != TransportKind::socketcan && !o.bus.empty()) {
         return "--bus is only for --transport socketcan";
     }
-    if (kind != TransportKind::ideal && o.scenario == "cut-in-occupied") {
-        // The wire's Perception carries one object until the multiplexed object messages land.
-        return "--scenario cut-in-occupied runs with --transport ideal only (the wire carries one object)";
-    }
     const bool wire = (kind == TransportKind::loopback || kind == TransportKind::socketcan);
     if (!o.log_path.empty() && !wire) {
         return "--log needs a bus transport (loopback or socketcan)";

@@ -15,34 +15,39 @@ namespace fsmh_port_test {
 
 using fsmh_can::Frame;
 
-/// The simulator side, minimal: encodes one slot's frames with running counters.
+/// The simulator side, minimal: encodes one slot's frames with running counters (one per
+/// message and slot): EgoLong, EgoLat, then per object k < object_count(p) ObjectPos,
+/// ObjectMotion, ObjectSize, and the sync (last) with ObjectCount.
 struct Sender {
-    std::uint8_t counters[5] = {0, 0, 0, 0, 0};
+    enum : std::size_t { kEgoLong = 0, kEgoLat = 1, kPos = 2, kMotion = 3, kSync = 4, kSize = 5 };
+    std::uint8_t counters[6] = {0, 0, 0, 0, 0, 0};
     std::uint8_t slot = 0U;
     std::vector<Frame> tick(const fsmh::Perception& p, std::uint32_t tick, bool case_start, fsmh::Model model,
                             bool with_data = true) {
         std::vector<Frame> out;
-        fsmh_can::msg::EgoLong a{};
-        fsmh_can::msg::EgoLat b{};
-        fsmh_can::msg::TargetPos c{};
-        fsmh_can::msg::TargetMotion d{};
-        fsmh_can::perception_to_messages(p, a, b, c, d);
+        fsmh_can::PerceptionMessages pm{};
+        fsmh_can::perception_to_messages(p, pm);
         Frame f{};
         if (with_data) {
-            (void)fsmh_can::encode(a, counters[0]++ & 15U, slot, f);
+            (void)fsmh_can::encode(pm.ego_long, counters[kEgoLong]++ & 15U, slot, f);
             out.push_back(f);
-            (void)fsmh_can::encode(b, counters[1]++ & 15U, slot, f);
+            (void)fsmh_can::encode(pm.ego_lat, counters[kEgoLat]++ & 15U, slot, f);
             out.push_back(f);
-            (void)fsmh_can::encode(c, counters[2]++ & 15U, slot, f);
-            out.push_back(f);
-            (void)fsmh_can::encode(d, counters[3]++ & 15U, slot, f);
-            out.push_back(f);
+            for (std::size_t k = 0U; k < pm.object_count; ++k) {
+                (void)fsmh_can::encode(pm.pos[k], counters[kPos]++ & 15U, slot, f);
+                out.push_back(f);
+                (void)fsmh_can::encode(pm.motion[k], counters[kMotion]++ & 15U, slot, f);
+                out.push_back(f);
+                (void)fsmh_can::encode(pm.size[k], counters[kSize]++ & 15U, slot, f);
+                out.push_back(f);
+            }
         }
         fsmh_can::msg::Sync s{};
         s.Tick = tick;
         s.Model = static_cast<std::uint8_t>(model);
         s.CaseStart = case_start ? 1U : 0U;
-        (void)fsmh_can::encode(s, counters[4]++ & 15U, slot, f);
+        s.ObjectCount = pm.object_count;
+        (void)fsmh_can::encode(s, counters[kSync]++ & 15U, slot, f);
         out.push_back(f);
         for (auto& c8 : counters) {
             c8 = static_cast<std::uint8_t>(c8 & 15U);

@@ -49,7 +49,7 @@ TEST_CASE("ECU core: wrong DLC, bad CRC and repeated counters are rejected, coun
 
     SECTION("wrong DLC") {
         auto frames = tx.tick(p, 1, false, fsmh::Model::fsm_h);
-        frames[2].dlc = 7U;  // TargetPos
+        frames[2].dlc = 7U;  // ObjectPos of object 0
         REQUIRE(ecu.feed(frames, cmd));
         CHECK(ecu.core.counters().rx_dlc_errors == 1U);
         CHECK(cmd.Phase == kFault);
@@ -67,7 +67,7 @@ TEST_CASE("ECU core: wrong DLC, bad CRC and repeated counters are rejected, coun
     }
     SECTION("repeated counter: the frame is rejected") {
         auto frames = tx.tick(p, 1, false, fsmh::Model::fsm_h);
-        std::vector<Frame> again = {frames[2], frames[2], frames[4]};  // TargetPos twice, then the sync
+        std::vector<Frame> again = {frames[2], frames[2], frames.back()};  // ObjectPos 0 twice, then the sync
         REQUIRE(ecu.feed(again, cmd));
         CHECK(ecu.core.counters().rx_counter_repeated == 1U);
         CHECK(cmd.Phase == kFault);

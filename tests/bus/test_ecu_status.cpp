@@ -54,7 +54,7 @@ Frame raw_frame(std::uint32_t id, std::uint8_t dlc = 8U) {
 /// A correctly protected frame of a SIM->ECU message of `slot` with a bad CRC.
 Frame bad_crc_target_pos(std::uint8_t slot, std::uint8_t counter) {
     Frame f{};
-    (void)fsmh_can::encode(fsmh_can::msg::TargetPos{}, counter, slot, f);
+    (void)fsmh_can::encode(fsmh_can::msg::ObjectPos{}, counter, slot, f);
     f.data[0] = static_cast<std::uint8_t>(f.data[0] ^ 0x5AU);
     return f;
 }

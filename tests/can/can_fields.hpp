@@ -45,7 +45,7 @@ std::vector<Field<M>> fields();
 template <>
 inline std::vector<Field<msg::Sync>> fields<msg::Sync>() {
     using M = msg::Sync;
-    return {FSMH_FIELD(M, Tick), FSMH_FIELD(M, Model), FSMH_FIELD(M, CaseStart)};
+    return {FSMH_FIELD(M, Tick), FSMH_FIELD(M, Model), FSMH_FIELD(M, CaseStart), FSMH_FIELD(M, ObjectCount)};
 }
 template <>
 inline std::vector<Field<msg::EgoLong>> fields<msg::EgoLong>() {
@@ -59,15 +59,19 @@ inline std::vector<Field<msg::EgoLat>> fields<msg::EgoLat>() {
             FSMH_FIELD(M, RightLaneFree)};
 }
 template <>
-inline std::vector<Field<msg::TargetPos>> fields<msg::TargetPos>() {
-    using M = msg::TargetPos;
-    return {FSMH_FIELD(M, TargetRelX), FSMH_FIELD(M, TargetRelY), FSMH_FIELD(M, TargetPresent)};
+inline std::vector<Field<msg::ObjectPos>> fields<msg::ObjectPos>() {
+    using M = msg::ObjectPos;
+    return {FSMH_FIELD(M, ObjIndex), FSMH_FIELD(M, ObjRelX), FSMH_FIELD(M, ObjRelY), FSMH_FIELD(M, ObjValid)};
 }
 template <>
-inline std::vector<Field<msg::TargetMotion>> fields<msg::TargetMotion>() {
-    using M = msg::TargetMotion;
-    return {FSMH_FIELD(M, TargetSpeed), FSMH_FIELD(M, TargetLatSpeed), FSMH_FIELD(M, TargetLength),
-            FSMH_FIELD(M, TargetWidth)};
+inline std::vector<Field<msg::ObjectMotion>> fields<msg::ObjectMotion>() {
+    using M = msg::ObjectMotion;
+    return {FSMH_FIELD(M, ObjIndex), FSMH_FIELD(M, ObjSpeed), FSMH_FIELD(M, ObjLatSpeed)};
+}
+template <>
+inline std::vector<Field<msg::ObjectSize>> fields<msg::ObjectSize>() {
+    using M = msg::ObjectSize;
+    return {FSMH_FIELD(M, ObjIndex), FSMH_FIELD(M, ObjLength), FSMH_FIELD(M, ObjWidth)};
 }
 template <>
 inline std::vector<Field<msg::Command>> fields<msg::Command>() {

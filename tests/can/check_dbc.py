@@ -48,8 +48,9 @@ EXPECTED_MESSAGES = {
     "FSMH_Sync": (0x100, "SIM", 100, False, 16),
     "FSMH_EgoLong": (0x120, "SIM", 1000, True, 16),
     "FSMH_EgoLat": (0x140, "SIM", 1000, True, 16),
-    "FSMH_TargetPos": (0x160, "SIM", 100, False, 16),
-    "FSMH_TargetMotion": (0x180, "SIM", 1000, True, 16),
+    "FSMH_ObjectPos": (0x160, "SIM", 100, False, 16),
+    "FSMH_ObjectMotion": (0x180, "SIM", 1000, True, 16),
+    "FSMH_ObjectSize": (0x1A0, "SIM", 1000, True, 16),
     "FSMH_Command": (0x200, "FSMH_ECU", 100, False, 16),
     "FSMH_ExplainPfs": (0x220, "FSMH_ECU", 1000, True, 16),
     "FSMH_ExplainCfs": (0x240, "FSMH_ECU", 1000, True, 16),
@@ -74,7 +75,7 @@ def parse_dbc(text):
     m = re.search(r"^BU_:([^\n]*)$", text, re.M)
     db["nodes"] = m.group(1).split() if m else []
     bo_re = re.compile(r"^BO_ (\d+) (\w+): (\d+) (\w+)\n((?:[ \t]+SG_ [^\n]*\n)*)", re.M)
-    sg_re = re.compile(r'^\s+SG_ (\w+) : (\d+)\|(\d+)@([01])([+-]) \(([^,]+),([^)]+)\) \[([^|]+)\|([^\]]+)\] '
+    sg_re = re.compile(r'^\s+SG_ (\w+) (?:(M|m\d+) )?: (\d+)\|(\d+)@([01])([+-]) \(([^,]+),([^)]+)\) \[([^|]+)\|([^\]]+)\] '
                        r'"([^"]*)" (.+)$')
     for bo in bo_re.finditer(text):
         msg = {"id": int(bo.group(1)), "name": bo.group(2), "dlc": int(bo.group(3)), "sender": bo.group(4),
@@ -84,11 +85,15 @@ def parse_dbc(text):
             if not s:
                 fail("cannot parse signal line %r" % line)
                 continue
+            g = [s.group(1)] + [s.group(k) for k in range(3, 13)]
+            mux = s.group(2)
             msg["signals"].append({
-                "name": s.group(1), "start": int(s.group(2)), "length": int(s.group(3)),
-                "intel": s.group(4) == "1", "signed": s.group(5) == "-", "factor": s.group(6),
-                "offset": s.group(7), "min": s.group(8), "max": s.group(9), "unit": s.group(10),
-                "receivers": s.group(11).split(","),
+                "name": g[0], "start": int(g[1]), "length": int(g[2]),
+                "intel": g[3] == "1", "signed": g[4] == "-", "factor": g[5],
+                "offset": g[6], "min": g[7], "max": g[8], "unit": g[9],
+                "receivers": g[10].split(","),
+                # -2: the multiplexor (M), -1: in every frame, N: only when the multiplexor is N (mN)
+                "mux": -2 if mux == "M" else (int(mux[1:]) if mux else -1),
             })
         db["messages"].append(msg)
     for c in re.finditer(r'^CM_ BO_ (\d+) "([^"]*)";', text, re.M):
@@ -230,6 +235,10 @@ def main(argv):
                           float(cs.min), float(cs.max), cs.unit)
                 if cm_sig != own_sig[:7] + (sig["unit"],):
                     fail("%s: canmatrix %s != own parse %s" % (where, cm_sig, own_sig[:7]))
+                cm_mux = -2 if cs.is_multiplexer else (int(cs.multiplex) if cs.multiplex is not None else -1)
+                if not (cm_mux == sig["mux"] == ms["mux"]):
+                    fail("%s: multiplexing canmatrix %d, own parse %d, generated %d" % (where, cm_mux, sig["mux"],
+                                                                                       ms["mux"]))
             # kinds and layout rules
             kind = ms["kind"]
             if sig["name"] == name + "_CRC":

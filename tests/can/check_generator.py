@@ -22,8 +22,8 @@ MUTATIONS = [
     ("no cycle time", r'^BA_ "GenMsgCycleTime" BO_ 352 100;\n', "", "GenMsgCycleTime must be"),
     ("bad send type", r'^BA_ "GenMsgSendType" BO_ 352 0;', 'BA_ "GenMsgSendType" BO_ 352 5;', "out of the ENUM"),
     ("base not a multiple of 0x20", r"(?<= )288(?=[ :;])", "304", "multiple of 0x20"),
-    ("CRC not at bit 0", r"FSMH_TargetPos_CRC : 0\|8@1\+ \(1,0\) \[0\|255\]", "FSMH_TargetPos_CRC : 4|4@1+ (1,0) [0|15]",
-     "needs FSMH_TargetPos_CRC at 0|8"),
+    ("CRC not at bit 0", r"FSMH_ObjectPos_CRC : 0\|8@1\+ \(1,0\) \[0\|255\]", "FSMH_ObjectPos_CRC : 4|4@1+ (1,0) [0|15]",
+     "needs FSMH_ObjectPos_CRC at 0|8"),
     ("counter too short", r"FSMH_Command_Counter : 8\|4@1\+ \(1,0\) \[0\|15\]",
      "FSMH_Command_Counter : 8|3@1+ (1,0) [0|7]", "needs FSMH_Command_Counter at 8|4"),
     ("payload below bit 12", r"EcuState : 12\|3@1\+", "EcuState : 11|3@1+", "overlaps"),
@@ -34,7 +34,13 @@ MUTATIONS = [
     ("ids overlap another message's slots", r"(?<= )768(?=[ :;])", "677", "ids overlap those of FSMH_ExplainLat"),
     ("duplicate id", r"^BO_ 576 FSMH_ExplainCfs:", "BO_ 544 FSMH_ExplainCfs:", "duplicate message id"),
     ("unknown node", r"^BO_ 768 FSMH_EcuStatus: 8 FSMH_ECU", "BO_ 768 FSMH_EcuStatus: 8 GATEWAY", "not a node"),
-    ("multiplexed signal", r" SG_ Tick : ", " SG_ Tick M : ", "multiplexed signals are not supported"),
+    ("a 32-bit multiplexor", r" SG_ Tick : ", " SG_ Tick M : ", "multiplexor must be an unsigned integer"),
+    ("two multiplexors", r" SG_ ObjRelX : 15\|25@1- ", " SG_ ObjRelX M : 15|25@1- ", "more than one multiplexor"),
+    ("mN without a multiplexor", r" SG_ EgoAccel : ", " SG_ EgoAccel m1 : ", "without a multiplexor"),
+    ("mN outside the multiplexor range", r" SG_ ObjLength : ", " SG_ ObjLength m8 : ", "outside the multiplexor"),
+    ("extended multiplexing", r" SG_ ObjWidth : ", " SG_ ObjWidth m1M : ", "extended multiplexing"),
+    ("plain signals overlapping in a multiplexed message", r"ObjWidth : 24\|6@1\+", "ObjWidth : 23|6@1+", "overlaps"),
+    ("mN overlapping a plain signal", r" SG_ ObjWidth : 24\|6@1\+", " SG_ ObjWidth m2 : 23|6@1+", "overlaps"),
 ]
 
 

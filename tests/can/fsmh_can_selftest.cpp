@@ -110,7 +110,8 @@ int metadata(const std::string& out) {
                  ", \"offset\": " + json_double(s.offset) + ", \"min\": " + json_double(s.min) +
                  ", \"max\": " + json_double(s.max) + ", \"raw_min\": " + std::to_string(s.raw_min) +
                  ", \"raw_max\": " + std::to_string(s.raw_max) + ", \"divisor\": " + std::to_string(s.divisor) +
-                 ", \"unit\": " + json_string(s.unit) + ", \"comment\": " + json_string(s.comment) + "}" +
+                 ", \"unit\": " + json_string(s.unit) + ", \"comment\": " + json_string(s.comment) +
+                 ", \"mux\": " + std::to_string(s.mux) + "}" +
                  (k + 1U < m.signal_count ? ",\n" : "\n");
         }
         j += std::string("     ]}") + (i + 1U < fsmh_can::kMessageCount ? ",\n" : "\n");
@@ -213,8 +214,8 @@ int frames(const std::string& log_path, const std::string& json_path) {
     out.json = "{\n  \"scalar\": \"" + std::string(scalar_name()) + "\",\n  \"frames\": [\n";
     std::mt19937_64 rng(0xF5A1CA17ULL);
     const bool ok = emit_message<msg::Sync>(out, rng) && emit_message<msg::EgoLong>(out, rng) &&
-                    emit_message<msg::EgoLat>(out, rng) && emit_message<msg::TargetPos>(out, rng) &&
-                    emit_message<msg::TargetMotion>(out, rng) && emit_message<msg::Command>(out, rng) &&
+                    emit_message<msg::EgoLat>(out, rng) && emit_message<msg::ObjectPos>(out, rng) &&
+                    emit_message<msg::ObjectMotion>(out, rng) && emit_message<msg::ObjectSize>(out, rng) && emit_message<msg::Command>(out, rng) &&
                     emit_message<msg::ExplainPfs>(out, rng) && emit_message<msg::ExplainCfs>(out, rng) &&
                     emit_message<msg::ExplainPfsLc>(out, rng) && emit_message<msg::ExplainCfsLc>(out, rng) &&
                     emit_message<msg::ExplainLat>(out, rng) && emit_message<msg::ExplainRule>(out, rng) &&

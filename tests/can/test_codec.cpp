@@ -25,7 +25,7 @@ using fsmh_can_test::real_t;
 namespace msg = fsmh_can::msg;
 
 #define FSMH_ALL_MESSAGES                                                                                     \
-    msg::Sync, msg::EgoLong, msg::EgoLat, msg::TargetPos, msg::TargetMotion, msg::Command, msg::ExplainPfs, \
+    msg::Sync, msg::EgoLong, msg::EgoLat, msg::ObjectPos, msg::ObjectMotion, msg::ObjectSize, msg::Command, msg::ExplainPfs, \
         msg::ExplainCfs, msg::ExplainPfsLc, msg::ExplainCfsLc, msg::ExplainLat, msg::ExplainRule, msg::EcuStatus
 
 namespace {
@@ -354,28 +354,28 @@ TEMPLATE_TEST_CASE("codec: decoding with an integer 1/factor gives the real_t ne
     }
 }
 
-TEST_CASE("codec: raw 43 of TargetLength (factor 0.1) reads back as exactly 4.3", "[codec]") {
-    const SignalInfo* s = fsmh_can_test::signal_info<msg::TargetMotion>("TargetLength");
+TEST_CASE("codec: raw 43 of ObjLength (factor 0.1) reads back as exactly 4.3", "[codec]") {
+    const SignalInfo* s = fsmh_can_test::signal_info<msg::ObjectSize>("ObjLength");
     REQUIRE(s != nullptr);
     Frame f{};
-    f.id = msg::TargetMotion::kBaseId;
+    f.id = msg::ObjectSize::kBaseId;
     f.dlc = 8U;
     fsmh_can_test::insert_raw(f, s->start_bit, s->length, 43);
     restamp(f);
-    msg::TargetMotion m{};
+    msg::ObjectSize m{};
     std::uint8_t c = 0U;
     std::uint8_t k = 0U;
     REQUIRE(fsmh_can::decode(f, m, c, k) == DecodeStatus::ok);
     const real_t expect = fsmh::R(4.3);
-    CHECK(std::memcmp(&m.TargetLength, &expect, sizeof(real_t)) == 0);
-    CHECK(static_cast<double>(m.TargetLength) == Approx(static_cast<double>(expect)).epsilon(0).margin(0));
+    CHECK(std::memcmp(&m.ObjLength, &expect, sizeof(real_t)) == 0);
+    CHECK(static_cast<double>(m.ObjLength) == Approx(static_cast<double>(expect)).epsilon(0).margin(0));
     // And 4.3 encodes to raw 43 (not 42 from 4.2999... truncation).
-    msg::TargetMotion t{};
-    t.TargetLength = fsmh::R(4.3);
-    t.TargetWidth = fsmh::R(1.9);
+    msg::ObjectSize t{};
+    t.ObjLength = fsmh::R(4.3);
+    t.ObjWidth = fsmh::R(1.9);
     REQUIRE(fsmh_can::encode(t, 0U, 0U, f) == EncodeStatus::ok);
     CHECK(fsmh_can_test::extract_raw(f, s->start_bit, s->length, false) == 43);
-    CHECK(fsmh_can_test::extract_raw(f, 58U, 6U, false) == 19);
+    CHECK(fsmh_can_test::extract_raw(f, 24U, 6U, false) == 19);  // ObjWidth 24|6
 }
 
 TEST_CASE("codec: round half away from zero, saturation and NaN in the scaling helper", "[codec]") {

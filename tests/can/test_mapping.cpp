@@ -44,13 +44,17 @@ fsmh::Perception random_perception(std::mt19937_64& rng, double rel_x_max) {
     p.ego_accel_mps2 = uni(rng, -50.0, 50.0);
     p.ego_lat_pos_m = uni(rng, -20.0, 20.0);
     p.ego_lat_speed_mps = uni(rng, -20.0, 20.0);
-    p.objects[0].rel_x_m = uni(rng, -rel_x_max, rel_x_max);
-    p.objects[0].rel_y_m = uni(rng, -100.0, 100.0);
-    p.objects[0].speed_mps = uni(rng, 0.0, 100.0);
-    p.objects[0].lat_speed_mps = uni(rng, -20.0, 20.0);
-    p.objects[0].length_m = uni(rng, 0.1, 30.0);
-    p.objects[0].width_m = uni(rng, 0.1, 5.0);
-    p.objects[0].valid = bit(rng);
+    // Every slot gets values; each is valid with probability 1/2, so the count (last valid + 1)
+    // takes every value 0..8 and empty slots below it travel too.
+    for (fsmh::Object& o : p.objects) {
+        o.rel_x_m = uni(rng, -rel_x_max, rel_x_max);
+        o.rel_y_m = uni(rng, -100.0, 100.0);
+        o.speed_mps = uni(rng, 0.0, 100.0);
+        o.lat_speed_mps = uni(rng, -20.0, 20.0);
+        o.length_m = uni(rng, 0.1, 30.0);
+        o.width_m = uni(rng, 0.1, 5.0);
+        o.valid = bit(rng);
+    }
     p.left_lane_free = bit(rng);
     p.right_lane_free = bit(rng);
     return p;
@@ -113,13 +117,24 @@ void check_perception(const fsmh::Perception& q, const fsmh::Perception& p) {
     CHECK_WITHIN(msg::EgoLong, EgoAccel, q.ego_accel_mps2, p.ego_accel_mps2);
     CHECK_WITHIN(msg::EgoLat, EgoLatPos, q.ego_lat_pos_m, p.ego_lat_pos_m);
     CHECK_WITHIN(msg::EgoLat, EgoLatSpeed, q.ego_lat_speed_mps, p.ego_lat_speed_mps);
-    CHECK_WITHIN(msg::TargetPos, TargetRelX, q.objects[0].rel_x_m, p.objects[0].rel_x_m);
-    CHECK_WITHIN(msg::TargetPos, TargetRelY, q.objects[0].rel_y_m, p.objects[0].rel_y_m);
-    CHECK_WITHIN(msg::TargetMotion, TargetSpeed, q.objects[0].speed_mps, p.objects[0].speed_mps);
-    CHECK_WITHIN(msg::TargetMotion, TargetLatSpeed, q.objects[0].lat_speed_mps, p.objects[0].lat_speed_mps);
-    CHECK_WITHIN(msg::TargetMotion, TargetLength, q.objects[0].length_m, p.objects[0].length_m);
-    CHECK_WITHIN(msg::TargetMotion, TargetWidth, q.objects[0].width_m, p.objects[0].width_m);
-    CHECK(q.objects[0].valid == p.objects[0].valid);
+    const std::uint8_t count = fsmh_can::object_count(p);
+    for (std::size_t k = 0U; k < fsmh::kMaxObjects; ++k) {
+        const fsmh::Object& qo = q.objects[k];
+        const fsmh::Object& po = p.objects[k];
+        if (k >= count) {
+            // Beyond the last valid object nothing travels: an empty slot, all zero.
+            const fsmh::Object zero{};
+            CHECK(std::memcmp(&qo, &zero, sizeof(zero)) == 0);
+            continue;
+        }
+        CHECK_WITHIN(msg::ObjectPos, ObjRelX, qo.rel_x_m, po.rel_x_m);
+        CHECK_WITHIN(msg::ObjectPos, ObjRelY, qo.rel_y_m, po.rel_y_m);
+        CHECK_WITHIN(msg::ObjectMotion, ObjSpeed, qo.speed_mps, po.speed_mps);
+        CHECK_WITHIN(msg::ObjectMotion, ObjLatSpeed, qo.lat_speed_mps, po.lat_speed_mps);
+        CHECK_WITHIN(msg::ObjectSize, ObjLength, qo.length_m, po.length_m);
+        CHECK_WITHIN(msg::ObjectSize, ObjWidth, qo.width_m, po.width_m);
+        CHECK(qo.valid == po.valid);
+    }
     CHECK(q.left_lane_free == p.left_lane_free);
     CHECK(q.right_lane_free == p.right_lane_free);
     CHECK(q.reserved[0] == 0U);
@@ -132,13 +147,20 @@ TEST_CASE("mapping: perception to messages and back is exact (no encoding)", "[m
     std::mt19937_64 rng(11U);
     for (int n = 0; n < 500; ++n) {
         const fsmh::Perception p = random_perception(rng, 1000.0);
-        msg::EgoLong a{};
-        msg::EgoLat b{};
-        msg::TargetPos c{};
-        msg::TargetMotion e{};
-        fsmh_can::perception_to_messages(p, a, b, c, e);
-        const fsmh::Perception back = fsmh_can::perception_from_messages(a, b, c, e);
-        CHECK(std::memcmp(&back, &p, sizeof(p)) == 0);
+        fsmh_can::PerceptionMessages pm{};
+        fsmh_can::perception_to_messages(p, pm);
+        CHECK(pm.object_count == fsmh_can::object_count(p));
+        for (std::size_t k = 0U; k < fsmh::kMaxObjects; ++k) {
+            CHECK(pm.pos[k].ObjIndex == k);  // the multiplexor is the object's index
+            CHECK(pm.motion[k].ObjIndex == k);
+            CHECK(pm.size[k].ObjIndex == k);
+        }
+        fsmh::Perception want = p;  // objects from the count on do not travel
+        for (std::size_t k = pm.object_count; k < fsmh::kMaxObjects; ++k) {
+            want.objects[k] = fsmh::Object{};
+        }
+        const fsmh::Perception back = fsmh_can::perception_from_messages(pm);
+        CHECK(std::memcmp(&back, &want, sizeof(want)) == 0);
     }
 }
 
@@ -173,6 +195,7 @@ TEST_CASE("mapping: quantize(perception) is idempotent (a second pass changes no
 
 TEST_CASE("mapping: quantize(perception) of NaN, inf and out-of-range inputs", "[mapping]") {
     fsmh::Perception p{};
+    p.objects[0].valid = 1U;  // object 0 travels (the count is 1)
     p.objects[0].length_m = fsmh::R(4.3);
     p.objects[0].width_m = fsmh::R(1.9);
     EncodeStatus status = EncodeStatus::ok;

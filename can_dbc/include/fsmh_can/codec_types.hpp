@@ -27,6 +27,7 @@ enum class DecodeStatus : std::uint8_t {
     wrong_id = 1,   ///< id is not base..base+slots-1 of this message
     wrong_dlc = 2,  ///< DLC != 8
     bad_crc = 3,    ///< CRC byte does not match Data ID + bytes 1..7
+    bad_mux = 4,    ///< multiplexed message: the multiplexor (M) is outside its DBC [min|max]
 };
 
 /// "ok", "saturated", ... (static strings).
@@ -60,6 +61,12 @@ enum class SignalKind : std::uint8_t {
     enumeration = 4,  ///< factor 1, offset 0, with a VAL_ table: fixed-width integer field
 };
 
+/// SignalInfo::mux of a signal present in every frame of its message (plain signals, also in a
+/// multiplexed message), and of the multiplexor (`M`) itself; any other value N >= 0: an `mN`
+/// signal, on the wire only when the multiplexor is N.
+constexpr std::int32_t kMuxAlways = -1;
+constexpr std::int32_t kMuxSelector = -2;
+
 /// One signal of the DBC (generated table fsmh_can::kSignals).
 struct SignalInfo {
     std::uint8_t message;      ///< index into kMessages
@@ -77,6 +84,7 @@ struct SignalInfo {
     std::int64_t divisor;      ///< 1/factor when that is an integer (exact decoding), else 0
     const char* unit;
     const char* comment;
+    std::int32_t mux;          ///< kMuxAlways, kMuxSelector (the `M` signal) or N of an `mN` signal
 };
 
 /// One message of the DBC (generated table fsmh_can::kMessages).

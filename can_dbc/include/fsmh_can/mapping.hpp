@@ -5,9 +5,12 @@
 //
 //   Perception -> EgoLong   ego_speed_mps, ego_accel_mps2
 //              -> EgoLat    ego_lat_pos_m, ego_lat_speed_mps, left_lane_free, right_lane_free
-//              -> TargetPos objects[0].rel_x_m, rel_y_m, valid (one object on the wire)
-//              -> TargetMotion objects[0].speed_mps, lat_speed_mps, length_m, width_m
-//              (reserved0/reserved1 do not travel: 0)
+//              -> Sync.ObjectCount  object_count(): the last valid object's index + 1 (0: none)
+//              -> ObjectPos[k]    objects[k].rel_x_m, rel_y_m, valid    (ObjIndex = k, k < count)
+//              -> ObjectMotion[k] objects[k].speed_mps, lat_speed_mps   (ObjIndex = k, k < count)
+//              -> ObjectSize[k]   objects[k].length_m, width_m          (ObjIndex = k, k < count)
+//              Objects from the count on do not travel and read as empty (all 0, valid 0);
+//              an empty slot below the count travels with ObjValid 0. Reserved fields: 0.
 //
 //   Command    -> Command   ax_mps2, ay_mps2, phase, faults & 0x0FFF, TickEcho = tick % 32
 //              -> ExplainPfs/Cfs/PfsLc/CfsLc  why.<metric>.value, safe_dist_m, unsafe_dist_m, branch
@@ -37,12 +40,25 @@
 
 namespace fsmh_can {
 
-void perception_to_messages(const fsmh::Perception& in, msg::EgoLong& ego_long, msg::EgoLat& ego_lat,
-                            msg::TargetPos& target_pos, msg::TargetMotion& target_motion) noexcept;
+/// The perception of one tick as message structs: the ego messages, the sync's object count and
+/// one ObjectPos/ObjectMotion/ObjectSize per object index (only 0..object_count-1 travel).
+struct PerceptionMessages {
+    msg::EgoLong ego_long;
+    msg::EgoLat ego_lat;
+    std::uint8_t object_count;  ///< Sync.ObjectCount, 0..kMaxObjects
+    msg::ObjectPos pos[fsmh::kMaxObjects];
+    msg::ObjectMotion motion[fsmh::kMaxObjects];
+    msg::ObjectSize size[fsmh::kMaxObjects];
+};
 
-fsmh::Perception perception_from_messages(const msg::EgoLong& ego_long, const msg::EgoLat& ego_lat,
-                                          const msg::TargetPos& target_pos,
-                                          const msg::TargetMotion& target_motion) noexcept;
+/// Objects that travel: the index of the last object with valid != 0, plus 1 (0 when none is valid).
+std::uint8_t object_count(const fsmh::Perception& in) noexcept;
+
+/// Fills every message; object k's ObjIndex is k. object_count = object_count(in).
+void perception_to_messages(const fsmh::Perception& in, PerceptionMessages& out) noexcept;
+
+/// Objects 0..min(object_count, kMaxObjects)-1 from their messages, the others empty.
+fsmh::Perception perception_from_messages(const PerceptionMessages& in) noexcept;
 
 /// The frames of one step's answer, as message structs (the ECU sends the
 /// explanations on change, the Command always; see README "Bench users").
@@ -61,9 +77,9 @@ void command_to_messages(const fsmh::Command& in, std::uint32_t tick, CommandMes
 
 fsmh::Command command_from_messages(const CommandMessages& in) noexcept;
 
-/// What a receiver of the four perception frames sees.
+/// What a receiver of the perception frames (ego, and the objects below the count) sees.
 fsmh::Perception quantize(const fsmh::Perception& in) noexcept;
-/// As above; `status` is the worst encode status of the four frames.
+/// As above; `status` is the worst encode status of those frames.
 fsmh::Perception quantize(const fsmh::Perception& in, EncodeStatus& status) noexcept;
 
 /// What a receiver of the seven command frames sees.

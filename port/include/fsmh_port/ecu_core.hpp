@@ -18,6 +18,15 @@
 //   = 100 ms); real time counts CLOCK_MONOTONIC nanoseconds. Becoming stale is
 //   one timeout event (counted once per message and outage) and resets that
 //   message's alive-counter check (the next frame is "first").
+// - The object list (FSMH_ObjectPos/Motion/Size, multiplexed by ObjIndex) is assembled per
+//   tick: a sync's ObjectCount n names objects 0..n-1. In lockstep each of them needs an
+//   ObjectPos frame of its index received since the previous sync of the slot; in real time
+//   an ObjectPos not older than timeout_cycles of its cycle time. A named object with
+//   ObjValid 1 also needs ObjectMotion and ObjectSize frames not older than timeout_cycles
+//   of their cycle times. A missing or stale object frame, or n > kMaxObjects, is a wire
+//   fault (kTimeout, one timeout event per object message and outage): the fail-safe.
+//   Objects from n on are empty (valid 0). Object frames keep one alive counter per
+//   message and slot (whatever the index).
 // - Unknown ids (not in the DBC, or a slot >= slots) and ECU->SIM ids on the
 //   input are counted apart and ignored.
 // - Fail-safe = the library's fail-safe command (a_x = -failsafe_decel, a_y = 0,
@@ -39,6 +48,7 @@
 #include "fsmh_can/e2e.hpp"
 #include "fsmh_can/frame.hpp"
 #include "fsmh_can/fsmh_codec.hpp"
+#include "fsmh_can/mapping.hpp"
 
 namespace fsmh_port {
 
@@ -104,7 +114,9 @@ public:
     std::int32_t status_every_ticks() const noexcept { return status_every_ticks_; }
 
 private:
-    enum DataMsg : std::uint8_t { kEgoLong = 0, kEgoLat = 1, kTargetPos = 2, kTargetMotion = 3, kDataMsgs = 4 };
+    enum DataMsg : std::uint8_t { kEgoLong = 0, kEgoLat = 1, kEgoMsgs = 2 };
+    /// The multiplexed object messages (one alive counter each per slot, one age per object).
+    enum ObjectMsg : std::uint8_t { kObjectPos = 0, kObjectMotion = 1, kObjectSize = 2, kObjectMsgs = 3 };
 
     struct RxMessage {
         fsmh_can::CounterState counter;
@@ -122,13 +134,19 @@ private:
         std::int32_t since_sent;  ///< steps since the last transmission
     };
 
+    struct ObjectAge {
+        std::int64_t last_rx;     ///< as RxMessage::last_rx
+        std::uint8_t received;
+        std::uint8_t stale;       ///< 1 from the step that found it stale/missing until received
+        std::uint8_t reserved[6];
+    };
+
     struct Slot {
         fsmh::AnyState state;
-        fsmh_can::msg::EgoLong ego_long;
-        fsmh_can::msg::EgoLat ego_lat;
-        fsmh_can::msg::TargetPos target_pos;
-        fsmh_can::msg::TargetMotion target_motion;
-        RxMessage rx[kDataMsgs];
+        fsmh_can::PerceptionMessages perception;  ///< the latest frames (ego, every object index)
+        RxMessage rx[kEgoMsgs];
+        fsmh_can::CounterState object_counter[kObjectMsgs];
+        ObjectAge object_age[kObjectMsgs][fsmh::kMaxObjects];
         fsmh_can::CounterState sync_counter;
         TxMessage tx[kMaxTxPerStep];
         std::int64_t sync_ticks;      ///< syncs received since the slot's case start
@@ -136,13 +154,17 @@ private:
         std::uint16_t pending_wire_faults;  ///< rejected frames since the last step
         std::uint8_t started;
         std::uint8_t has_tick;
+        std::uint8_t pos_since_sync;  ///< bit k: an ObjectPos of index k arrived since the previous sync
+        std::uint8_t object_count;    ///< ObjectCount of the latest sync (real time uses it)
+        std::uint8_t count_fault;     ///< 1 while the syncs' ObjectCount exceeds kMaxObjects (one event)
     };
 
     std::size_t step_slot(std::size_t slot, std::uint32_t tick, std::int64_t now, fsmh_can::Frame* out,
                           std::size_t capacity) noexcept;
     std::size_t emit_status(fsmh_can::Frame* out, std::size_t capacity) noexcept;
     void reject(std::size_t slot, std::uint16_t wire_fault) noexcept;
-    std::int64_t stale_after(DataMsg msg) const noexcept;
+    std::int64_t stale_after(std::int64_t cycle_ms) const noexcept;
+    bool objects_stale(Slot& s, std::int64_t now) noexcept;
 
     EcuConfig config_{};
     fsmh::Setup setups_[fsmh::kModelCount]{};

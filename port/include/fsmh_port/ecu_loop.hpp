@@ -13,7 +13,7 @@
 namespace fsmh_port {
 
 /// Latency samples of the real-time loop: frame in (kernel receive time of the
-/// newest TargetPos used) to frame out (after the send call), fixed capacity.
+/// newest ObjectPos used) to frame out (after the send call), fixed capacity.
 struct LatencyLog {
     static constexpr std::size_t kCapacity = 1U << 16U;
     std::int64_t samples_ns[kCapacity];

@@ -7,7 +7,7 @@
 //   cycle          wake-up to the cycle's last frame sent (the loop's own work:
 //                  drain the input, step every slot, encode, send);
 //   latency        frame in to frame out: the kernel receive time of the
-//                  newest FSMH_TargetPos a step used (SO_TIMESTAMPNS,
+//                  newest FSMH_ObjectPos a step used (SO_TIMESTAMPNS,
 //                  CLOCK_REALTIME) to CLOCK_REALTIME after the cycle's send
 //                  call (EcuLoop::cycle's LatencyLog samples). It includes the
 //                  wait from the frame's arrival to the ECU's next deadline,

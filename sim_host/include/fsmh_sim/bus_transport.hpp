@@ -63,8 +63,16 @@ private:
         bool sent = false;
         std::int32_t since_sent = 0;
     };
+    /// Per slot: the ego messages on change, one alive counter per object message (whatever the
+    /// index) and per object index the on-change state of its motion and size.
     struct SlotState {
-        TxState tx[5];
+        TxState ego[2];
+        TxState motion[fsmh::kMaxObjects];
+        TxState size[fsmh::kMaxObjects];
+        std::uint8_t pos_counter = 0U;
+        std::uint8_t motion_counter = 0U;
+        std::uint8_t size_counter = 0U;
+        std::uint8_t sync_counter = 0U;
         bool case_start = false;
         fsmh::Model model = fsmh::Model::fsm;
         std::uint32_t expected_tick = 0U;
@@ -72,6 +80,9 @@ private:
         fsmh_can::CounterState rx_counter[7]{};
         fsmh_can::CommandMessages rx{};  ///< the latest of each answer message
     };
+    /// Append `frame` when `always`, on a payload change or when a refresh is due; advances `counter`.
+    void send_on_change(TxState& tx, const fsmh_can::Frame& frame, bool always, std::uint8_t& counter,
+                        std::vector<fsmh_can::Frame>& out) const;
     std::vector<SlotState> slots_;
     std::int32_t refresh_ticks_ = 10;
 };
