@@ -255,6 +255,11 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
         if (object == kObjectPos) {
             s.perception.pos[index] = object_pos;
             s.pos_since_sync = static_cast<std::uint8_t>(s.pos_since_sync | (1U << index));
+            s.pos_seen = static_cast<std::uint8_t>(s.pos_seen | (1U << index));
+            if (s.count_from_sync == 0U) {
+                // Real time without syncs: the list is every index whose position has arrived.
+                s.object_count = (s.object_count > index) ? s.object_count : static_cast<std::uint8_t>(index + 1U);
+            }
         } else if (object == kObjectMotion) {
             s.perception.motion[index] = object_motion;
         } else {
@@ -309,6 +314,7 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     s.last_tick = sync.Tick;
     s.has_tick = 1U;
     s.object_count = sync.ObjectCount;
+    s.count_from_sync = 1U;
     if (config_.mode != EcuMode::lockstep) {
         return 0U;  // real time steps on its own clock; the sync only selects the model
     }
@@ -384,7 +390,8 @@ bool EcuCore::objects_stale(Slot& s, std::int64_t now) noexcept {
                                                 std::int64_t{fsmh_can::msg::ObjectMotion::kCycleMs},
                                                 std::int64_t{fsmh_can::msg::ObjectSize::kCycleMs}};
     for (std::size_t k = 0U; k < s.object_count; ++k) {
-        const bool valid = (s.perception.pos[k].ObjValid != 0U);
+        // An object whose position is missing may be valid: its motion and size count as needed.
+        bool valid = true;
         for (std::size_t m = 0U; m < kObjectMsgs; ++m) {
             ObjectAge& age = s.object_age[m][k];
             bool missing = false;
@@ -395,6 +402,9 @@ bool EcuCore::objects_stale(Slot& s, std::int64_t now) noexcept {
                 missing = false;  // an empty slot: its motion and size are not used
             } else {
                 missing = (age.received == 0U) || ((now - age.last_rx) > stale_after(cycle_ms[m]));
+            }
+            if ((m == kObjectPos) && !missing) {
+                valid = (s.perception.pos[k].ObjValid != 0U);
             }
             if (missing) {
                 stale = true;

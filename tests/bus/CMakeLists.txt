@@ -2,7 +2,7 @@
 # allocation count, and (label vcan) equivalence, replay, bad frames and the
 # real-time loop on a real SocketCAN vcan0 (scripts/with-vcan: native or
 # User-Mode Linux; exit 77 = skipped when neither is available).
-add_executable(test_bus test_ecu_core.cpp test_ecu_status.cpp)
+add_executable(test_bus test_ecu_core.cpp test_ecu_status.cpp test_ecu_objects.cpp)
 target_link_libraries(test_bus PRIVATE fsmh::ecu_core fsmh::can Catch2::Catch2WithMain fsmh_warnings)
 catch_discover_tests(test_bus TEST_PREFIX "bus: " PROPERTIES LABELS "bus")
 

@@ -3,7 +3,8 @@
 # bus and the ECU loop) give byte-identical cases.csv, for every model and
 # scenario: 2,044 paper-grid cut-in cases with all six models (FSM, FSM-LC,
 # FSM-H, CC driver, RSS, Reg157), every 13th case of the cut-out grid and every
-# 3rd of the car-following grid with all six; also with and without
+# 3rd of the car-following grid with all six, every 97th of the occupied cut-in grid (1,007
+# cases, up to 3 vehicles: the object list on the wire) with all six; also with and without
 # --fast-forward, and the ideal transport with and without it.
 # Usage: host_equivalence.sh FSMH_SIM WORK_DIR
 set -u
@@ -15,6 +16,7 @@ runs=(
   "cut-in|--grid paper --every 37"
   "cut-out|--scenario cut-out --grid jrc --every 13"
   "car-following|--scenario car-following --grid jrc --every 3"
+  "cut-in-occupied|--scenario cut-in-occupied --grid occupied --every 97"
 )
 total=0
 for r in "${runs[@]}"; do

@@ -76,9 +76,10 @@ TEST_CASE("ECU core: wrong DLC, bad CRC and repeated counters are rejected, coun
     SECTION("skipped counter: accepted and counted, this step fail-safe") {
         (void)tx.tick(p, 1, false, fsmh::Model::fsm_h);  // lost on the way
         REQUIRE(ecu.feed(tx.tick(p, 2, false, fsmh::Model::fsm_h), cmd));
-        // Each of the 5 messages (4 data + sync) jumps by 2: 5 skips, 1 lost frame each.
-        CHECK(ecu.core.counters().rx_counter_skipped == 5U);
-        CHECK(ecu.core.counters().rx_counter_lost == 5U);
+        // Each of the 6 messages (EgoLong, EgoLat, ObjectPos/Motion/Size of object 0, sync) jumps by 2:
+        // 6 skips, 1 lost frame each.
+        CHECK(ecu.core.counters().rx_counter_skipped == 6U);
+        CHECK(ecu.core.counters().rx_counter_lost == 6U);
         CHECK(cmd.Phase == kFault);
         CHECK(ecu.core.counters().sync_out_of_sequence == 1U);  // tick 2 after tick 0
     }
@@ -96,7 +97,9 @@ TEST_CASE("ECU core: silence beyond the timeout commands the fail-safe until dat
     fsmh_can::msg::Command cmd{};
     const fsmh::Perception p = cruising();
     REQUIRE(ecu.feed(tx.tick(p, 0, true, fsmh::Model::fsm_h), cmd));
-    // TargetPos is cyclic at 100 ms; timeout 3 cycles = 3 syncs at 10 Hz. Syncs without data:
+    // Lockstep: the sync names object 0 (ObjectCount 1), so its ObjectPos must arrive before each
+    // sync; the ego messages and the object's motion and size are on change (stale after
+    // 3 x 1000 ms = 30 syncs). Syncs without data:
     std::uint32_t tick = 1;
     int faulted_at = -1;
     for (int k = 1; k <= 5; ++k, ++tick) {
@@ -106,11 +109,11 @@ TEST_CASE("ECU core: silence beyond the timeout commands the fail-safe until dat
             CHECK((cmd.Faults & fsmh_can::wire_fault::kTimeout) != 0U);
         }
     }
-    CHECK(faulted_at == 4);  // ages 1, 2, 3 are within 3 cycles; age 4 is stale
-    // One event: TargetPos (stale after 3 syncs) went stale once; the on-change
-    // messages (stale after 30 syncs) did not. Two fail-safe steps (ages 4, 5).
+    CHECK(faulted_at == 1);  // the first sync without object 0's position: the tick is incomplete
+    // One event: ObjectPos of object 0 went missing once (one outage); the on-change
+    // messages (stale after 30 syncs) did not. Five fail-safe steps (k = 1..5).
     CHECK(ecu.core.counters().timeouts == 1U);
-    CHECK(ecu.core.counters().failsafe_steps == 2U);
+    CHECK(ecu.core.counters().failsafe_steps == 5U);
     REQUIRE(ecu.feed(tx.tick(p, tick, false, fsmh::Model::fsm_h), cmd));
     CHECK(cmd.Phase != kFault);
 }
@@ -123,7 +126,8 @@ TEST_CASE("ECU core: a sync before any data is a timeout; unknown and foreign id
     REQUIRE(ecu.feed(tx.tick(cruising(), 0, true, fsmh::Model::fsm, false), cmd));
     CHECK(cmd.Phase == kFault);
     CHECK((cmd.Faults & fsmh_can::wire_fault::kTimeout) != 0U);
-    CHECK(ecu.core.counters().timeouts == 4U);  // the four perception messages, never received
+    // EgoLong, EgoLat, and object 0's ObjectPos, ObjectMotion, ObjectSize: never received.
+    CHECK(ecu.core.counters().timeouts == 5U);
     Frame junk{};
     junk.id = 0x1F5U;
     junk.dlc = 8U;

@@ -211,10 +211,11 @@ TEST_CASE("EcuStatus WireFaults and EcuState cover the interval since the previo
     CHECK(st[0].EcuState == Status::kEcuState_running);
 
     // A bad CRC on slot 0: its Command is the fail-safe (0x200): status failsafe + 0x02;
-    // next tick the gap in TargetPos's counter (1 lost frame): fail-safe again with 0x04;
-    // then clean: running, 0.
+    // next tick the gap in EgoLong's counter (1 lost frame): fail-safe again with 0x04;
+    // then clean: running, 0. (EgoLong: on change, so its loss is no timeout; a lost ObjectPos
+    // would also make the tick incomplete, 0x01.)
     auto frames = tx.tick(cruising(), 3, false, fsmh::Model::fsm_h);
-    frames[2].data[0] = static_cast<std::uint8_t>(frames[2].data[0] ^ 0x01U);
+    frames[0].data[0] = static_cast<std::uint8_t>(frames[0].data[0] ^ 0x01U);
     st = statuses(ecu.run(frames));
     REQUIRE(st.size() == 1U);
     CHECK(st[0].EcuState == Status::kEcuState_failsafe);
@@ -231,13 +232,9 @@ TEST_CASE("EcuStatus WireFaults and EcuState cover the interval since the previo
     CHECK(st[0].EcuState == Status::kEcuState_running);
     CHECK(st[0].WireFaults == 0U);
 
-    // Stale TargetPos: every status while it is stale has 0x01 (each interval had a stale step).
-    for (std::uint32_t t = 6; t < 9U; ++t) {  // ages 1, 2, 3: not stale
-        st = statuses(ecu.run(tx.tick(cruising(), t, false, fsmh::Model::fsm_h, false)));
-        REQUIRE(st.size() == 1U);
-        CHECK(st[0].WireFaults == 0U);
-    }
-    for (std::uint32_t t = 9; t < 11U; ++t) {  // ages 4, 5: stale
+    // Object 0's ObjectPos missing: every sync naming it without its position is an incomplete
+    // tick, so every status while it is missing has 0x01 (one timeout event for the outage).
+    for (std::uint32_t t = 6; t < 11U; ++t) {
         st = statuses(ecu.run(tx.tick(cruising(), t, false, fsmh::Model::fsm_h, false)));
         REQUIRE(st.size() == 1U);
         CHECK(st[0].WireFaults == 0x01U);
@@ -309,7 +306,7 @@ TEST_CASE("EcuStatus counters: one meaning each, hand-counted", "[ecu][status]")
         Frame lat_frame{};
         (void)fsmh_can::encode(fsmh_can::msg::ExplainLat{}, 0U, 9U, lat_frame);  // slot 9 > slots: still wrong direction
         const std::vector<Frame> foreign = {
-            raw_frame(0x1A0U),      // between TargetMotion's slots and nothing: unknown
+            raw_frame(0x1C0U),      // after ObjectSize's slots, before Command's: unknown
             raw_frame(0x7FFU),      // unknown
             raw_frame(0x050U, 3U),  // unknown (DLC irrelevant)
             raw_frame(0x104U),      // Sync of slot 4: the ECU serves 4 slots (0..3): unknown
@@ -334,7 +331,7 @@ TEST_CASE("EcuStatus counters: one meaning each, hand-counted", "[ecu][status]")
         CHECK(sat.RxWrongDirection == 63U);
     }
     SECTION("RxTimeouts: one event per message and outage, not per fail-safe step; saturates at 63") {
-        // Outage 1: TargetPos missing for 6 syncs (ages 4..6 stale: 3 fail-safe steps, 1 event).
+        // Outage 1: object 0's ObjectPos missing for 6 syncs (6 incomplete ticks: 6 fail-safe steps, 1 event).
         // Its frames are "lost" (the sender's counter advances): after a timeout the next frame is
         // a first frame, so no counter error.
         auto without_target_pos = [&](std::uint32_t t) {
@@ -346,12 +343,12 @@ TEST_CASE("EcuStatus counters: one meaning each, hand-counted", "[ecu][status]")
         for (int k = 0; k < 6; ++k) {
             (void)ecu.run(without_target_pos(tick++));
         }
-        CHECK(ecu.core.counters().failsafe_steps - before == 3U);
+        CHECK(ecu.core.counters().failsafe_steps - before == 6U);
         Status st = status_after({});
         CHECK(st.RxTimeouts == 1U);
         CHECK(st.RxCounterErrors == 0U);
         CHECK(st.WireFaults == 0U);  // the resumed tick is clean
-        // Outage 2 (4 syncs: stale at age 4 only): 2 events.
+        // Outage 2 (4 syncs): 2 events.
         for (int k = 0; k < 4; ++k) {
             (void)ecu.run(without_target_pos(tick++));
         }
@@ -404,7 +401,7 @@ TEST_CASE("EcuStatus RxTimeouts in real time: one event per outage, not one per 
         const auto s = statuses(out);
         st.insert(st.end(), s.begin(), s.end());
     }
-    // TargetPos last received at 190 ms: stale when now - 190 > 300, i.e. from 500 ms to 690 ms (20
+    // No sync: the objects are those whose ObjectPos arrived (object 0). Its ObjectPos last received at 190 ms: stale when now - 190 > 300, i.e. from 500 ms to 690 ms (20
     // cycles), and from 1300 ms (last at 990) to 1490 ms (20 cycles): 40 fail-safe cycles, 2 events.
     CHECK(failsafe_cycles == 40U);
     CHECK(ecu.core.counters().timeouts == 2U);

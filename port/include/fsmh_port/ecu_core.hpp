@@ -25,7 +25,8 @@
 //   ObjValid 1 also needs ObjectMotion and ObjectSize frames not older than timeout_cycles
 //   of their cycle times. A missing or stale object frame, or n > kMaxObjects, is a wire
 //   fault (kTimeout, one timeout event per object message and outage): the fail-safe.
-//   Objects from n on are empty (valid 0). Object frames keep one alive counter per
+//   Real time before the slot's first sync: n = 1 + the highest index whose ObjectPos
+//   has arrived. Objects from n on are empty (valid 0). Object frames keep one alive counter per
 //   message and slot (whatever the index).
 // - Unknown ids (not in the DBC, or a slot >= slots) and ECU->SIM ids on the
 //   input are counted apart and ignored.
@@ -157,6 +158,8 @@ private:
         std::uint8_t pos_since_sync;  ///< bit k: an ObjectPos of index k arrived since the previous sync
         std::uint8_t object_count;    ///< ObjectCount of the latest sync (real time uses it)
         std::uint8_t count_fault;     ///< 1 while the syncs' ObjectCount exceeds kMaxObjects (one event)
+        std::uint8_t count_from_sync; ///< 1 once a sync gave object_count (real time before it: pos_seen)
+        std::uint8_t pos_seen;        ///< bit k: an ObjectPos of index k arrived since the slot started
     };
 
     std::size_t step_slot(std::size_t slot, std::uint32_t tick, std::int64_t now, fsmh_can::Frame* out,
