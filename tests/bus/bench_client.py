@@ -24,7 +24,8 @@ exactly as the wire carries them). Each scenario starts its own fsmh-ecu:
   rate-100               lockstep at 100 Hz (--rate 100), slot 5: EcuStatus at
                          ticks 0, 10, 20, ... only
   bad-frames             lockstep: wrong DLC, bad CRC, repeated and skipped
-                         counters, stale TargetPos, unknown ids, ECU->SIM ids,
+                         counters, a missing ObjectPos, a wrong ObjIndex,
+                         ObjectCount 9, unknown ids, ECU->SIM ids,
                          a fault on an idle slot, saturation: the Commands'
                          fault bits tick by tick and every EcuStatus field
                          after the known sequence (hand-derived)
@@ -184,7 +185,11 @@ def scenario_bad_frames(args, dbc, bus, trace):
     ecu = Ecu(args.ecu, ["--lockstep", "--slots", "4"], os.path.join(args.work, "bad.ecu.log"))
     snd = SlotSender(dbc, 0, "fsm_h", 10)
     idle = SlotSender(dbc, 1, "fsm_h", 10)
-    pos = lambda frames: [k for k, (m, _) in enumerate(frames) if m == "TargetPos"][0]  # noqa: E731
+    pos = lambda frames: [k for k, (m, _) in enumerate(frames) if m == "ObjectPos"][0]  # noqa: E731
+    mux = dbc.mux("ObjectPos")
+    obj0 = lambda t: dict(perception(trace[t])["objects"][0]["ObjectPos"], **{mux: 0})  # noqa: E731
+    # An id of no message of the DBC (after the last SIM -> ECU range).
+    unknown_id = next(i for i in range(0x100, 0x800) if dbc.identify(i)[0] is None)
 
     def corrupt(frame, how):
         m, (can_id, data) = frame
@@ -195,29 +200,40 @@ def scenario_bad_frames(args, dbc, bus, trace):
             d[0] ^= 0x01
         return (m, (can_id, bytes(d)))
 
+    # Object 0 is the only object of these ticks (ObjectCount 1). can_dbc/README.md "The object
+    # list": in lockstep a sync naming an object whose ObjectPos did not arrive since the previous
+    # sync is a timeout at once (0x100), one event per outage, and the message's counter check
+    # restarts (the next ObjectPos counts no lost frame).
     def tamper(t, s, frames):
-        if t == 10:                    # wrong DLC (7) on TargetPos
+        if t == 10:                    # wrong DLC (7) on ObjectPos: rejected, so object 0 is missing
             frames[pos(frames)] = corrupt(frames[pos(frames)], "dlc")
-        elif t == 20:                  # bad CRC on TargetPos
+        elif t == 20:                  # bad CRC on ObjectPos: the same
             frames[pos(frames)] = corrupt(frames[pos(frames)], "crc")
-        elif t == 30:                  # TargetPos twice (repeated counter)
+        elif t == 30:                  # ObjectPos twice (repeated counter): the copy is rejected
             frames.insert(pos(frames) + 1, frames[pos(frames)])
-        elif t == 40:                  # TargetPos counter jumps by 4: 3 frames lost
+        elif t == 40:                  # ObjectPos counter jumps by 4: 3 frames lost
             k = pos(frames)
-            s.counter["TargetPos"] = (s.counter["TargetPos"] + 3) & 0x0F
-            c = (s.counter["TargetPos"] - 1) & 0x0F
-            frames[k] = ("TargetPos", dbc.encode("TargetPos", 0, c, perception(trace[t])["TargetPos"]))
-        elif 50 <= t <= 55:            # TargetPos lost 6 times (its counter advances): stale at 53, 54, 55
+            s.counter["ObjectPos"] = (s.counter["ObjectPos"] + 3) & 0x0F
+            c = (s.counter["ObjectPos"] - 1) & 0x0F
+            frames[k] = ("ObjectPos", dbc.encode("ObjectPos", 0, c, obj0(t)))
+        elif 50 <= t <= 55:            # ObjectPos lost 6 times (its counter advances): missing at 50..55
             del frames[pos(frames)]
         elif t == 60:                  # unknown ids and ECU->SIM ids (no fault)
-            foreign = [(0x1A0, bytes(8)), (0x7FF, bytes(8)), (0x104, bytes(8)),  # 0x104: Sync of slot 4 > --slots
+            foreign = [(unknown_id, bytes(8)), (0x7FF, bytes(8)), (0x104, bytes(8)),  # 0x104: Sync of slot 4 > --slots
                        dbc.encode("Command", 0, 0, {}), dbc.encode("EcuStatus", 0, 0, {})]
             frames = [("x", f) for f in foreign] + frames
+        elif t == 65:                  # object 0's ObjectPos sent with ObjIndex 1: ignored, object 0 missing
+            k = pos(frames)
+            c = (s.counter["ObjectPos"] - 1) & 0x0F  # the counter it was given: no counter error
+            frames[k] = ("ObjectPos", dbc.encode("ObjectPos", 0, c, dict(obj0(t), **{mux: 1})))
         elif t == 70:                  # bad CRC on idle slot 1 (never steps)
-            f = idle.frame("TargetPos", perception(trace[t])["TargetPos"])
-            frames = [corrupt(("TargetPos", f), "crc")] + frames
+            f = idle.frame("ObjectPos", obj0(t))
+            frames = [corrupt(("ObjectPos", f), "crc")] + frames
+        elif t == 75:                  # Sync with ObjectCount 9 (above its [0|8]): no such objects, timeout
+            s.counter["Sync"] = (s.counter["Sync"] - 1) & 0x0F  # the replaced sync's counter, not one more
+            frames[-1] = s.sync(t, False, raw_override={"ObjectCount": 9})
         elif t == 80:                  # 70 bad-CRC frames on slot 2: RxCrcErrors saturates at 63
-            bad = [corrupt(("TargetPos", dbc.encode("TargetPos", 2, k & 15, {})), "crc") for k in range(70)]
+            bad = [corrupt(("ObjectPos", dbc.encode("ObjectPos", 2, k & 15, {})), "crc") for k in range(70)]
             frames = bad + frames
         return frames
 
@@ -226,8 +242,11 @@ def scenario_bad_frames(args, dbc, bus, trace):
     rc, log = ecu.stop()
     check(rc == 0, "bad-frames: fsmh-ecu exit %d" % rc)
     fault_phase = value_of(dbc, "Command", "Phase", "fault")
-    expected_faults = {10: 0x800, 11: 0x400, 20: 0x200, 21: 0x400, 30: 0x400, 40: 0x400,
-                       53: 0x100, 54: 0x100, 55: 0x100}
+    # 10/20: the rejected frame (DLC 0x800, CRC 0x200) plus object 0 missing (0x100); 11/21: no counter
+    # error (the timeout restarted the check). 30/40: counter only (object 0 arrived). 50..55: missing
+    # each tick (one event). 65: wrong ObjIndex, 75: ObjectCount 9: timeouts.
+    expected_faults = {10: 0x900, 20: 0x300, 30: 0x400, 40: 0x400,
+                       50: 0x100, 51: 0x100, 52: 0x100, 53: 0x100, 54: 0x100, 55: 0x100, 65: 0x100, 75: 0x100}
     st = lambda t: res[t][1][0]  # noqa: E731
     for t in range(ticks):
         cmd = res[t][0].get(0)
@@ -240,7 +259,7 @@ def scenario_bad_frames(args, dbc, bus, trace):
                   "bad-frames tick %d: not the fail-safe (-4 m/s^2, 0, fault): %s" % (t, cmd))
         # EcuState and WireFaults describe the interval since the previous status (one tick here).
         want_state = "failsafe" if want else "running"
-        wf = {0: 0, 0x100: 1, 0x200: 2, 0x400: 4, 0x800: 8}[want]
+        wf = want >> 8  # WireFaults bit 0 timeout, 1 CRC, 2 counter, 3 DLC = Faults bits 8..11
         if t == 70:
             wf = 0x02  # slot 1's CRC error: shown once, slot 0's Command clean
         if t == 80:
@@ -252,16 +271,18 @@ def scenario_bad_frames(args, dbc, bus, trace):
     # Counters after each step of the sequence (totals since start).
     steps = [
         (9, dict(RxDlcErrors=0, RxCrcErrors=0, RxCounterErrors=0, RxTimeouts=0)),
-        (10, dict(RxDlcErrors=1, RxCounterErrors=0)),
-        (11, dict(RxDlcErrors=1, RxCounterErrors=1)),     # the rejected frame's gap: 1 lost
-        (21, dict(RxCrcErrors=1, RxCounterErrors=2)),
-        (30, dict(RxCounterErrors=3)),                    # the repeated copy
-        (40, dict(RxCounterErrors=6)),                    # 3 lost
-        (52, dict(RxTimeouts=0)),
-        (53, dict(RxTimeouts=1)),
-        (56, dict(RxTimeouts=1, RxCounterErrors=6)),      # no counter error after the timeout
+        (10, dict(RxDlcErrors=1, RxCounterErrors=0, RxTimeouts=1)),
+        (11, dict(RxDlcErrors=1, RxCounterErrors=0, RxTimeouts=1)),  # the gap counts nothing after the timeout
+        (21, dict(RxCrcErrors=1, RxCounterErrors=0, RxTimeouts=2)),
+        (30, dict(RxCounterErrors=1)),                    # the repeated copy
+        (40, dict(RxCounterErrors=4)),                    # 3 lost
+        (49, dict(RxTimeouts=2)),
+        (50, dict(RxTimeouts=3)),
+        (56, dict(RxTimeouts=3, RxCounterErrors=4)),      # one event for the outage, no counter error after it
         (60, dict(RxUnknownIds=3, RxWrongDirection=2)),
+        (65, dict(RxTimeouts=4, RxCounterErrors=4)),
         (70, dict(RxCrcErrors=2)),
+        (75, dict(RxTimeouts=5, RxCounterErrors=4)),
         (80, dict(RxCrcErrors=63)),                       # 72 frames, saturated
     ]
     for t, fields in steps:
@@ -270,11 +291,11 @@ def scenario_bad_frames(args, dbc, bus, trace):
     final = st(ticks - 1)
     want_final = dict(EcuState=value_of(dbc, "EcuStatus", "EcuState", "running"),
                       Mode=value_of(dbc, "EcuStatus", "Mode", "lockstep"), WireFaults=0, RxCrcErrors=63,
-                      RxCounterErrors=6, RxDlcErrors=1, RxTimeouts=1, Overruns=0, RxUnknownIds=3, RxWrongDirection=2)
+                      RxCounterErrors=4, RxDlcErrors=1, RxTimeouts=5, Overruns=0, RxUnknownIds=3, RxWrongDirection=2)
     for k, v in want_final.items():
         check(final[k] == v, "bad-frames final %s = %d, expected %d" % (k, final[k], v))
     # The exit summary carries the unsaturated totals.
-    for label, v in (("crc", 72), ("dlc", 1), ("unknown id", 3), ("wrong direction", 2), ("timeouts", 1)):
+    for label, v in (("crc", 72), ("dlc", 1), ("unknown id", 3), ("wrong direction", 2), ("timeouts", 5)):
         check(summary_count(log, label) == v, "bad-frames exit summary: %s %s, expected %d" %
               (label, summary_count(log, label), v))
     print("  fault bits tick by tick as expected; final EcuStatus %s" %
@@ -305,7 +326,7 @@ def realtime_run(dbc, bus, trace, period_ms, seconds, silences=(), extra=None):
                     frames = extra(rel, frames)
                 for m, (can_id, data) in frames:
                     send(bus, can_id, data)
-                    if m == "TargetPos":
+                    if m == "ObjectPos":
                         sent_target.append(time.monotonic() - start)
                 k += 1
             next_send += period_ms / 1000.0
@@ -362,17 +383,18 @@ def scenario_realtime_faults(args, dbc, bus, trace100):
     def extra(rel, frames):
         if rel >= 0.5 and not bad_sent:
             bad_sent.append(rel)
-            m, (can_id, data) = frames[-1]
+            k = [k for k, (m, _) in enumerate(frames) if m == "ObjectPos"][0]
+            m, (can_id, data) = frames[k]
             d = bytearray(data)
             d[0] ^= 0x01
-            frames[-1] = (m, (can_id, bytes(d)))
+            frames[k] = (m, (can_id, bytes(d)))
         return frames
 
     got, sent = realtime_run(dbc, bus, trace100, 10, 4.0, silences=((1.0, 1.7), (2.7, 3.4)), extra=extra)
     rc, log = ecu.stop()
     check(rc == 0, "realtime-faults: fsmh-ecu exit %d" % rc)
     # Timeout events expected from what this bench actually did: every gap between
-    # two TargetPos sends longer than 3 x 100 ms is one event (the silences; a bench
+    # two ObjectPos sends longer than 3 x 100 ms is one event (the silences; a bench
     # stall longer than that would be one more, and a gap below 280 ms cannot be one).
     gaps = [b - a for a, b in zip(sent, sent[1:])] + [4.0 - sent[-1]]
     sure = sum(1 for g in gaps if g > 0.32)
@@ -382,7 +404,10 @@ def scenario_realtime_faults(args, dbc, bus, trace100):
     last = statuses[-1][2]
     # Before the first silence: a real-time slot steps from the first cycle after any of
     # its frames arrived, so a message of the first burst not yet there at that cycle is
-    # one timeout event (never received): the baseline, at most the four messages.
+    # one timeout event (never received): the baseline. Before a sync the object list is the
+    # objects whose ObjectPos arrived (can_dbc/README.md "The object list"), so ObjectPos itself
+    # cannot be never-received: at most EgoLong/EgoLat (the one of them that came first excepted)
+    # plus object 0's ObjectMotion and ObjectSize, 4 events.
     before = [s for s in statuses if s[3] < 1.0]
     base = before[-1][2]["RxTimeouts"] if before else 0
     check(base <= 4, "realtime-faults: %d timeout events before the first silence" % base)

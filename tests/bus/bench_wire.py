@@ -104,9 +104,18 @@ class Dbc:
             r = round_half_away(float(phys) * int(n))
         return max(lo, min(hi, r))
 
-    def encode(self, msg, slot, counter, phys):
+    def mux(self, msg):
+        """The multiplexor (`M`) signal's name of a multiplexed message, else None."""
+        for s in self.msgs[msg]["frame"].signals:
+            if s.is_multiplexer:
+                return s.name
+        return None
+
+    def encode(self, msg, slot, counter, phys, raw_override=None):
+        """raw_override: {signal: raw} written as given (a value outside [min|max] on purpose)."""
         m = self.msgs[msg]
         raws = {m["crc"]: 0, m["counter"]: counter & 0x0F}
+        raws.update(raw_override or {})
         for s in m["frame"].signals:
             if s.name not in raws:
                 raws[s.name] = self.raw(msg, s.name, phys.get(s.name, 0))
@@ -144,17 +153,27 @@ def load_trace(path):
     return rows
 
 
+OBJECT_MSGS = ("ObjectPos", "ObjectMotion", "ObjectSize")
+
+
 def perception(row):
-    """The four perception messages' physical values from one trace row."""
+    """One trace row as wire content: the ego messages' physical values, the sync's ObjectCount
+    and the object list [{ObjectPos: .., ObjectMotion: .., ObjectSize: ..}] of the objects
+    0..count-1 (README "The object list": count = the last valid object's index + 1).
+    The trace carries every field of object 0 only, so a row with another object is refused."""
     f = lambda k: float(row[k])  # noqa: E731
+    valid = int(row["target_present"])
+    assert int(row["n_objects"]) == valid, "trace row %s: objects beyond slot 0, the bench replays object 0 only" % \
+        row["index"]
+    objects = [{"ObjectPos": {"ObjRelX": f("rel_x_m"), "ObjRelY": f("rel_y_m"), "ObjValid": 1},
+                "ObjectMotion": {"ObjSpeed": f("cut_vx_mps"), "ObjLatSpeed": f("cut_vy_mps")},
+                "ObjectSize": {"ObjLength": f("target_length_m"), "ObjWidth": f("target_width_m")}}] if valid else []
     return {
         "EgoLong": {"EgoSpeed": f("ego_vx_mps"), "EgoAccel": f("ego_accel_seen_mps2")},
         "EgoLat": {"EgoLatPos": f("ego_y_m"), "EgoLatSpeed": f("ego_vy_mps"),
                    "LeftLaneFree": int(row["left_lane_free"]), "RightLaneFree": int(row["right_lane_free"])},
-        "TargetPos": {"TargetRelX": f("rel_x_m"), "TargetRelY": f("rel_y_m"),
-                      "TargetPresent": int(row["target_present"])},
-        "TargetMotion": {"TargetSpeed": f("cut_vx_mps"), "TargetLatSpeed": f("cut_vy_mps"),
-                         "TargetLength": f("target_length_m"), "TargetWidth": f("target_width_m")},
+        "ObjectCount": len(objects),
+        "objects": objects,
     }
 
 
@@ -196,39 +215,55 @@ def value_of(dbc, msg, sig, name):
 # --------------------------------------------------------------- sender -----
 
 class SlotSender:
-    """One slot of the bench: alive counters per message, on-change + refresh."""
-
-    ON_CHANGE = ("EgoLong", "EgoLat", "TargetMotion")
+    """One slot of the bench: alive counters per message (one per object message, whatever the
+    object index), on-change + refresh per message and object index."""
 
     def __init__(self, dbc, slot, model, refresh):
         self.dbc, self.slot, self.model = dbc, slot, model
         self.refresh = refresh  # lockstep: ticks; real time: seconds
-        self.counter = {m: 0 for m in ("Sync", "EgoLong", "EgoLat", "TargetPos", "TargetMotion")}
-        self.last = {}
-        self.last_sent = {}
+        self.counter = {m: 0 for m in ("Sync", "EgoLong", "EgoLat") + OBJECT_MSGS}
+        self.last = {}       # (msg, object index or None) -> raw payload last sent
+        self.last_sent = {}  # (msg, object index or None) -> when
+        self.object_count = 0  # of the latest data_frames: the next sync's ObjectCount
 
-    def frame(self, msg, phys, counter=None):
+    def frame(self, msg, phys, counter=None, raw_override=None):
         c = self.counter[msg] if counter is None else counter
         self.counter[msg] = (self.counter[msg] + 1) & 0x0F
-        return self.dbc.encode(msg, self.slot, c, phys)
+        return self.dbc.encode(msg, self.slot, c, phys, raw_override)
+
+    def on_change(self, out, msg, key, phys, now, case_start):
+        payload = {k: self.dbc.raw(msg, k, v) for k, v in phys.items()}
+        due = key not in self.last_sent or now - self.last_sent[key] >= self.refresh
+        if case_start or due or payload != self.last.get(key):
+            out.append((msg, self.frame(msg, phys)))
+            self.last[key] = payload
+            self.last_sent[key] = now
 
     def data_frames(self, row, now, case_start):
-        """The perception frames of one tick: on-change messages that changed or are due, then TargetPos."""
+        """The perception frames of one tick: the ego messages that changed or are due; per object
+        k below the count its ObjectPos (every tick) and its ObjectMotion/ObjectSize when changed
+        or due. The sync (sync()) follows them."""
         out = []
         p = perception(row)
-        for msg in self.ON_CHANGE:
-            payload = {k: self.dbc.raw(msg, k, v) for k, v in p[msg].items()}
-            due = msg not in self.last_sent or now - self.last_sent[msg] >= self.refresh
-            if case_start or due or payload != self.last.get(msg):
-                out.append((msg, self.frame(msg, p[msg])))
-                self.last[msg] = payload
-                self.last_sent[msg] = now
-        out.append(("TargetPos", self.frame("TargetPos", p["TargetPos"])))
+        for msg in ("EgoLong", "EgoLat"):
+            self.on_change(out, msg, (msg, None), p[msg], now, case_start)
+        self.object_count = p["ObjectCount"]
+        for k, obj in enumerate(p["objects"]):
+            # The object's index travels in the multiplexor (named by the DBC: `M`).
+            phys = {m: dict(obj[m], **{self.dbc.mux(m): k}) for m in OBJECT_MSGS}
+            out.append(("ObjectPos", self.frame("ObjectPos", phys["ObjectPos"])))
+            for msg in ("ObjectMotion", "ObjectSize"):
+                self.on_change(out, msg, (msg, k), phys[msg], now, case_start)
+        for key in [key for key in self.last if key[1] is not None and key[1] >= self.object_count]:
+            # Off the wire: when the object comes back, its motion and size go at once.
+            del self.last[key]
+            del self.last_sent[key]
         return out
 
-    def sync(self, tick, case_start):
+    def sync(self, tick, case_start, raw_override=None):
         return ("Sync", self.frame("Sync", {"Tick": tick, "Model": value_of(self.dbc, "Sync", "Model", self.model),
-                                            "CaseStart": 1 if case_start else 0}))
+                                            "CaseStart": 1 if case_start else 0, "ObjectCount": self.object_count},
+                                   raw_override=raw_override))
 
 
 # ------------------------------------------------------------ receiving -----
