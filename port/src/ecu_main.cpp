@@ -53,8 +53,8 @@ const char* kHelp =
     "  --risk-rule R        when the CC driver and Reg157 perceive a risk: cut-in (default; the reference's\n"
     "                       cut-in checks) or immediate (every reported object is a risk: the cut-out and\n"
     "                       car-following scenarios)\n"
-    "  --scenario S         the risk rule of fsmh-sim's scenario S: cut-in -> cut-in, cut-out and\n"
-    "                       car-following -> immediate (what fsmh-sim --scenario S runs in process)\n"
+    "  --scenario S         the risk rule of fsmh-sim's scenario S: cut-in and cut-in-occupied -> cut-in,\n"
+    "                       cut-out and car-following -> immediate (what fsmh-sim --scenario S runs in process)\n"
     "  --timeout-cycles N   a message is stale after N of its cycle times (default 3)\n"
     "  --idle-exit-s S      exit after S seconds without any frame (default: run until SIGINT/SIGTERM)\n"
     "  --duration-s S       exit after S seconds\n"
@@ -168,12 +168,12 @@ int main(int argc, char** argv) {
             // The same choice as fsmh-sim's params_for_set(): the reference runs the CC driver and
             // Reg157 with their cut-in checks in the cut-in only.
             const std::string s = v;
-            if (s == "cut-in") {
+            if (s == "cut-in" || s == "cut-in-occupied") {
                 risk_rule = fsmh::RiskRule::cut_in;
             } else if (s == "cut-out" || s == "car-following") {
                 risk_rule = fsmh::RiskRule::immediate;
             } else {
-                return usage_error("--scenario must be cut-in, cut-out or car-following");
+                return usage_error("--scenario must be cut-in, cut-in-occupied, cut-out or car-following");
             }
         } else {
             return usage_error("unknown option '" + a + "'");

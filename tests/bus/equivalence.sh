@@ -2,7 +2,9 @@
 # Over-bus equivalence (issue: CAN): >= 2,000 paper-grid cases, all three models,
 # through the codec, loopback and socketcan transports (fsmh-ecu as its own
 # process on vcan0); per-case rows of cases.csv and the full traces of 20 cases
-# must be byte-identical across the three.
+# must be byte-identical across the three. Samples of the reference models, the
+# cut-out, the car-following and the occupied cut-in (up to 3 vehicles: the
+# object list on the wire) must be too.
 # Usage: equivalence.sh FSMH_SIM FSMH_ECU WITH_VCAN WORK_DIR [FSMH_REPLAY] [EVERY]
 set -u
 sim=$1; ecu=$2; with_vcan=$3; work=$4; every=${6:-37}
@@ -31,7 +33,9 @@ n_cases=$(($(wc -l <"$work/sel/cases.csv") - 1))
 
 # The sample of the other models and scenarios (issue 9): the regulation's reference models on every
 # 7th selected cut-in case (half A's UML), and all six models on a few cut-out and car-following
-# cases (half B's), each against an fsmh-ecu started with that scenario's risk rule (--scenario).
+# cases (half B's), each against an fsmh-ecu started with that scenario's risk rule (--scenario);
+# the occupied cut-in (issue 10: the object list multiplexed on the wire) on every 2000th case of its
+# grid (49 cases) with the three fuzzy models (half B's).
 awk 'NR == 1 || NR % 7 == 2' "$work/cases_A.csv" >"$work/sample_cut-in.csv"
 "$sim" sweep --scenario cut-out --grid jrc --every 97 --models fsm --out "$work/sel_co" --quiet >/dev/null \
   || fail "cut-out selection"
@@ -44,9 +48,11 @@ head -1 "$work/sample_car-following.csv" | grep -q '^max_deceleration,velocity$'
 sample_args() {  # scenario -> fsmh-sim sweep arguments of its sample
   case $1 in
     cut-in) echo "--cases $work/sample_cut-in.csv --models cc-driver,rss,reg157" ;;
+    cut-in-occupied) echo "--scenario cut-in-occupied --grid occupied --every 2000 --models fsm,fsm-lc,fsm-h" ;;
     *) echo "--scenario $1 --cases $work/sample_$1.csv --models all" ;;
   esac
 }
+samples_all="cut-in cut-out car-following cut-in-occupied"
 
 # 2. codec and loopback in this process.
 for t in codec loopback; do
@@ -54,7 +60,7 @@ for t in codec loopback; do
     "$sim" sweep --cases "$work/cases_$h.csv" --transport "$t" --fast-forward --out "$work/${t}_$h" --quiet \
       >/dev/null || fail "$t sweep $h"
   done
-  for sc in cut-in cut-out car-following; do
+  for sc in $samples_all; do
     # shellcheck disable=SC2046
     "$sim" sweep $(sample_args "$sc") --transport "$t" --fast-forward --out "$work/${t}_sample_$sc" --quiet \
       >/dev/null || fail "$t sample $sc"
@@ -63,13 +69,14 @@ done
 
 # 3. socketcan: one User-Mode Linux per half, side by side (one ECU each, on its own vcan0).
 for h in A B; do
-  if [ "$h" = A ]; then samples="cut-in"; else samples="cut-out car-following"; fi
+  if [ "$h" = A ]; then samples="cut-in"; else samples="cut-out car-following cut-in-occupied"; fi
   cat >"$work/run_$h.sh" <<RUN
 #!/bin/sh
 samples="$samples"
 sample_args() {
   case \$1 in
     cut-in) echo "--cases $work/sample_cut-in.csv --models cc-driver,rss,reg157" ;;
+    cut-in-occupied) echo "--scenario cut-in-occupied --grid occupied --every 2000 --models fsm,fsm-lc,fsm-h" ;;
     *) echo "--scenario \$1 --cases $work/sample_\$1.csv --models all" ;;
   esac
 }
@@ -111,7 +118,7 @@ for h in A B; do
   cmp "$work/codec_$h/cases.csv" "$work/loopback_$h/cases.csv" || fail "codec and loopback differ ($h)"
   cmp "$work/codec_$h/cases.csv" "$work/socketcan_$h/cases.csv" || fail "codec and socketcan differ ($h)"
 done
-for sc in cut-in cut-out car-following; do
+for sc in $samples_all; do
   cmp "$work/codec_sample_$sc/cases.csv" "$work/loopback_sample_$sc/cases.csv" || fail "sample $sc: codec and loopback differ"
   cmp "$work/codec_sample_$sc/cases.csv" "$work/socketcan_sample_$sc/cases.csv" || fail "sample $sc: codec and socketcan differ"
 done
@@ -121,12 +128,19 @@ w = sys.argv[1]
 parts = []
 for sc, models in (("cut-in", {"cc-driver", "rss", "reg157"}),
                    ("cut-out", {"fsm", "fsm-lc", "fsm-h", "cc-driver", "rss", "reg157"}),
-                   ("car-following", {"fsm", "fsm-lc", "fsm-h", "cc-driver", "rss", "reg157"})):
+                   ("car-following", {"fsm", "fsm-lc", "fsm-h", "cc-driver", "rss", "reg157"}),
+                   ("cut-in-occupied", {"fsm", "fsm-lc", "fsm-h"})):
     rows = list(csv.DictReader(open("%s/socketcan_sample_%s/cases.csv" % (w, sc))))
     c = collections.Counter(r["model"] for r in rows)
     assert set(c) == models, (sc, c)
     crashes = sum(r["crash"] == "True" for r in rows)
-    parts.append("%s %d rows (%d crashes)" % (sc, len(rows), crashes))
+    extra = ""
+    if sc == "cut-in-occupied":
+        # The sample must carry more than one object: cases with occupied adjacent lanes.
+        occupied = sum(r["occupied_lanes"] != "0" for r in rows)
+        assert occupied >= len(rows) // 2, (sc, occupied, len(rows))
+        extra = ", %d with occupants" % occupied
+    parts.append("%s %d rows (%d crashes%s)" % (sc, len(rows), crashes, extra))
 print("sample of the other models and scenarios identical across codec, loopback, socketcan:", "; ".join(parts))
 PY
 "$py" - "$work" <<'PY' || exit 1
