@@ -13,13 +13,25 @@ using fsmh_can::Frame;
 using fsmh_can::MessageKind;
 
 std::uint16_t wire_fault_for(DecodeStatus s) noexcept {
-    if (s == DecodeStatus::bad_crc) {
+    if ((s == DecodeStatus::bad_crc) || (s == DecodeStatus::bad_mux)) {
+        // bad_mux is not reachable with fsmh.dbc (ObjIndex's 3 bits are all object indices): a
+        // malformed frame of a served id, rejected like a CRC error.
         return fsmh_can::wire_fault::kCrc;
     }
     if (s == DecodeStatus::wrong_dlc) {
         return fsmh_can::wire_fault::kDlc;
     }
     return 0U;
+}
+
+/// One multiplexed object frame (ObjectPos, ObjectMotion, ObjectSize): decoded, and `index` its
+/// ObjIndex (the multiplexor, 0..7: the object's index in the list).
+template <typename ObjectFrame>
+DecodeStatus decode_object(const Frame& frame, ObjectFrame& m, std::uint8_t& counter, std::uint8_t& slot,
+                           std::uint8_t& index) noexcept {
+    const DecodeStatus status = fsmh_can::decode(frame, m, counter, slot);
+    index = m.ObjIndex;
+    return status;
 }
 
 constexpr bool same_name(const char* a, const char* b) noexcept {
@@ -151,6 +163,7 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     fsmh_can::CounterState* counter_state = nullptr;
     DataMsg data = kEgoMsgs;
     ObjectMsg object = kObjectMsgs;
+    std::uint8_t index = 0U;  // of an object frame
     fsmh_can::msg::Sync sync{};
     fsmh_can::msg::EgoLong ego_long{};
     fsmh_can::msg::EgoLat ego_lat{};
@@ -171,15 +184,15 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
             data = kEgoLat;
             break;
         case MessageKind::ObjectPos:
-            status = fsmh_can::decode(frame, object_pos, counter, decoded_slot);
+            status = decode_object(frame, object_pos, counter, decoded_slot, index);
             object = kObjectPos;
             break;
         case MessageKind::ObjectMotion:
-            status = fsmh_can::decode(frame, object_motion, counter, decoded_slot);
+            status = decode_object(frame, object_motion, counter, decoded_slot, index);
             object = kObjectMotion;
             break;
         case MessageKind::ObjectSize:
-            status = fsmh_can::decode(frame, object_size, counter, decoded_slot);
+            status = decode_object(frame, object_size, counter, decoded_slot, index);
             object = kObjectSize;
             break;
         default:
@@ -187,16 +200,10 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
             return 0U;
     }
     if (status != DecodeStatus::ok) {
-        if (status == DecodeStatus::bad_crc) {
-            ++counters_.rx_crc_errors;
+        if ((status == DecodeStatus::bad_crc) || (status == DecodeStatus::bad_mux)) {
+            ++counters_.rx_crc_errors;  // bad_mux: see wire_fault_for
         } else if (status == DecodeStatus::wrong_dlc) {
             ++counters_.rx_dlc_errors;
-        } else if (status == DecodeStatus::bad_mux) {
-            // Not reachable with fsmh.dbc (ObjIndex's 3 bits are all object indices): a
-            // malformed frame of a served id, rejected like a CRC error.
-            ++counters_.rx_crc_errors;
-            reject(slot, fsmh_can::wire_fault::kCrc);
-            return 0U;
         } else {
             ++counters_.rx_unknown_id;
         }
@@ -224,14 +231,6 @@ std::size_t EcuCore::on_frame(const Frame& frame, std::int64_t now_ns, Frame* ou
     }
     const std::int64_t now = (config_.mode == EcuMode::lockstep) ? s.sync_ticks : now_ns;
     if (object != kObjectMsgs) {
-        std::uint8_t index = 0U;
-        if (object == kObjectPos) {
-            index = object_pos.ObjIndex;
-        } else if (object == kObjectMotion) {
-            index = object_motion.ObjIndex;
-        } else {
-            index = object_size.ObjIndex;
-        }
         if (index >= fsmh::kMaxObjects) {
             return 0U;  // not reachable: the 3-bit multiplexor holds 0..7 only
         }
