@@ -396,7 +396,7 @@ bool EcuCore::objects_stale(Slot& s, std::int64_t now) noexcept {
             bool missing = false;
             if ((m == kObjectPos) && (config_.mode == EcuMode::lockstep)) {
                 // Lockstep: the tick is complete only with this object's position since the previous sync.
-                missing = ((s.pos_since_sync >> k) & 1U) == 0U;
+                missing = ((static_cast<std::uint32_t>(s.pos_since_sync) >> k) & 1U) == 0U;
             } else if ((m != kObjectPos) && !valid) {
                 missing = false;  // an empty slot: its motion and size are not used
             } else {

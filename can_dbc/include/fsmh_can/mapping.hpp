@@ -32,6 +32,7 @@
 // ECU-side code: no allocation, no exceptions, no OS, no state.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "fsmh/types.hpp"
@@ -46,9 +47,9 @@ struct PerceptionMessages {
     msg::EgoLong ego_long;
     msg::EgoLat ego_lat;
     std::uint8_t object_count;  ///< Sync.ObjectCount, 0..kMaxObjects
-    msg::ObjectPos pos[fsmh::kMaxObjects];
-    msg::ObjectMotion motion[fsmh::kMaxObjects];
-    msg::ObjectSize size[fsmh::kMaxObjects];
+    std::array<msg::ObjectPos, fsmh::kMaxObjects> pos;
+    std::array<msg::ObjectMotion, fsmh::kMaxObjects> motion;
+    std::array<msg::ObjectSize, fsmh::kMaxObjects> size;
 };
 
 /// Objects that travel: the index of the last object with valid != 0, plus 1 (0 when none is valid).
