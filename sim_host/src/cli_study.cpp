@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <utility>
 
 #include "cli_options.hpp"
 #include "cli_study.hpp"
@@ -219,8 +220,13 @@ int parse_study_command(StudyKind kind, const std::vector<std::string>& args, St
         meta.grid = "file:" + cases_file;
     }
     meta.every = static_cast<std::int32_t>(every);
-    for (std::size_t k = 0; k < cases.size(); k += static_cast<std::size_t>(every)) {
-        req.cases.push_back(cases[k]);
+    if (every == 1) {
+        req.cases = std::move(cases);
+    } else {
+        req.cases.reserve((cases.size() + static_cast<std::size_t>(every) - 1U) / static_cast<std::size_t>(every));
+        for (std::size_t k = 0; k < cases.size(); k += static_cast<std::size_t>(every)) {
+            req.cases.push_back(cases[k]);
+        }
     }
     {
         std::size_t slots = 1;

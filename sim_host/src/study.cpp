@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 
 #include "fnv.hpp"
 #include "fsmh_sim/overrides.hpp"
@@ -274,8 +275,17 @@ std::vector<double> setting_values(const Study& study, std::size_t s) {
 namespace {
 
 /// The request of setting s; `error` names a sensor value out of its limits.
-bool build_setting(const Study& study, std::size_t s, SweepRequest& out, std::string& error) {
-    out = study.request;
+/// The request of setting s. `with_cases` false leaves out the case list (a copy of megabytes
+/// for a paper-grid sweep) where only the configuration is looked at.
+bool build_setting(const Study& study, std::size_t s, SweepRequest& out, std::string& error, bool with_cases = true) {
+    if (with_cases) {
+        out = study.request;
+    } else {
+        out.models = study.request.models;
+        out.base = study.request.base;
+        out.sensor = study.request.sensor;
+        out.fast = study.request.fast;
+    }
     const std::vector<double> values = setting_values(study, s);
     for (std::size_t k = 0; k < study.axes.size(); ++k) {
         const VaryAxis& a = study.axes[k];
@@ -335,7 +345,7 @@ std::string check_study(const Study& study) {
         const std::string where = study.axes.empty()
                                       ? std::string()
                                       : "setting " + std::to_string(s) + " (" + setting_label(study, s) + "): ";
-        if (!build_setting(study, s, req, error)) {
+        if (!build_setting(study, s, req, error, false)) {
             return where + error;
         }
         const std::string bad = check_params(req.base, req.models.data(), req.models.size());
@@ -347,7 +357,9 @@ std::string check_study(const Study& study) {
 }
 
 const char* study_path(const Study& study, std::size_t s) {
-    const SweepRequest req = setting_request(study, s);
+    SweepRequest req;
+    std::string ignored;
+    (void)build_setting(study, s, req, ignored, false);
     return req.fast ? "fast" : "tick by tick";
 }
 
@@ -442,7 +454,7 @@ bool run_study(const Study& study, ResultExchange& exchange, StudyWriter* writer
         if (!exchange.exchange(s, req, result, error)) {
             return false;
         }
-        if (writer != nullptr && !writer->add(s, req, result, error)) {
+        if (writer != nullptr && !writer->add(s, std::move(req), std::move(result), error)) {
             return false;
         }
         if (progress) {

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <sstream>
+#include <utility>
 
 #include "fsmh_sim/study.hpp"
 
@@ -101,10 +102,12 @@ StudyWriter::~StudyWriter() {
     }
 }
 
-bool StudyWriter::add(std::size_t s, const SweepRequest& request, const SweepResult& result, std::string& error) {
+bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, std::string& error) {
     if (study_.kind == StudyKind::sweep) {
-        sweep_request_ = request;
-        sweep_result_ = result;
+        // Taken over, not copied, when the caller hands them on (run_study): a paper-grid sweep's
+        // cases and results are megabytes, and fresh pages are expensive.
+        sweep_request_ = std::move(request);
+        sweep_result_ = std::move(result);
         return true;
     }
     const std::size_t settings = setting_count(study_);

@@ -85,7 +85,7 @@ public:
     ~StudyWriter();  ///< removes an unfinished settings staging directory
     StudyWriter(const StudyWriter&) = delete;
     StudyWriter& operator=(const StudyWriter&) = delete;
-    bool add(std::size_t s, const SweepRequest& request, const SweepResult& result, std::string& error);
+    bool add(std::size_t s, SweepRequest request, SweepResult result, std::string& error);
     bool finish(std::string& error);
     /// What the command prints: the sweep's report.txt, or the sensitivity table.
     const std::string& report() const { return report_; }
