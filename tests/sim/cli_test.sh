@@ -233,7 +233,12 @@ for m in ["fsm", "fsm-lc", "fsm-h"]:
 print("occupied: %d cases, 31 settings, crash_with consistent" % n)
 PY
   expect_error 2 "$sim" sweep --scenario cut-in-occupied --grid paper --out "$work/e"
-  expect_error 2 "$sim" sweep --scenario cut-in-occupied --grid occupied --transport codec --out "$work/e"
+  # The object list is on the wire: the codec transport runs the occupied grid (its equivalence with
+  # loopback and socketcan is tests/bus's); a small sample must run and write every row.
+  "$sim" sweep --scenario cut-in-occupied --grid occupied --every 5000 --transport codec --out "$work/c" --quiet \
+    >/dev/null || fail "the occupied grid over the codec transport failed"
+  rows=$(($(wc -l <"$work/c/cases.csv") - 1))
+  [ "$rows" -eq 60 ] || fail "codec occupied sweep wrote $rows rows, expected 60 (20 cases x 3 models)"
   expect_error 2 "$sim" case --scenario cut-in-occupied --ego 100 --cutin 60 --dist 20 --lat 1 --occupied-lanes 3 \
     --occupant-dx 0 --occupant-dv 0 --model fsm-h
   expect_error 2 "$sim" case --scenario cut-in-occupied --ego 100 --cutin 60 --dist 20 --lat 1 --model fsm-h
