@@ -113,17 +113,18 @@ echo "  median of $repeat runs; wall time of the whole command; $(nproc 2>/dev/n
 printf '%-7s %6s %12s %12s %8s %22s %12s\n' "model" "cases" "us/case 1T" "us/case 2T" "2T/1T" "ns/step (nom/brk/eva)" "1.2 ms / 1T"
 printf '%-7s %6s %12s %12s %8s %22s %12s\n' "-------" "------" "------------" "------------" "--------" \
     "----------------------" "------------"
-for model in fsm fsm-lc fsm-h all; do
+# The three fuzzy models together (fsmh-sim's own `--models all` would add the three rule models).
+for model in fsm fsm-lc fsm-h fsm,fsm-lc,fsm-h; do
     read -r wall1 _ cases < <(median_sweep 1 "$model")
     read -r wall2 rss2 _ < <(median_sweep 2 "$model")
     case $model in
-        all) runs=$((cases * 3)); label="all 3"; ns="-" ;;
+        *,*) runs=$((cases * 3)); label="all 3"; ns="-" ;;
         *) runs=$cases; label=$model; ns=$(step_ns "${model//-/_}") ;;
     esac
     awk -v l="$label" -v c="$runs" -v w1="$wall1" -v w2="$wall2" -v ns="${ns:--}" 'BEGIN {
         u1 = 1e6 * w1 / c; u2 = 1e6 * w2 / c
         printf "%-7s %6d %12.2f %12.2f %7.2fx %22s %11.0fx\n", l, c, u1, u2, w1 / w2, ns, 1200 / u1 }'
-    if [[ $model == all ]]; then
+    if [[ $model == *,* ]]; then
         all_wall1=$wall1 all_wall2=$wall2 all_rss=$rss2
     fi
 done
