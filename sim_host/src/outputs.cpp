@@ -13,17 +13,23 @@
 
 namespace fsmh_sim {
 
-std::string format_double(double v) {
+void append_double(std::string& out, double v) {
     if (std::isnan(v)) {
-        return "nan";
+        out += "nan";
+    } else if (std::isinf(v)) {
+        out += (v > 0.0) ? "inf" : "-inf";
+    } else {
+        char buf[64];
+        const auto res = std::to_chars(buf, buf + sizeof(buf), v);
+        // Integral values print as "70"; keep them so (the published lists do too).
+        out.append(buf, res.ptr);
     }
-    if (std::isinf(v)) {
-        return (v > 0.0) ? "inf" : "-inf";
-    }
-    char buf[64];
-    const auto res = std::to_chars(buf, buf + sizeof(buf), v);
-    // Integral values print as "70"; keep them so (the published lists do too).
-    return std::string(buf, res.ptr);
+}
+
+std::string format_double(double v) {
+    std::string out;
+    append_double(out, v);
+    return out;
 }
 
 const char* model_label(fsmh::Model m) {
@@ -143,20 +149,8 @@ namespace {
 std::string csv_bool(bool v) { return v ? "True" : "False"; }
 
 /// The outcome columns every scenario shares, from crash to cfs_lc_steered (README "fsmh-sim").
-// The cells are appended in place (no temporary string per cell): a sweep writes several
-// hundred thousand rows and their formatting runs after the parallel part, on one thread.
-void append_double(std::string& out, double v) {
-    if (std::isnan(v)) {
-        out += "nan";
-    } else if (std::isinf(v)) {
-        out += (v > 0.0) ? "inf" : "-inf";
-    } else {
-        char buf[64];
-        const auto res = std::to_chars(buf, buf + sizeof(buf), v);  // as format_double
-        out.append(buf, res.ptr);
-    }
-}
-
+// The cells are appended in place with append_double (no temporary string per cell): a sweep
+// writes several hundred thousand rows and their formatting runs after the parallel part, on one thread.
 void append_int(std::string& out, long long v) {
     char buf[24];
     const auto res = std::to_chars(buf, buf + sizeof(buf), v);  // as std::to_string

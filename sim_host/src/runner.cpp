@@ -14,6 +14,14 @@ namespace fsmh_sim {
 namespace {
 double clampd(double v, double lo, double hi) { return std::max(lo, std::min(v, hi)); }
 bool is_zero(double v) { return std::fpclassify(v) == FP_ZERO; }
+
+/// PFS's safe distance S (metrics.cpp pfs_metric: eq. 1 with the JRC margins), in double, for an
+/// ego at v behind a lead at u: the fast path's bounds on PFS are all taken on it.
+double pfs_safe_distance_m(const fsmh::Params& p, double v, double u) {
+    const double lead_stop_m = u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2));
+    return v * static_cast<double>(p.tau_s) + v * v / (2.0 * static_cast<double>(p.b_comf_mps2)) - lead_stop_m +
+           static_cast<double>(p.d_margin_m);
+}
 }  // namespace
 
 const char* scenario_name(ScenarioKind kind) {
@@ -468,8 +476,7 @@ bool CaseRunner::inert() const {
             0.5 * v);
         return behind_gap > s_lc + kMargin_m;
     }
-    const double s_pfs = v * tau + v * v / (2.0 * static_cast<double>(p.b_comf_mps2)) - lead_stop_m +
-                         static_cast<double>(p.d_margin_m);
+    const double s_pfs = pfs_safe_distance_m(p, v, u);
     return behind_gap - static_cast<double>(p.pfs_gap_margin_m) > s_pfs + kMargin_m;
 }
 
@@ -598,8 +605,7 @@ bool CaseRunner::outcome_settled() const {
     }
     // PFS: S grows with the ego speed and S - U >= d_margin, so PFS <= (S(v_now) - d'_min)/d_margin.
     const double tau = static_cast<double>(p.tau_s);
-    const double s_now = v * tau + v * v / (2.0 * static_cast<double>(p.b_comf_mps2)) -
-                         u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2)) + static_cast<double>(p.d_margin_m);
+    const double s_now = pfs_safe_distance_m(p, v, u);
     const double d_min = gap_min - static_cast<double>(p.pfs_gap_margin_m);
     if (tail.valid) {
         if (!(tail.pfs_max <= r_.max_pfs)) {
@@ -697,8 +703,7 @@ CaseRunner::TailBound CaseRunner::braking_tail_bound() const {
         return t;
     }
     const double dt = 1.0 / rate_;
-    const double lead_stop_m = u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2));
-    auto safe_m = [&](double s) { return s * tau + s * s / (2.0 * b) - lead_stop_m + d_margin; };
+    auto safe_m = [&](double s) { return pfs_safe_distance_m(p, s, u); };
     auto band_m = [&](double s) { return s * s / (2.0 * b) - s * s / (2.0 * b_max) + d_margin; };
     const double need = du / (tau + u / b);
     // The JRC ramp (FSM; FSM-H optionally) raises the deceleration by at most `rise` per tick:
@@ -749,10 +754,8 @@ bool CaseRunner::tail_ttc_holds(const TailBound& tail, double min_ttc) const {
     const double u = o.vx[i];
     const double b = static_cast<double>(p.b_comf_mps2);
     const double tau = static_cast<double>(p.tau_s);
-    const double lead_stop_m = u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2));
     const double v_worst = std::max(u, std::min(v_now, b * (min_ttc - tau)));
-    const double safe_worst_m =
-        v_worst * tau + v_worst * v_worst / (2.0 * b) - lead_stop_m + static_cast<double>(p.d_margin_m);
+    const double safe_worst_m = pfs_safe_distance_m(p, v_worst, u);
     const double f_min = static_cast<double>(p.pfs_gap_margin_m) + safe_worst_m - tail.excess_max_m +
                          (o.length_m - e.length_m) / 2.0 - min_ttc * (v_worst - u);
     return f_min > 1e-6;
@@ -779,8 +782,7 @@ std::size_t CaseRunner::skip_quiet_prefix() {
     double threshold_m = 0.0;
     if (model == fsmh::Model::fsm || model == fsmh::Model::fsm_h) {
         // PFS on d' = gap - margin: S = u_e tau + u_e^2/(2 b_comf) - u_c^2/(2 b_lead) + d_margin.
-        threshold_m = u_e * tau + u_e * u_e / (2.0 * static_cast<double>(p.b_comf_mps2)) - lead_stop_m +
-                      static_cast<double>(p.d_margin_m) + static_cast<double>(p.pfs_gap_margin_m);
+        threshold_m = pfs_safe_distance_m(p, u_e, u_c) + static_cast<double>(p.pfs_gap_margin_m);
     }
     if (model == fsmh::Model::fsm) {
         // CFS at a_e = 0: u1 = u_e > u_c, S = du tau + du^2/(2 b_comf).

@@ -23,6 +23,8 @@ struct SweepMeta {
 
 /// Shortest decimal that reads back to the same double (like Python's repr).
 std::string format_double(double v);
+/// format_double(v) appended to `out` without a temporary string (the cells of cases.csv).
+void append_double(std::string& out, double v);
 
 /// What the tables of one model's results count (cases.csv's columns; README "fsmh-sim").
 struct ModelStats {
