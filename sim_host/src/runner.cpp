@@ -163,8 +163,12 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     w_.frozen.fill(false);
     w_.recorded_first_call = false;
     w_.n_preroll = 0U;
+    w_.deferred.fill = nullptr;
     rules_->build(spec, config, w_, r_);
-    w_.ego_ay.assign(w_.n_samples, 0.0);
+    if (w_.deferred.fill == nullptr) {
+        w_.ego_ay.assign(w_.n_samples, 0.0);
+        w_.filled = w_.n_samples;
+    }
     r_.n_preroll = static_cast<std::int32_t>(w_.n_preroll);
     r_.n_samples = static_cast<std::int32_t>(w_.n_samples);
     i_ = 0U;
@@ -206,6 +210,7 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
 void CaseRunner::run_to_next_call() {
     static const fsmh::Command kNoCall{};
     while (i_ < w_.n_loop) {
+        w_.ensure(i_ + 2U);  // the call at i reads samples i and i + 1 (the profile's next speed)
         target_ = rules_->before_tick(i_, w_, r_);
         if (target_ >= 0) {
             make_perception(static_cast<std::size_t>(target_));
@@ -541,6 +546,7 @@ CaseResult CaseRunner::finish() {
         // (their values are the precomputed profile's). A settled case skips them: its proof
         // bounds their TTC from below by the minimum already found.
         if (!settled_) {
+            w_.ensure(w_.n_samples);
             for (std::size_t k = ttc_next_; k < w_.n_samples; ++k) {
                 accumulate_ttc(k);
             }
@@ -811,6 +817,7 @@ std::size_t CaseRunner::skip_quiet_prefix() {
     // Index k is skipped only if its own gap clears the threshold; the gap shrinks by about du/rate
     // per index, so the loop stops at the first index that does not (checked exactly, per index).
     while (k + 1U < w_.n_loop) {
+        w_.ensure(k + 2U);
         const double gap = (o.x[k] - e.x[k]) - length;
         // Quiet at k: too far for any triggering metric, or (ego still behind the cut-in car's
         // rear) the JRC threat gate is closed, so every metric is 0 whatever the distance.

@@ -38,6 +38,57 @@ std::string check_cut_in_case(const CaseSpec& s) {
     return "";
 }
 
+namespace {
+
+/// Samples [from, to) of the cut-in world (build_cut_in_world), in order, with the reference's
+/// profile values: the car at constant speed with its pre-roll lateral ramp, then -lat_w for
+/// m_lat samples as a running sum, then at rest in the ego's lane (adding 0 to the running sum
+/// leaves it); the ego at constant speed on its lane centre. Positions are p0 + memoised offsets
+/// (PositionMemo), added in the reference's order.
+void fill_cut_in_samples(World& w, std::size_t from, std::size_t to) {
+    DeferredFill& f = w.deferred;
+    Track& c = w.others[0];
+    Track& e = w.ego;
+    const std::size_t n_pre = w.n_preroll;
+    const std::vector<double>& off_cx = *f.car_x_offsets;
+    const std::vector<double>& off_cy_pre = *f.car_y_preroll_offsets;
+    const std::vector<double>& off_ex = *f.ego_x_offsets;
+    double running = f.car_lat_running;
+    for (std::size_t k = from; k < to; ++k) {
+        c.vx[k] = f.car_speed_mps;
+        c.x[k] = off_cx[k] + f.car_x0_m;
+        if (k < n_pre) {
+            c.vy[k] = static_cast<double>(k) * (-f.ramp_step_mps);
+            c.y[k] = f.car_y0_m + off_cy_pre[k];
+        } else if (k == n_pre) {
+            c.vy[k] = -f.car_lat_speed_mps;
+            c.y[k] = f.car_y0_m;
+        } else if (static_cast<double>(k - n_pre - 1U) < f.lateral_samples) {
+            c.vy[k] = -f.car_lat_speed_mps;
+            running += -f.car_lat_speed_mps;
+            c.y[k] = running / f.rate_hz + f.car_y0_m;
+        } else {
+            c.vy[k] = 0.0;
+            c.y[k] = running / f.rate_hz + f.car_y0_m;
+        }
+        e.vx[k] = f.ego_speed_mps;
+        e.vy[k] = 0.0;
+        e.x[k] = off_ex[k] + 0.0;
+        e.y[k] = 0.0;
+        w.ego_ay[k] = 0.0;
+    }
+    f.car_lat_running = running;
+}
+
+void resize_track(Track& t, std::size_t n) {
+    t.x.resize(n);
+    t.y.resize(n);
+    t.vx.resize(n);
+    t.vy.resize(n);
+}
+
+}  // namespace
+
 void build_cut_in_world(const CaseSpec& spec, const SimConfig& config, World& w) {
     const double rate = static_cast<double>(config.rate_hz);
     const double u_e = spec.ego_kmh / 3.6;
@@ -55,57 +106,50 @@ void build_cut_in_world(const CaseSpec& spec, const SimConfig& config, World& w)
     w.n_preroll = n_pre;
     w.n_others = 1;
 
-    // The cut-in's open-loop trajectory, pre-roll first. Positions are p0 + offsets whose
-    // running sums are shared by every case with the same speed and pre-roll (PositionMemo).
+    // The cut-in's open-loop trajectory, pre-roll first, and the ego's. Positions are p0 + offsets
+    // whose running sums are shared by every case with the same speed and pre-roll (PositionMemo).
+    // Only the last sample is written now; the others are written as the loop reaches them
+    // (World::ensure), with the same values.
     Track& c = w.others[0];
     c.length_m = kVehicleLength_m;
     c.width_m = kVehicleWidth_m;
-    c.vx.assign(n, u_c);
-    c.vy.resize(n);
-    c.x.resize(n);
-    c.y.resize(n);
-    const double p0_x = spec.long_dist_m + kVehicleLength_m;
-    const std::vector<double>& off_cx = w.memo.constant_speed(u_c, n_pre, n, rate);
-    for (std::size_t k = 0; k < n; ++k) {
-        c.x[k] = off_cx[k] + p0_x;
-    }
-    const double p0_y = 1.6 + 1.9;
-    const std::vector<double>& off_cy = w.memo.lateral_preroll(n_pre, ramp_step, rate);
-    for (std::size_t k = 0; k < n_pre; ++k) {
-        c.vy[k] = static_cast<double>(k) * (-ramp_step);
-        c.y[k] = p0_y + off_cy[k];
-    }
-    c.vy[n_pre] = -lat_w;
-    c.y[n_pre] = p0_y;
-    // Main part: the running sum of -w over the first m samples, then constant (adding 0 to
-    // the running sum leaves it, so the position stays that of the last moving sample).
-    double running = 0.0;
-    std::size_t j = 0;
-    for (; j < n_main && static_cast<double>(j) < m_lat; ++j) {
-        const std::size_t k = n_pre + 1 + j;
-        c.vy[k] = -lat_w;
-        running += -lat_w;
-        c.y[k] = running / rate + p0_y;
-    }
-    const double y_rest = running / rate + p0_y;
-    for (; j < n_main; ++j) {
-        const std::size_t k = n_pre + 1 + j;
-        c.vy[k] = 0.0;
-        c.y[k] = y_rest;
-    }
-
-    // The ego: the same pre-roll at constant u_e, ending at x = 0 at index n_pre.
     Track& e = w.ego;
     e.length_m = kVehicleLength_m;
     e.width_m = kVehicleWidth_m;
-    e.vx.assign(n, u_e);
-    e.vy.assign(n, 0.0);
-    e.x.resize(n);
-    const std::vector<double>& off_ex = w.memo.constant_speed(u_e, n_pre, n, rate);
-    for (std::size_t k = 0; k < n; ++k) {
-        e.x[k] = off_ex[k] + 0.0;
+    resize_track(c, n);
+    resize_track(e, n);
+    w.ego_ay.resize(n);
+    DeferredFill& f = w.deferred;
+    f.fill = &fill_cut_in_samples;
+    f.ego_speed_mps = u_e;
+    f.car_speed_mps = u_c;
+    f.car_lat_speed_mps = lat_w;
+    f.car_x0_m = spec.long_dist_m + kVehicleLength_m;
+    f.car_y0_m = 1.6 + 1.9;
+    f.ramp_step_mps = ramp_step;
+    f.lateral_samples = m_lat;
+    f.rate_hz = rate;
+    f.car_lat_running = 0.0;
+    f.car_x_offsets = &w.memo.constant_speed(u_c, n_pre, n, rate);
+    f.car_y_preroll_offsets = &w.memo.lateral_preroll(n_pre, ramp_step, rate);
+    f.ego_x_offsets = &w.memo.constant_speed(u_e, n_pre, n, rate);
+    w.filled = 0U;
+    // The last sample now (the loop reads the ego's speed there at index 0, Python's v[-1], and the
+    // braking tail the car's final lateral position): the car's running sum over its whole lateral move.
+    const std::size_t last = n - 1U;
+    double running = 0.0;
+    for (std::size_t j = 0; j < n_main && static_cast<double>(j) < m_lat; ++j) {
+        running += -lat_w;
     }
-    e.y.assign(n, 0.0);
+    c.vx[last] = u_c;
+    c.x[last] = (*f.car_x_offsets)[last] + f.car_x0_m;
+    c.vy[last] = (static_cast<double>(n_main - 1U) < m_lat) ? -lat_w : 0.0;
+    c.y[last] = running / rate + f.car_y0_m;  // n_main >= 35 samples: the last one is a main-part sample
+    e.vx[last] = u_e;
+    e.vy[last] = 0.0;
+    e.x[last] = (*f.ego_x_offsets)[last] + 0.0;
+    e.y[last] = 0.0;
+    w.ego_ay[last] = 0.0;
 }
 
 namespace {

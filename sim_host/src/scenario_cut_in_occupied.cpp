@@ -72,6 +72,7 @@ public:
 
     void build(const CaseSpec& spec, const SimConfig& config, World& w, CaseResult& /*result*/) const override {
         build_cut_in_world(spec, config, w);
+        w.ensure(w.n_samples);  // the occupants' tracks are written in full: so are the cut-in's
         const auto n_occupants = static_cast<std::size_t>(spec.occupied_lanes);
         const double rate = static_cast<double>(config.rate_hz);
         const double speed = (spec.ego_kmh + spec.occupant_dv_kmh) / 3.6;

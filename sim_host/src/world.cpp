@@ -1,6 +1,7 @@
 // fsmh-sim — tracks and the reference's profile helpers (see world.hpp).
 #include "fsmh_sim/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -45,6 +46,18 @@ const std::vector<double>& PositionMemo::lateral_preroll(std::size_t n_pre, doub
         it = lateral_.emplace(key, std::move(offsets)).first;
     }
     return it->second;
+}
+
+void World::fill_to(std::size_t end) {
+    // The last sample is written by the build; the loop may overwrite it (the ego's at index n - 1),
+    // so a deferred fill stops before it.
+    const std::size_t last = (n_samples > 0U) ? n_samples - 1U : 0U;
+    // Chunks of 32 samples: one call per few control calls, not per call.
+    const std::size_t target = std::min(std::max(end, filled + 32U), last);
+    if (deferred.fill != nullptr && target > filled) {
+        deferred.fill(*this, filled, target);
+    }
+    filled = std::max(filled, std::max(end, target));
 }
 
 void Track::resize(std::size_t n) {

@@ -171,6 +171,8 @@ public:
     TailBound braking_tail_bound() const;
     /// In the braking tail, no future TTC sample lies below min_ttc (see braking_tail_bound()).
     bool tail_ttc_holds(const TailBound& tail, double min_ttc) const;
+    /// The case's world. A cut-in writes its tracks as the loop reaches them (World::ensure): samples
+    /// from world().filled on (but the last) are not written yet.
     const World& world() const { return w_; }
 
 private:

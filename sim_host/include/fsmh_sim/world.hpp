@@ -42,6 +42,29 @@ private:
     std::map<Key, std::vector<double>> lateral_;
 };
 
+struct World;
+
+/// A scenario whose tracks are written on demand (the cut-in: most cases end, or are settled, long
+/// before the horizon, and writing every sample of every track was a fifth of a case's work):
+/// `fill(w, from, to)` writes samples [from, to) of every track and of ego_ay, exactly the values
+/// a full build would have written, in order (`from` is where the last call stopped: running sums
+/// resume). The inputs it needs and the running sums live here.
+struct DeferredFill {
+    void (*fill)(World& w, std::size_t from, std::size_t to) = nullptr;  ///< nullptr: built in full
+    double ego_speed_mps = 0.0;
+    double car_speed_mps = 0.0;
+    double car_lat_speed_mps = 0.0;
+    double car_x0_m = 0.0;
+    double car_y0_m = 0.0;
+    double ramp_step_mps = 0.0;
+    double rate_hz = 0.0;
+    double lateral_samples = 0.0;  ///< m_lat: the car moves laterally for this many main samples
+    double car_lat_running = 0.0;  ///< the running sum of the car's main-part lateral speed so far
+    const std::vector<double>* car_x_offsets = nullptr;
+    const std::vector<double>* car_y_preroll_offsets = nullptr;
+    const std::vector<double>* ego_x_offsets = nullptr;
+};
+
 struct World {
     std::size_t n_samples = 0U;  ///< length of every track
     std::size_t n_loop = 0U;     ///< loop indices 0 .. n_loop - 1 (the last sample is never a loop index)
@@ -53,6 +76,18 @@ struct World {
     std::array<bool, kMaxOtherVehicles> frozen{};  ///< cut-out: the vehicle crashed and stands still
     bool recorded_first_call = false;             ///< cut-out: the reference's PFS/CFS of the first call are kept
     PositionMemo memo;                            ///< kept across cases
+    /// Samples [0, filled) of every track and of ego_ay hold their values, and so does the last
+    /// sample (n_samples - 1); the others are written by ensure() before anything reads them.
+    std::size_t filled = 0U;
+    DeferredFill deferred;
+
+    /// Make samples [0, end) valid (end is clamped to the last sample, which is always valid).
+    void ensure(std::size_t end) {
+        if (end > filled) {
+            fill_to(end);
+        }
+    }
+    void fill_to(std::size_t end);
 };
 
 /// Python's float floor division (a // b) for b > 0 (the reference's profile lengths).
