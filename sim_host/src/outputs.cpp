@@ -4,12 +4,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 namespace fsmh_sim {
 
@@ -150,7 +152,7 @@ std::string csv_bool(bool v) { return v ? "True" : "False"; }
 
 /// The outcome columns every scenario shares, from crash to cfs_lc_steered (README "fsmh-sim").
 // The cells are appended in place with append_double (no temporary string per cell): a sweep
-// writes several hundred thousand rows and their formatting runs after the parallel part, on one thread.
+// writes several hundred thousand rows (formatted in blocks on the sweep's threads, cases_csv_pieces()).
 void append_int(std::string& out, long long v) {
     char buf[24];
     const auto res = std::to_chars(buf, buf + sizeof(buf), v);  // as std::to_string
@@ -203,12 +205,32 @@ bool is_lateral(fsmh::Model m) { return (m == fsmh::Model::fsm_lc) || (m == fsmh
 
 }  // namespace
 
-std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
+namespace {
+
+/// Runs work(k) for k in [0, n) on up to `threads` threads (the calling one included); each k runs once.
+template <typename Work>
+void run_parallel(std::size_t n, std::int32_t threads, const Work& work) {
+    const std::size_t n_threads = std::min<std::size_t>(n, static_cast<std::size_t>(std::max<std::int32_t>(threads, 1)));
+    std::atomic<std::size_t> next{0};
+    auto worker = [&]() {
+        for (std::size_t k = next.fetch_add(1); k < n; k = next.fetch_add(1)) {
+            work(k);
+        }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < n_threads; ++t) {
+        pool.emplace_back(worker);
+    }
+    worker();
+    for (std::thread& t : pool) {
+        t.join();
+    }
+}
+
+/// The header line of cases.csv.
+std::string cases_csv_header(const SweepRequest& request, const ScenarioRules& rules) {
     const ScenarioKind scenario = request.base.scenario;
-    const ScenarioRules& rules = scenario_rules(scenario);
-    std::string out;
-    out.reserve(request.cases.size() * request.models.size() * 160U);
-    out += "model";
+    std::string out = "model";
     for (const CaseColumn& c : rules.columns()) {
         out += ',';
         out += c.name;
@@ -226,43 +248,95 @@ std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
         // the cut-in's columns are the original ones: its only other vehicle is the cut-in
     }
     out += ",case_id\n";
-    // Each case's own columns are formatted once, for all models (offsets into one buffer).
-    std::string case_cells;
-    std::vector<std::size_t> case_end(request.cases.size());
-    for (std::size_t c = 0; c < request.cases.size(); ++c) {
-        for (const CaseColumn& col : rules.columns()) {
-            case_cells += ',';
-            append_double(case_cells, request.cases[c].*(col.field));
+    return out;
+}
+
+/// A block of consecutive cases: their own columns, formatted once for all models.
+struct CaseBlock {
+    std::size_t first = 0U;
+    std::size_t end = 0U;
+    std::string cells;               ///< ",ego_kmh,..." of every case of the block, one after the other
+    std::vector<std::size_t> cell_end;  ///< where case first + j's cells end in `cells`
+};
+
+/// One row of cases.csv: model m, case c (whose own columns are `cells`).
+void append_case_row(std::string& out, const SweepRequest& request, const SweepResult& result,
+                     const ScenarioRules& rules, std::size_t m, std::size_t c, const char* cells,
+                     std::size_t cells_size) {
+    const ScenarioKind scenario = request.base.scenario;
+    const CaseResult& r = result.results[m][c];
+    out += fsmh::model_name(request.models[m]);
+    out.append(cells, cells_size);
+    outcome_cells(out, r, is_lateral(request.models[m]));
+    if (scenario != ScenarioKind::cut_in) {
+        const std::string crash_with = (r.crash_with >= 0) ? rules.vehicle_name(r.crash_with) : "";
+        if (scenario == ScenarioKind::cut_out) {
+            out += ',' + crash_with + ',' + csv_bool(r.other_crash) + ',' + std::to_string(r.other_crash_step) + ',' +
+                   format_double(r.initial_distance_m) + ',' + std::to_string(r.first_control_step) + ',' +
+                   std::to_string(r.end_step) + ',' + format_double(r.jrc_pfs) + ',' + format_double(r.jrc_cfs);
+        } else if (scenario == ScenarioKind::car_following) {
+            out += ',' + crash_with + ',' + format_double(r.initial_distance_m) + ',' +
+                   format_double(r.speed_difference) + ',' + std::to_string(r.end_step);
+        } else {
+            out += ',' + crash_with;  // cut-in-occupied
         }
-        case_end[c] = case_cells.size();
     }
-    for (std::size_t m = 0; m < request.models.size(); ++m) {
-        const bool lateral = is_lateral(request.models[m]);
-        const char* model = fsmh::model_name(request.models[m]);
-        for (std::size_t c = 0; c < request.cases.size(); ++c) {
-            const CaseResult& r = result.results[m][c];
-            out += model;
-            const std::size_t begin = (c == 0U) ? 0U : case_end[c - 1U];
-            out.append(case_cells, begin, case_end[c] - begin);
-            outcome_cells(out, r, lateral);
-            const std::string crash_with =
-                ((scenario != ScenarioKind::cut_in) && (r.crash_with >= 0)) ? rules.vehicle_name(r.crash_with) : "";
-            if (scenario == ScenarioKind::cut_out) {
-                out += ',' + crash_with + ',' + csv_bool(r.other_crash) + ',' + std::to_string(r.other_crash_step) +
-                       ',' + format_double(r.initial_distance_m) + ',' + std::to_string(r.first_control_step) + ',' +
-                       std::to_string(r.end_step) + ',' + format_double(r.jrc_pfs) + ',' + format_double(r.jrc_cfs);
-            } else if (scenario == ScenarioKind::car_following) {
-                out += ',' + crash_with + ',' + format_double(r.initial_distance_m) + ',' +
-                       format_double(r.speed_difference) + ',' + std::to_string(r.end_step);
-            } else if (scenario == ScenarioKind::cut_in_occupied) {
-                out += ',' + crash_with;
-            } else {
-                // cut-in: no extra columns
+    out += ',';
+    append_int(out, static_cast<long long>(c));
+    out += '\n';
+}
+
+}  // namespace
+
+std::vector<std::string> cases_csv_pieces(const SweepRequest& request, const SweepResult& result,
+                                          std::int32_t threads) {
+    const ScenarioRules& rules = scenario_rules(request.base.scenario);
+    const std::size_t n_cases = request.cases.size();
+    const std::size_t n_models = request.models.size();
+    // Blocks of 4096 cases: rows are formatted block by block on the threads, and each block's
+    // text is a piece of the file (no second copy of the whole file to join them).
+    constexpr std::size_t kBlockCases = 4096U;
+    const std::size_t n_blocks = (n_cases + kBlockCases - 1U) / kBlockCases;
+    std::vector<CaseBlock> blocks(n_blocks);
+    run_parallel(n_blocks, threads, [&](std::size_t b) {
+        CaseBlock& block = blocks[b];
+        block.first = b * kBlockCases;
+        block.end = std::min(n_cases, block.first + kBlockCases);
+        block.cell_end.resize(block.end - block.first);
+        for (std::size_t c = block.first; c < block.end; ++c) {
+            for (const CaseColumn& col : rules.columns()) {
+                block.cells += ',';
+                append_double(block.cells, request.cases[c].*(col.field));
             }
-            out += ',';
-            append_int(out, static_cast<long long>(c));
-            out += '\n';
+            block.cell_end[c - block.first] = block.cells.size();
         }
+    });
+    std::vector<std::string> pieces(1U + n_models * n_blocks);
+    pieces[0] = cases_csv_header(request, rules);
+    run_parallel(n_models * n_blocks, threads, [&](std::size_t k) {
+        const std::size_t m = k / n_blocks;
+        const CaseBlock& block = blocks[k % n_blocks];
+        std::string& out = pieces[1U + k];
+        out.reserve((block.end - block.first) * 160U);
+        for (std::size_t c = block.first; c < block.end; ++c) {
+            const std::size_t j = c - block.first;
+            const std::size_t begin = (j == 0U) ? 0U : block.cell_end[j - 1U];
+            append_case_row(out, request, result, rules, m, c, block.cells.data() + begin, block.cell_end[j] - begin);
+        }
+    });
+    return pieces;
+}
+
+std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
+    const std::vector<std::string> pieces = cases_csv_pieces(request, result, 1);
+    std::size_t size = 0U;
+    for (const std::string& piece : pieces) {
+        size += piece.size();
+    }
+    std::string out;
+    out.reserve(size);
+    for (const std::string& piece : pieces) {
+        out += piece;
     }
     return out;
 }
@@ -542,6 +616,10 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
 }
 
 bool write_file_atomic(const std::string& path, const std::string& text, std::string& error) {
+    return write_file_atomic(path, std::vector<std::string>{text}, error);
+}
+
+bool write_file_atomic(const std::string& path, const std::vector<std::string>& pieces, std::string& error) {
     const std::string tmp = path + ".tmp." + std::to_string(static_cast<long>(::getpid()));
     {
         std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
@@ -549,7 +627,9 @@ bool write_file_atomic(const std::string& path, const std::string& text, std::st
             error = "cannot write '" + tmp + "'";
             return false;
         }
-        f.write(text.data(), static_cast<std::streamsize>(text.size()));
+        for (const std::string& text : pieces) {
+            f.write(text.data(), static_cast<std::streamsize>(text.size()));
+        }
         f.flush();
         if (!f) {
             error = "write to '" + tmp + "' failed";

@@ -169,7 +169,8 @@ bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, s
 bool StudyWriter::finish(std::string& error) {
     if (study_.kind == StudyKind::sweep) {
         report_ = report_text(sweep_request_, sweep_result_, study_.meta);
-        return write_file_atomic(out_dir_ + "/cases.csv", cases_csv(sweep_request_, sweep_result_), error) &&
+        return write_file_atomic(out_dir_ + "/cases.csv",
+                                 cases_csv_pieces(sweep_request_, sweep_result_, sweep_request_.threads), error) &&
                write_file_atomic(out_dir_ + "/summary.json", summary_json(sweep_request_, sweep_result_, study_.meta),
                                  error) &&
                write_file_atomic(out_dir_ + "/report.txt", report_, error);

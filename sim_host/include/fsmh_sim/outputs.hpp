@@ -54,6 +54,11 @@ std::string study_report_lines(const SweepRequest& request);
 /// model, the scenario's case columns, the outcome columns, the scenario's
 /// extra columns (cut-out, car-following), case_id.
 std::string cases_csv(const SweepRequest& request, const SweepResult& result);
+/// cases.csv in pieces whose concatenation is cases_csv(): the header, then blocks of rows, formatted
+/// on up to `threads` threads (a paper sweep writes 226,800 rows; one thread formatting them after
+/// the parallel sweep was what kept two threads from being twice as fast as one).
+std::vector<std::string> cases_csv_pieces(const SweepRequest& request, const SweepResult& result,
+                                          std::int32_t threads);
 /// summary.json text: counts per model and speed, and for the cut-in the paper's figures.
 std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta);
 /// The printed report: crash table by speed (for the cut-in with the paper's
@@ -71,6 +76,8 @@ std::string occupancy_label(const CaseSpec& spec);
 /// Write `text` to `path` through a temporary file in the same directory and
 /// rename(2), so an interrupted run leaves no half-written file.
 bool write_file_atomic(const std::string& path, const std::string& text, std::string& error);
+/// The same for a text in pieces, written one after the other.
+bool write_file_atomic(const std::string& path, const std::vector<std::string>& pieces, std::string& error);
 
 /// Summary statistics used by the report (linear-interpolated quantiles, numpy's default).
 double quantile(std::vector<double> values, double q);
