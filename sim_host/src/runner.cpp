@@ -8,6 +8,7 @@
 #include "fsmh_sim/geometry.hpp"
 #include "fsmh_sim/overrides.hpp"
 #include "fsmh_sim/scenario.hpp"
+#include "scenario_cut_in_world.hpp"
 
 namespace fsmh_sim {
 
@@ -137,6 +138,8 @@ CaseRunner::CaseRunner(const CaseSpec& spec, const SimConfig& config, std::vecto
 
 void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vector<TraceRow>* trace) {
     rules_ = &scenario_rules(config.scenario);
+    plain_cut_in_ = (config.scenario == ScenarioKind::cut_in);
+    traffic_ = rules_->traffic();
     config_ = config;
     trace_ = trace;
     rate_ = static_cast<double>(config.rate_hz);
@@ -211,7 +214,7 @@ void CaseRunner::run_to_next_call() {
     static const fsmh::Command kNoCall{};
     while (i_ < w_.n_loop) {
         w_.ensure(i_ + 2U);  // the call at i reads samples i and i + 1 (the profile's next speed)
-        target_ = rules_->before_tick(i_, w_, r_);
+        target_ = plain_cut_in_ ? 0 : rules_->before_tick(i_, w_, r_);  // the cut-in: a call at every index
         if (target_ >= 0) {
             make_perception(static_cast<std::size_t>(target_));
             return;
@@ -241,7 +244,7 @@ void CaseRunner::make_perception(std::size_t target) {
     in.ego_lat_pos_m = static_cast<fsmh::real_t>(e.y[i]);
     in.ego_lat_speed_mps = static_cast<fsmh::real_t>(e.vy[i]);
     // Slot 0: the vehicle reacted to; with traffic, every other vehicle after it in vehicle order.
-    const std::size_t n_objects = rules_->traffic() ? w_.n_others : 1U;
+    const std::size_t n_objects = traffic_ ? w_.n_others : 1U;
     for (std::size_t slot = 0; slot < n_objects; ++slot) {
         const std::size_t k = (slot == 0U) ? target : ((slot <= target) ? slot - 1U : slot);
         const Track& o = w_.others[k];
@@ -375,8 +378,8 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     // with any vehicle, the first in vehicle order; the trace's overlap is the reacted-to one's).
     const bool overlap = footprints_overlap(e.x[i] - o.x[i], e.y[i] - o.y[i], e.length_m, e.width_m, o.length_m,
                                             o.width_m);
-    std::int32_t hit = (overlap && !rules_->traffic()) ? target_ : -1;
-    if (rules_->traffic() && !r.crash) {
+    std::int32_t hit = (overlap && !traffic_) ? target_ : -1;
+    if (traffic_ && !r.crash) {
         for (std::size_t k = 0; k < w_.n_others && hit < 0; ++k) {
             const Track& other = w_.others[k];
             if (footprints_overlap(e.x[i] - other.x[i], e.y[i] - other.y[i], e.length_m, e.width_m, other.length_m,
@@ -406,7 +409,8 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     last_decel_mps2_ = (cmd.phase == fsmh::Phase::braking) ? -static_cast<double>(cmd.ax_mps2) : 0.0;
     ++calls_;
     r.end_step = idx;
-    if (!rules_->after_tick(i, target_, w_, cmd, r)) {
+    const bool go_on = plain_cut_in_ ? cut_in_after_tick(i, target_, cmd, r) : rules_->after_tick(i, target_, w_, cmd, r);
+    if (!go_on) {
         done_ = true;
         return;
     }
