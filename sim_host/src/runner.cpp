@@ -244,14 +244,10 @@ void CaseRunner::make_perception(std::size_t target) {
     in.ego_lat_pos_m = static_cast<fsmh::real_t>(e.y[i]);
     in.ego_lat_speed_mps = static_cast<fsmh::real_t>(e.vy[i]);
     // Slot 0: the vehicle reacted to; with traffic, every other vehicle after it in vehicle order.
-    const std::size_t n_objects = traffic_ ? w_.n_others : 1U;
-    for (std::size_t slot = 0; slot < n_objects; ++slot) {
-        const std::size_t k = (slot == 0U) ? target : ((slot <= target) ? slot - 1U : slot);
-        const Track& o = w_.others[k];
-        fsmh::Object& obj = in.objects[slot];
-        // Sensor model: a vehicle beyond the sensor's range is not reported. The default range
-        // (500 m) exceeds every distance at which a metric can be non-zero in these scenarios,
-        // so `ideal` still matches the reference.
+    // Sensor model: a vehicle beyond the sensor's range is not reported. The default range
+    // (500 m) exceeds every distance at which a metric can be non-zero in these scenarios,
+    // so `ideal` still matches the reference.
+    const auto perceive = [&](const Track& o, fsmh::Object& obj) {
         obj.valid = (std::fabs(o.x[i] - e.x[i]) <= config_.sensor_range_m) ? 1U : 0U;
         obj.rel_x_m = static_cast<fsmh::real_t>(o.x[i] - e.x[i]);
         obj.rel_y_m = static_cast<fsmh::real_t>(o.y[i] - e.y[i]);
@@ -259,6 +255,13 @@ void CaseRunner::make_perception(std::size_t target) {
         obj.lat_speed_mps = static_cast<fsmh::real_t>(o.vy[i]);
         obj.length_m = static_cast<fsmh::real_t>(o.length_m);
         obj.width_m = static_cast<fsmh::real_t>(o.width_m);
+    };
+    if (!traffic_) {
+        perceive(w_.others[target], in.objects[0]);  // the vehicle reacted to, alone
+    } else {
+        for (std::size_t slot = 0; slot < w_.n_others; ++slot) {
+            perceive(w_.others[(slot == 0U) ? target : ((slot <= target) ? slot - 1U : slot)], in.objects[slot]);
+        }
     }
     in.left_lane_free = 1U;  // the lanes' occupancy comes from the object list (docs/models.md "Escape feasibility")
     in.right_lane_free = 1U;
