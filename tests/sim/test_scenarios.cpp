@@ -2,7 +2,9 @@
 // independence of sweeps, grids.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "fsmh_sim/scenario.hpp"
@@ -143,4 +145,65 @@ TEST_CASE("100 Hz runs the same scenario with its own tick counts", "[scenario][
     CHECK(perceiving == 75);
     CHECK(lane_check == 50);
     CHECK_FALSE(r.crash);
+}
+
+TEST_CASE("cut-in world: tracks written on demand, in any chunks, hold the profile's values", "[scenario][world]") {
+    // docs/reference-simulation.md "The cut-in's trajectory", by hand: 100 vs 60 km/h, 30 m, 1 m/s at
+    // 10 Hz: pre-roll ceil(1.0 / 0.15) = 7 samples; the car moves laterally for 35.0 // 1.0 + 1 = 36
+    // main samples of -1 m/s (0.1 m each), from y = 3.5 to 3.5 - 3.6 = -0.1, and stays there.
+    const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; };
+    fsmh_sim::SimConfig config;
+    config.scenario = fsmh_sim::ScenarioKind::cut_in;
+    const fsmh_sim::CaseSpec spec{100.0, 60.0, 30.0, 1.0};
+    const fsmh_sim::ScenarioRules& rules = fsmh_sim::scenario_rules(fsmh_sim::ScenarioKind::cut_in);
+    fsmh_sim::CaseResult unused;
+    fsmh_sim::World at_once;
+    rules.build(spec, config, at_once, unused);
+    const std::size_t n = at_once.n_samples;
+    REQUIRE(at_once.n_preroll == 7U);
+    REQUIRE(n == 7U + 1U + 350U);
+    // The last sample is written by the build, before any other.
+    const double last_y_before = at_once.others[0].y[n - 1U];
+    const double last_ego_vx_before = at_once.ego.vx[n - 1U];
+    at_once.ensure(n);
+    fsmh_sim::World in_chunks;
+    rules.build(spec, config, in_chunks, unused);
+    for (std::size_t end : {std::size_t{1}, std::size_t{5}, std::size_t{9}, std::size_t{40}, std::size_t{41},
+                            std::size_t{200}, n}) {
+        in_chunks.ensure(end);
+        CHECK(in_chunks.filled >= std::min(end, n - 1U));
+    }
+    const std::size_t n_pre = 7U;
+    const double u_e = 100.0 / 3.6;
+    const double u_c = 60.0 / 3.6;
+    for (std::size_t k = 0; k < n; ++k) {
+        INFO("sample " << k);
+        const fsmh_sim::Track& c = at_once.others[0];
+        const fsmh_sim::Track& e = at_once.ego;
+        // Bit for bit the same whatever the chunks (the running sum resumes where it stopped).
+        CHECK(same(c.y[k], in_chunks.others[0].y[k]));
+        CHECK(same(c.x[k], in_chunks.others[0].x[k]));
+        CHECK(same(c.vy[k], in_chunks.others[0].vy[k]));
+        CHECK(same(e.x[k], in_chunks.ego.x[k]));
+        // The profile by hand.
+        const double t_s = (static_cast<double>(k) - static_cast<double>(n_pre)) / 10.0;
+        CHECK(c.x[k] == Approx(34.3 + u_c * t_s).margin(1e-9));
+        CHECK(e.x[k] == Approx(u_e * t_s).margin(1e-9));
+        CHECK(same(c.vx[k], u_c));
+        CHECK(same(e.vx[k], u_e));
+        CHECK(same(e.vy[k], 0.0));
+        CHECK(same(e.y[k], 0.0));
+        CHECK(same(at_once.ego_ay[k], 0.0));
+        if (k < n_pre) {
+            CHECK(c.vy[k] == Approx(-0.15 * static_cast<double>(k)).margin(1e-12));
+        } else if (k <= n_pre + 36U) {
+            CHECK(same(c.vy[k], -1.0));
+            CHECK(c.y[k] == Approx(3.5 - 0.1 * static_cast<double>(k - n_pre)).margin(1e-9));
+        } else {
+            CHECK(same(c.vy[k], 0.0));
+            CHECK(c.y[k] == Approx(-0.1).margin(1e-9));
+        }
+    }
+    CHECK(same(last_y_before, at_once.others[0].y[n - 1U]));
+    CHECK(same(last_ego_vx_before, u_e));
 }
