@@ -1,7 +1,9 @@
 // fsmh-sim — the cut-in scenario (docs/reference-simulation.md "Constants",
 // "Initial state", "The cut-in's trajectory", "The closed loop"): the high- and
 // the low-speed grids run the same case body.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "fsmh_sim/scenario.hpp"
 #include "scenario_cut_in_world.hpp"
@@ -46,36 +48,46 @@ namespace {
 /// leaves it); the ego at constant speed on its lane centre. Positions are p0 + memoised offsets
 /// (PositionMemo), added in the reference's order.
 void fill_cut_in_samples(World& w, std::size_t from, std::size_t to) {
+    // One loop per array and piece of the profile (constants, positions, then the car's lateral
+    // motion piece by piece), so that the compiler can vectorise them.
     DeferredFill& f = w.deferred;
     Track& c = w.others[0];
     Track& e = w.ego;
-    const std::size_t n_pre = w.n_preroll;
-    const std::vector<double>& off_cx = *f.car_x_offsets;
-    const std::vector<double>& off_cy_pre = *f.car_y_preroll_offsets;
-    const std::vector<double>& off_ex = *f.ego_x_offsets;
-    double running = f.car_lat_running;
+    const auto first = static_cast<std::ptrdiff_t>(from);
+    const auto last = static_cast<std::ptrdiff_t>(to);
+    std::fill(c.vx.begin() + first, c.vx.begin() + last, f.car_speed_mps);
+    std::fill(e.vx.begin() + first, e.vx.begin() + last, f.ego_speed_mps);
+    std::fill(e.vy.begin() + first, e.vy.begin() + last, 0.0);
+    std::fill(e.y.begin() + first, e.y.begin() + last, 0.0);
+    std::fill(w.ego_ay.begin() + first, w.ego_ay.begin() + last, 0.0);
+    const double* off_cx = f.car_x_offsets->data();
+    const double* off_ex = f.ego_x_offsets->data();
     for (std::size_t k = from; k < to; ++k) {
-        c.vx[k] = f.car_speed_mps;
         c.x[k] = off_cx[k] + f.car_x0_m;
-        if (k < n_pre) {
-            c.vy[k] = static_cast<double>(k) * (-f.ramp_step_mps);
-            c.y[k] = f.car_y0_m + off_cy_pre[k];
-        } else if (k == n_pre) {
-            c.vy[k] = -f.car_lat_speed_mps;
-            c.y[k] = f.car_y0_m;
-        } else if (static_cast<double>(k - n_pre - 1U) < f.lateral_samples) {
-            c.vy[k] = -f.car_lat_speed_mps;
-            running += -f.car_lat_speed_mps;
-            c.y[k] = running / f.rate_hz + f.car_y0_m;
-        } else {
-            c.vy[k] = 0.0;
-            c.y[k] = running / f.rate_hz + f.car_y0_m;
-        }
-        e.vx[k] = f.ego_speed_mps;
-        e.vy[k] = 0.0;
         e.x[k] = off_ex[k] + 0.0;
-        e.y[k] = 0.0;
-        w.ego_ay[k] = 0.0;
+    }
+    const std::size_t n_pre = w.n_preroll;
+    const std::vector<double>& off_cy_pre = *f.car_y_preroll_offsets;
+    std::size_t k = from;
+    for (; k < to && k < n_pre; ++k) {
+        c.vy[k] = static_cast<double>(k) * (-f.ramp_step_mps);
+        c.y[k] = f.car_y0_m + off_cy_pre[k];
+    }
+    if (k < to && k == n_pre) {
+        c.vy[k] = -f.car_lat_speed_mps;
+        c.y[k] = f.car_y0_m;
+        ++k;
+    }
+    double running = f.car_lat_running;
+    for (; k < to && static_cast<double>(k - n_pre - 1U) < f.lateral_samples; ++k) {
+        c.vy[k] = -f.car_lat_speed_mps;
+        running += -f.car_lat_speed_mps;
+        c.y[k] = running / f.rate_hz + f.car_y0_m;
+    }
+    const double y_rest = running / f.rate_hz + f.car_y0_m;
+    for (; k < to; ++k) {
+        c.vy[k] = 0.0;
+        c.y[k] = y_rest;
     }
     f.car_lat_running = running;
 }
