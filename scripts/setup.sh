@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  g++ make cmake binutils   # build (nm and readelf from binutils are used by tests)
+  g++ make cmake ninja-build binutils   # build (the presets use Ninja; nm and readelf from binutils are used by tests)
   catch2                    # unit tests (Catch2 v2.13)
   python3                   # CSV/JSON checks in the end-to-end tests (/usr/bin/python3)
   python3-canmatrix         # independent DBC decoding in tests/can (Debian canmatrix 0.9.5)

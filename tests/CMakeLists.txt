@@ -1,9 +1,27 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
+# The tests on a real vcan0 (label vcan: tests/port's SocketCAN test, tests/bus's over-bus runs), one
+# User-Mode Linux at a time. Only the release preset runs them (CMakePresets.json: float32 and debug
+# set this OFF, and their test presets exclude the label as well); OFF registers none of them and
+# builds none of their programs (test_port_vcan; in the sanitizer build also fsmh_replay_ubsan).
+option(FSMH_VCAN_TESTS "Register the vcan tests and build their programs" ON)
+
 add_subdirectory(lib)
 foreach(part alloc archive bench sim studies port can bus timing report gate budget fuzz freestanding docs capi python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()
+endforeach()
+
+# Build time (issue 15): test_sim's and test_studies' test files compile as one translation unit per
+# executable (a unity build), so Catch2's header, the standard headers and sim_host's headers are
+# parsed and their templates instantiated once, not once per file (test_sim: 23 s of compilation at
+# -O3 before, 12 s after). Only test code: lib/, can_dbc/, port/ and sim_host/ keep one object per
+# source (the archive symbol checks, the gate and the freestanding link read them file by file). Not
+# for the other test executables: test_lib's and test_port's files each define helpers of the same
+# names in an anonymous namespace (D(), near(), make_frame()), and test_can and test_bus compiled
+# slower as one unit at -O3 than file by file on two cores.
+foreach(target test_sim test_studies)
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 endforeach()

@@ -6,9 +6,10 @@
 add_executable(bench_step bench_step.cpp)
 target_include_directories(bench_step PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(bench_step PRIVATE fsmh::lib Catch2::Catch2 fsmh_warnings)
-# No ctest test runs it: the release and float32 builds keep it compiling in both scalars (warnings
-# are errors, and FSMH_BENCH_PRESET=float32 scripts/bench.sh times the float build); the debug
-# (ASan + UBSan) build leaves it out, no one times a sanitized step (bench.sh builds it on demand).
-if(FSMH_SANITIZE)
+# No ctest test runs it: the release build keeps it compiling (warnings are errors); the float32 and
+# debug builds leave it out (build time, issue 15: its one translation unit compiles Catch2's runner,
+# ~20 s at -O3), and scripts/bench.sh builds it on demand in the preset it times
+# (FSMH_BENCH_PRESET=float32 scripts/bench.sh times the float build; no one times a sanitized step).
+if(FSMH_SANITIZE OR FSMH_SCALAR_FLOAT)
   set_target_properties(bench_step PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()

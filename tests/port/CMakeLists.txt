@@ -33,6 +33,10 @@ foreach(fn IN LISTS FSMH_PORT_ALLOC_WRAPPED)
 endforeach()
 catch_discover_tests(test_port TEST_PREFIX "port: " PROPERTIES LABELS "port")
 
+if(NOT FSMH_VCAN_TESTS)
+  message(STATUS "tests/port: FSMH_VCAN_TESTS is OFF, the SocketCAN test on vcan0 is not registered (the release preset runs it)")
+  return()
+endif()
 set(FSMH_PORT_VCAN_SOURCES
   test_socketcan_vcan.cpp
   test_canutils_vcan.cpp
@@ -80,4 +84,4 @@ add_test(NAME "port: socketcan on vcan0 (with-vcan)"
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/with-vcan $<TARGET_FILE:test_port_vcan> --durations yes
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties("port: socketcan on vcan0 (with-vcan)" PROPERTIES
-  LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 300)
+  LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK uml)
