@@ -15,22 +15,37 @@ foreach(fn malloc calloc realloc free aligned_alloc posix_memalign)
 endforeach()
 catch_discover_tests(test_ecu_alloc TEST_PREFIX "bus: alloc: " PROPERTIES LABELS "bus")
 
-set(FSMH_WITH_VCAN ${PROJECT_SOURCE_DIR}/scripts/with-vcan)
-foreach(t equivalence replay bad_frames realtime)
-  add_test(NAME "vcan: ${t}"
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
-                   ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/${t} $<TARGET_FILE:fsmh-replay>)
-  # RUN_SERIAL: User-Mode Linux is slow to switch between its processes when the
-  # host is busy, so these run alone (two UML instances side by side at most).
-  set_tests_properties("vcan: ${t}" PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE)
-endforeach()
-
 # The host-only part of the equivalence, in every preset (float32 and debug too):
 # codec and loopback give byte-identical cases.csv over 2,044 paper-grid cases.
 add_test(NAME "bus: codec and loopback equivalence (host)"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_equivalence.sh $<TARGET_FILE:fsmh-sim>
                  ${CMAKE_CURRENT_BINARY_DIR}/host_equivalence)
-set_tests_properties("bus: codec and loopback equivalence (host)" PROPERTIES LABELS "bus")
+# COST: the longest test of the float32 and debug presets (59 s in debug); started first, it no longer
+# decides the end of the run.
+set_tests_properties("bus: codec and loopback equivalence (host)" PROPERTIES LABELS "bus" COST 60)
+
+if(NOT FSMH_VCAN_TESTS)
+  message(STATUS "tests/bus: FSMH_VCAN_TESTS is OFF, the vcan tests are not registered (the release preset runs them)")
+  return()
+endif()
+set(FSMH_WITH_VCAN ${PROJECT_SOURCE_DIR}/scripts/with-vcan)
+foreach(t equivalence replay bad_frames realtime)
+  add_test(NAME "vcan: ${t}"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
+                   ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/${t} $<TARGET_FILE:fsmh-replay>)
+  # RESOURCE_LOCK uml: User-Mode Linux is slow to switch between its processes when the host is
+  # busy, so one UML runs at a time (never two side by side); the other core runs the tests that need
+  # no UML meanwhile (they ran alone, RUN_SERIAL, until issue 15: ~150 s of the release ctest with one
+  # core idle).
+  set_tests_properties("vcan: ${t}" PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RESOURCE_LOCK uml)
+endforeach()
+# COST (ctest starts the costliest tests first; a fresh build has no timings of its own): the UML
+# chain starts at once, so the rest runs beside it on the other core instead of after it. Seconds
+# measured in an idle release ctest.
+set_tests_properties("vcan: equivalence" PROPERTIES COST 70)
+set_tests_properties("vcan: replay" PROPERTIES COST 21)
+set_tests_properties("vcan: bad_frames" PROPERTIES COST 15)
+set_tests_properties("vcan: realtime" PROPERTIES COST 15)
 
 # The bench-client test (issue 14): python-can + canmatrix against the DBC alone,
 # separately started fsmh-ecu processes on vcan0 (label vcan: release preset only).
@@ -38,4 +53,4 @@ add_test(NAME "vcan: bench client (python-can, canmatrix, DBC only)"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_client.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
                  ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/bench_client ${FSMH_DBC})
 set_tests_properties("vcan: bench client (python-can, canmatrix, DBC only)"
-                     PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE)
+                     PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RESOURCE_LOCK uml COST 35)

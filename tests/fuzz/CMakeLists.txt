@@ -9,10 +9,10 @@
 #
 # Time budget (CI has 2 cores): FSMH_FUZZ_SECONDS for each of the step/prepare/
 # wire targets (one ctest test each, so ctest -j2 runs them in pairs), and
-# FSMH_FUZZ_DECODE_SECONDS for each decode target (one test running them two at
-# a time). With the defaults (release 15 s and 4 s: 3 x 15 s + 12 x 4 s of
-# fuzzing, run in pairs, about 50 s; float32 8 s and 2 s, about 25 s), plus
-# 30-80 s to build the targets.
+# FSMH_FUZZ_DECODE_SECONDS for each decode target (one test running them one at
+# a time, beside the other tests). With the defaults (release 15 s and 4 s:
+# 3 x 15 s + 12 x 4 s of fuzzing, about 95 s of one core; float32 8 s and 2 s,
+# about 50 s), plus 10-80 s to build the targets.
 #
 # Not registered in the sanitizer build: the targets carry their own ASan +
 # UBSan build (with clang); the release and float32 presets run them (both
@@ -55,21 +55,25 @@ add_test(NAME "fuzz: build the libFuzzer targets (clang 14, ASan + UBSan)"
   COMMAND ${FSMH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/build_fuzz.py --build ${CMAKE_BINARY_DIR}
           --src ${PROJECT_SOURCE_DIR} --out ${FSMH_FUZZ_BIN} --cxx ${FSMH_CLANGXX} --ar ${CMAKE_AR} --jobs 2)
 set_tests_properties("fuzz: build the libFuzzer targets (clang 14, ASan + UBSan)" PROPERTIES
-  LABELS "fuzz" PROCESSORS 2 TIMEOUT 900 FIXTURES_SETUP fsmh_fuzz_targets)
+  LABELS "fuzz" PROCESSORS 2 TIMEOUT 900 FIXTURES_SETUP fsmh_fuzz_targets COST 300)
 
 function(fsmh_fuzz_test title regex seconds processors)
   add_test(NAME "fuzz: ${title}"
     COMMAND ${FSMH_FUZZ_RUN} --targets "${regex}" --seconds ${seconds} --parallel ${processors} ${ARGN})
   set_tests_properties("fuzz: ${title}" PROPERTIES LABELS "fuzz" PROCESSORS ${processors} TIMEOUT 900
-    FIXTURES_REQUIRED fsmh_fuzz_targets)
+    FIXTURES_REQUIRED fsmh_fuzz_targets COST ${seconds})
 endfunction()
 fsmh_fuzz_test("self-test: a planted crash fails the run" "fuzz_planted" 5 1 --expect-finding)
 fsmh_fuzz_test("step() of every controller with arbitrary perception bytes" "fuzz_step" ${FSMH_FUZZ_SECONDS} 1)
 fsmh_fuzz_test("prepare() with arbitrary parameters, then step()" "fuzz_prepare" ${FSMH_FUZZ_SECONDS} 1)
 if(TARGET fsmh_can)
   fsmh_fuzz_test("step() behind the CAN codec with arbitrary perception bytes" "fuzz_wire" ${FSMH_FUZZ_SECONDS} 1)
+  # One target at a time (PROCESSORS 1): 12 x FSMH_FUZZ_DECODE_SECONDS on one core, beside the other
+  # tests, rather than half of that on both cores, which in the release ctest had to wait for the
+  # User-Mode Linux tests (RESOURCE_LOCK uml, one core) to end and then ran with nothing beside it.
   fsmh_fuzz_test("every decode() of the codec, one target per message" "fuzz_decode_.*"
-                 ${FSMH_FUZZ_DECODE_SECONDS} 2)
+                 ${FSMH_FUZZ_DECODE_SECONDS} 1)
+  set_tests_properties("fuzz: every decode() of the codec, one target per message" PROPERTIES COST 60)
 else()
   message(STATUS "tests/fuzz: no fsmh_can target: the codec's decode targets are not registered")
 endif()

@@ -23,7 +23,7 @@ set(FSMH_GATE_ARGS --build ${CMAKE_BINARY_DIR} --src ${PROJECT_SOURCE_DIR}
 add_test(NAME "gate: clang-tidy and cppcheck find nothing in lib/ and can_dbc/"
   COMMAND ${FSMH_PYTHON3} ${FSMH_GATE} ${FSMH_GATE_ARGS} --out ${CMAKE_CURRENT_BINARY_DIR}/results)
 set_tests_properties("gate: clang-tidy and cppcheck find nothing in lib/ and can_dbc/" PROPERTIES
-  LABELS "gate" PROCESSORS 2 TIMEOUT 600)
+  LABELS "gate" PROCESSORS 2 TIMEOUT 600 COST 250)
 
 # The gate tests itself: each deliberately violating snippet, analysed exactly as
 # lib/'s code is (lib/'s flags, the same configuration), must make it fail, and

@@ -34,5 +34,5 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FSMH_SCALAR_FLOAT AND NOT FSMH_S
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compiler_identity.sh $<TARGET_FILE:fsmh-sim> ${FSMH_CLANG_SIM}
                    ${CMAKE_CURRENT_BINARY_DIR}/compiler_identity)
   set_tests_properties("sim: g++ and clang++ builds write identical sweeps" PROPERTIES
-                       LABELS "sim;compiler" SKIP_RETURN_CODE 77 PROCESSORS 2 TIMEOUT 600)
+                       LABELS "sim;compiler" SKIP_RETURN_CODE 77 PROCESSORS 2 TIMEOUT 600 COST 200)
 endif()

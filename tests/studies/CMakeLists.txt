@@ -12,6 +12,8 @@ foreach(mode sensitivity shards sensor errors)
            COMMAND ${FSMH_STUDIES_SCRIPT} ${mode} $<TARGET_FILE:fsmh-sim> - ${CMAKE_CURRENT_BINARY_DIR}/cli_${mode})
   set_tests_properties("studies: cli ${mode}" PROPERTIES LABELS "studies;cli")
 endforeach()
+# COST: started early (ctest starts the costliest first): 21 s in debug, 6 s in release.
+set_tests_properties("studies: cli shards" PROPERTIES COST 21)
 # fsmh-report on study directories (the fsmh-report copied next to fsmh-sim; Debian's matplotlib).
 add_test(NAME "studies: report"
          COMMAND ${FSMH_STUDIES_SCRIPT} report $<TARGET_FILE:fsmh-sim> - ${CMAKE_CURRENT_BINARY_DIR}/report)

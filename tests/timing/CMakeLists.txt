@@ -22,7 +22,7 @@ add_test(NAME "timing: host timing smoke, 5 s at 100 Hz and 5 s at 1 kHz, report
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/timing.sh 5)
 set_tests_properties("timing: host timing smoke, 5 s at 100 Hz and 5 s at 1 kHz, reports well-formed" PROPERTIES
   ENVIRONMENT "FSMH_TIMING_BUILD=${CMAKE_BINARY_DIR};FSMH_TIMING_OUT=${CMAKE_CURRENT_BINARY_DIR}/smoke"
-  TIMEOUT 300)
+  TIMEOUT 300 COST 15)
 set_tests_properties("timing: the report checker rejects broken reports"
                      "timing: fsmh-ecu --stats/--bus unix: and fsmh-stimulus reject bad input"
                      "timing: host timing smoke, 5 s at 100 Hz and 5 s at 1 kHz, reports well-formed"
