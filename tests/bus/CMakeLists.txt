@@ -33,14 +33,13 @@ foreach(t equivalence replay bad_frames realtime)
   add_test(NAME "vcan: ${t}"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
                    ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/${t} $<TARGET_FILE:fsmh-replay>)
-  # RESOURCE_LOCK uml: User-Mode Linux is slow to switch between its processes when the host is
-  # busy, so one UML runs at a time (never two side by side); the other core runs the tests that need
-  # no UML meanwhile (they ran alone, RUN_SERIAL, until issue 15: ~150 s of the release ctest with one
-  # core idle).
-  set_tests_properties("vcan: ${t}" PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RESOURCE_LOCK uml)
+  # RUN_SERIAL: User-Mode Linux is slow to switch between its processes when the
+  # host is busy, so these run alone. (Tried for issue 15: RESOURCE_LOCK uml, one UML at a time with
+  # other tests beside it, saved nothing: a UML run keeps both cores busy, `vcan: equivalence` took
+  # 108 s instead of 67 s, and the release ctest 370 s as before.)
+  set_tests_properties("vcan: ${t}" PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE)
 endforeach()
-# COST (ctest starts the costliest tests first; a fresh build has no timings of its own): the UML
-# chain starts at once, so the rest runs beside it on the other core instead of after it. Seconds
+# COST (ctest starts the costliest tests first; a fresh build has no timings of its own). Seconds
 # measured in an idle release ctest.
 set_tests_properties("vcan: equivalence" PROPERTIES COST 70)
 set_tests_properties("vcan: replay" PROPERTIES COST 21)
@@ -53,4 +52,4 @@ add_test(NAME "vcan: bench client (python-can, canmatrix, DBC only)"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_client.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
                  ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/bench_client ${FSMH_DBC})
 set_tests_properties("vcan: bench client (python-can, canmatrix, DBC only)"
-                     PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RESOURCE_LOCK uml COST 35)
+                     PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE COST 35)

@@ -68,9 +68,9 @@ fsmh_fuzz_test("step() of every controller with arbitrary perception bytes" "fuz
 fsmh_fuzz_test("prepare() with arbitrary parameters, then step()" "fuzz_prepare" ${FSMH_FUZZ_SECONDS} 1)
 if(TARGET fsmh_can)
   fsmh_fuzz_test("step() behind the CAN codec with arbitrary perception bytes" "fuzz_wire" ${FSMH_FUZZ_SECONDS} 1)
-  # One target at a time (PROCESSORS 1): 12 x FSMH_FUZZ_DECODE_SECONDS on one core, beside the other
-  # tests, rather than half of that on both cores, which in the release ctest had to wait for the
-  # User-Mode Linux tests (RESOURCE_LOCK uml, one core) to end and then ran with nothing beside it.
+  # One target at a time (PROCESSORS 1): 12 x FSMH_FUZZ_DECODE_SECONDS on one core beside the other
+  # tests, rather than half of that on both cores: a two-core test waits until both are free, and
+  # ran alone near the end of the release ctest.
   fsmh_fuzz_test("every decode() of the codec, one target per message" "fuzz_decode_.*"
                  ${FSMH_FUZZ_DECODE_SECONDS} 1)
   set_tests_properties("fuzz: every decode() of the codec, one target per message" PROPERTIES COST 60)

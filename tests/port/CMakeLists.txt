@@ -84,4 +84,4 @@ add_test(NAME "port: socketcan on vcan0 (with-vcan)"
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/with-vcan $<TARGET_FILE:test_port_vcan> --durations yes
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties("port: socketcan on vcan0 (with-vcan)" PROPERTIES
-  LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK uml)
+  LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 300)
