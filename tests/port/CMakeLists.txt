@@ -33,6 +33,10 @@ foreach(fn IN LISTS FSMH_PORT_ALLOC_WRAPPED)
 endforeach()
 catch_discover_tests(test_port TEST_PREFIX "port: " PROPERTIES LABELS "port")
 
+if(NOT FSMH_VCAN_TESTS)
+  message(STATUS "tests/port: FSMH_VCAN_TESTS is OFF, the SocketCAN test on vcan0 is not registered (the release preset runs it)")
+  return()
+endif()
 set(FSMH_PORT_VCAN_SOURCES
   test_socketcan_vcan.cpp
   test_canutils_vcan.cpp
