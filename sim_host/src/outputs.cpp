@@ -615,11 +615,10 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
     return o.str();
 }
 
-bool write_file_atomic(const std::string& path, const std::string& text, std::string& error) {
-    return write_file_atomic(path, std::vector<std::string>{text}, error);
-}
+namespace {
 
-bool write_file_atomic(const std::string& path, const std::vector<std::string>& pieces, std::string& error) {
+/// write_file_atomic() of `count` pieces, written one after the other.
+bool write_pieces_atomic(const std::string& path, const std::string* pieces, std::size_t count, std::string& error) {
     const std::string tmp = path + ".tmp." + std::to_string(static_cast<long>(::getpid()));
     {
         std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
@@ -627,8 +626,8 @@ bool write_file_atomic(const std::string& path, const std::vector<std::string>& 
             error = "cannot write '" + tmp + "'";
             return false;
         }
-        for (const std::string& text : pieces) {
-            f.write(text.data(), static_cast<std::streamsize>(text.size()));
+        for (std::size_t k = 0; k < count; ++k) {
+            f.write(pieces[k].data(), static_cast<std::streamsize>(pieces[k].size()));
         }
         f.flush();
         if (!f) {
@@ -643,6 +642,16 @@ bool write_file_atomic(const std::string& path, const std::vector<std::string>& 
         return false;
     }
     return true;
+}
+
+}  // namespace
+
+bool write_file_atomic(const std::string& path, const std::string& text, std::string& error) {
+    return write_pieces_atomic(path, &text, 1U, error);
+}
+
+bool write_file_atomic(const std::string& path, const std::vector<std::string>& pieces, std::string& error) {
+    return write_pieces_atomic(path, pieces.data(), pieces.size(), error);
 }
 
 }  // namespace fsmh_sim

@@ -8,7 +8,6 @@
 #include "fsmh_sim/geometry.hpp"
 #include "fsmh_sim/overrides.hpp"
 #include "fsmh_sim/scenario.hpp"
-#include "scenario_cut_in_world.hpp"
 
 namespace fsmh_sim {
 
@@ -138,7 +137,6 @@ CaseRunner::CaseRunner(const CaseSpec& spec, const SimConfig& config, std::vecto
 
 void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vector<TraceRow>* trace) {
     rules_ = &scenario_rules(config.scenario);
-    plain_cut_in_ = (config.scenario == ScenarioKind::cut_in);
     traffic_ = rules_->traffic();
     config_ = config;
     trace_ = trace;
@@ -214,7 +212,7 @@ void CaseRunner::run_to_next_call() {
     static const fsmh::Command kNoCall{};
     while (i_ < w_.n_loop) {
         w_.ensure(i_ + 2U);  // the call at i reads samples i and i + 1 (the profile's next speed)
-        target_ = plain_cut_in_ ? 0 : rules_->before_tick(i_, w_, r_);  // the cut-in: a call at every index
+        target_ = rules_->before_tick(i_, w_, r_);
         if (target_ >= 0) {
             make_perception(static_cast<std::size_t>(target_));
             return;
@@ -412,8 +410,7 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     last_decel_mps2_ = (cmd.phase == fsmh::Phase::braking) ? -static_cast<double>(cmd.ax_mps2) : 0.0;
     ++calls_;
     r.end_step = idx;
-    const bool go_on = plain_cut_in_ ? cut_in_after_tick(i, target_, cmd, r) : rules_->after_tick(i, target_, w_, cmd, r);
-    if (!go_on) {
+    if (!rules_->after_tick(i, target_, w_, cmd, r)) {
         done_ = true;
         return;
     }

@@ -147,21 +147,15 @@ void build_cut_in_world(const CaseSpec& spec, const SimConfig& config, World& w)
     f.ego_x_offsets = &w.memo.constant_speed(u_e, n_pre, n, rate);
     w.filled = 0U;
     // The last sample now (the loop reads the ego's speed there at index 0, Python's v[-1], and the
-    // braking tail the car's final lateral position): the car's running sum over its whole lateral move.
+    // braking tail the car's final lateral position), by the same fill: from the running sum of the
+    // main samples before it (n_main >= 35, so the last sample is a main-part one), which the fill
+    // continues by the last one's term; the loop's fill then starts from 0 again.
     const std::size_t last = n - 1U;
-    double running = 0.0;
-    for (std::size_t j = 0; j < n_main && static_cast<double>(j) < m_lat; ++j) {
-        running += -lat_w;
+    for (std::size_t j = 0; j + 1U < n_main && static_cast<double>(j) < m_lat; ++j) {
+        f.car_lat_running += -lat_w;
     }
-    c.vx[last] = u_c;
-    c.x[last] = (*f.car_x_offsets)[last] + f.car_x0_m;
-    c.vy[last] = (static_cast<double>(n_main - 1U) < m_lat) ? -lat_w : 0.0;
-    c.y[last] = running / rate + f.car_y0_m;  // n_main >= 35 samples: the last one is a main-part sample
-    e.vx[last] = u_e;
-    e.vy[last] = 0.0;
-    e.x[last] = (*f.ego_x_offsets)[last] + 0.0;
-    e.y[last] = 0.0;
-    w.ego_ay[last] = 0.0;
+    fill_cut_in_samples(w, last, n);
+    f.car_lat_running = 0.0;
 }
 
 namespace {

@@ -158,7 +158,7 @@ bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, s
             staging_ = staging;
         }
         const std::string dir = staging_ + "/" + setting_dir_name(s, settings);
-        if (!make_one_dir(dir, error) || !write_file_atomic(dir + "/cases.csv", cases_csv(request, result), error) ||
+        if (!make_one_dir(dir, error) || !write_file_atomic(dir + "/cases.csv", cases_csv_pieces(request, result, request.threads), error) ||
             !write_file_atomic(dir + "/summary.json", summary_json(request, result, study_.meta), error)) {
             return false;
         }

@@ -181,9 +181,6 @@ private:
     void make_perception(std::size_t target);
     void record(std::size_t i, std::int32_t target, bool called, const fsmh::Command& cmd, bool overlap);
     const ScenarioRules* rules_ = nullptr;
-    /// The plain cut-in (every index a call with the cut-in car, no traffic): its per-tick rules
-    /// are called directly, not through ScenarioRules' virtual functions.
-    bool plain_cut_in_ = false;
     bool traffic_ = false;  ///< rules_->traffic(), once per case
     SimConfig config_;
     double rate_ = 10.0;
