@@ -4,6 +4,7 @@ find_package(Threads REQUIRED)
 add_library(fsmh_sim STATIC
   src/world.cpp
   src/runner.cpp
+  src/fast_path.cpp
   src/scenario_cut_in.cpp
   src/scenario_cut_in_occupied.cpp
   src/scenario_cut_out.cpp

@@ -13,12 +13,15 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "fsmh_sim/grids.hpp"
+#include "fsmh/controllers.hpp"
 #include "fsmh_sim/overrides.hpp"
+#include "fsmh_sim/scenario.hpp"
 #include "fsmh_sim/sweep.hpp"
 
 namespace {
@@ -202,4 +205,54 @@ TEST_CASE("fast path equals the tick-by-tick path under parameter overrides that
             require_identical(r, "overrides b_lead_max " + std::to_string(lead) + ", d_margin " + std::to_string(margin));
         }
     }
+}
+
+TEST_CASE("the braking tail settles from its share bound: FSM at 70 km/h behind a 20 km/h cut-in", "[fast][sim]") {
+    // Paper grid case 264 (every 5th case of the full grid, job 264 of the FSM): ego 70 km/h, cut-in
+    // 20 km/h at 53.87 m, lateral speed 0.616 m/s. From its exhaustive trace, by hand (b_comf 4,
+    // b_max 6, tau 0.75, d_margin 2, margin 2, b_lead 7, u = 5.556 m/s): the outputs stop changing
+    // at index 16 (min TTC 3.1597; PFS has been 1 and the deceleration 4 since index 14). The
+    // second argument of the braking tail holds from index 22 on (v = 15.517, du = 9.96): there
+    // X/W = 0.923 sets the share P = 0.923 (need(P)/b_comf = 9.96/(0.75 + 0.173 v)/4 = 0.73 is
+    // below it), the worst PFS rise per tick b_comf (dt du/W(u) + 2e) = 1.22 m/s^2 is within the
+    // ramp's 1.265, the TTC margin of the share bound at its minimum over v in [u, 15.52] is
+    // 0.73 m > 0, CFS's closing distance stays below it, and the car (y = 2.45 m, 0.55 m apart
+    // laterally, closing at 0.616 m/s) reaches the lane long before the ego could pass it (the
+    // gate stays open). At index 21 (du = 10.34) that rise is 1.267 > 1.265. The first argument
+    // alone settles this case at index 48. So the proof, tried at every index, must say
+    // "settled" first at an index in [17, 22], and the outputs must equal the exhaustive run's.
+    fsmh_sim::SimConfig config;
+    config.model = fsmh::Model::fsm;
+    CaseSpec spec;
+    spec.ego_kmh = 70.0;
+    spec.cutin_kmh = 20.0;
+    spec.long_dist_m = 53.8687443432887;
+    spec.lat_vel_mps = 0.6159760365727667;
+    fsmh::Setup setup{};
+    REQUIRE(fsmh::prepare(fsmh_sim::params_for(config), setup).status == fsmh::Status::ok);
+    fsmh::AnyState state{};
+    fsmh::reset(state, config.model);
+    fsmh_sim::CaseRunner runner(spec, config, nullptr);
+    (void)runner.skip_quiet_prefix();
+    std::int32_t first_settled = -1;
+    while (!runner.done() && first_settled < 0) {
+        runner.apply(fsmh::step(setup, runner.perception(), state));
+        if (runner.outcome_settled()) {
+            first_settled = runner.index();
+        }
+    }
+    CHECK(first_settled >= 17);
+    CHECK(first_settled <= 22);
+    runner.settle();
+    const fsmh_sim::CaseResult fast = runner.finish();
+    const fsmh_sim::CaseResult full = fsmh_sim::run_case_ideal(spec, config);
+    // Bit for bit, as the written outputs compare them.
+    const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+    CHECK(fast.crash == full.crash);
+    CHECK(fast.react_step == full.react_step);
+    CHECK(same(fast.max_pfs, full.max_pfs));
+    CHECK(same(fast.max_cfs, full.max_cfs));
+    CHECK(same(fast.min_ttc, full.min_ttc));
+    CHECK(same(fast.min_brake_ax, full.min_brake_ax));
+    CHECK(full.min_ttc == Approx(3.1597).epsilon(1e-4));
 }

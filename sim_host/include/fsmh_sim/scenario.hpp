@@ -169,6 +169,10 @@ public:
         double excess_max_m = 0.0;  ///< B: no future X is larger
     };
     TailBound braking_tail_bound() const;
+    /// The braking tail's second argument: every future PFS stays below a share P of its band
+    /// (X <= P W(v)) while the deceleration tracks the demand, which bounds every future PFS, gap,
+    /// TTC, CFS and CFS-LC at once; true when they leave every output as it is.
+    bool braking_tail_share_settles() const;
     /// In the braking tail, no future TTC sample lies below min_ttc (see braking_tail_bound()).
     bool tail_ttc_holds(const TailBound& tail, double min_ttc) const;
     /// The case's world. A cut-in writes its tracks as the loop reaches them (World::ensure): samples
