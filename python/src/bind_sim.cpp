@@ -570,7 +570,7 @@ py::tuple case_trace(const std::string& scenario, const py::dict& values, const 
     req.models = {config.model};
     req.cases = spec;
     fsmh_sim::SweepResult result;
-    result.results.assign(1U, std::vector<CaseResult>(1U));
+    result.results.assign(1U, fsmh_sim::CaseResults(1U));
     {
         const py::gil_scoped_release release;
         result.results[0][0] = fsmh_sim::run_case_ideal(spec.front(), config, &rows);

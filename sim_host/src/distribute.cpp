@@ -354,7 +354,7 @@ bool merge_shards(const Study& study, const std::vector<ShardReader>& shards, St
     for (std::size_t s = 0; s < settings; ++s) {
         const SweepRequest req = setting_request(study, s);
         SweepResult result;
-        result.results.assign(req.models.size(), std::vector<CaseResult>(req.cases.size()));
+        result.results.assign(req.models.size(), CaseResults(req.cases.size()));
         for (const ShardReader& r : shards) {
             std::string bytes;
             std::string why;

@@ -4,6 +4,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <mutex>
+#include <functional>
+#include <condition_variable>
 #include <atomic>
 #include <charconv>
 #include <cmath>
@@ -90,7 +93,7 @@ double speed_of(ScenarioKind scenario, const CaseSpec& c) {
 }  // namespace
 
 ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
-                      const std::vector<CaseResult>& results) {
+                      const CaseResults& results) {
     ModelStats s;
     for (std::size_t c = 0; c < cases.size(); ++c) {
         const CaseResult& r = results[c];
@@ -288,13 +291,13 @@ void append_case_row(std::string& out, const SweepRequest& request, const SweepR
 
 }  // namespace
 
-std::vector<std::string> cases_csv_pieces(const SweepRequest& request, const SweepResult& result,
-                                          std::int32_t threads) {
+void stream_cases_csv(const SweepRequest& request, const SweepResult& result, std::int32_t threads,
+                      const std::function<void(const std::string&)>& sink) {
     const ScenarioRules& rules = scenario_rules(request.base.scenario);
     const std::size_t n_cases = request.cases.size();
     const std::size_t n_models = request.models.size();
-    // Blocks of 4096 cases: rows are formatted block by block on the threads, and each block's
-    // text is a piece of the file (no second copy of the whole file to join them).
+    // Blocks of 4096 cases: each case's own columns are formatted once per block (shared by the
+    // models' rows), then every (model, block) piece of rows on the threads.
     constexpr std::size_t kBlockCases = 4096U;
     const std::size_t n_blocks = (n_cases + kBlockCases - 1U) / kBlockCases;
     std::vector<CaseBlock> blocks(n_blocks);
@@ -311,33 +314,70 @@ std::vector<std::string> cases_csv_pieces(const SweepRequest& request, const Swe
             block.cell_end[c - block.first] = block.cells.size();
         }
     });
-    std::vector<std::string> pieces(1U + n_models * n_blocks);
-    pieces[0] = cases_csv_header(request, rules);
-    run_parallel(n_models * n_blocks, threads, [&](std::size_t k) {
+    sink(cases_csv_header(request, rules));
+    // The pieces go to the sink in file order while the threads format the next ones, in a window
+    // of a few reused buffers: the text of the whole file (34 MB for the paper grid's three models)
+    // is never held at once, and its buffers' pages are touched once, not once per piece.
+    const std::size_t n_pieces = n_models * n_blocks;
+    const std::size_t n_threads = std::min<std::size_t>(std::max<std::size_t>(n_pieces, 1U),
+                                                        static_cast<std::size_t>(std::max<std::int32_t>(threads, 1)));
+    const std::size_t window = 2U * n_threads;
+    std::vector<std::string> buffers(window);
+    std::vector<std::uint8_t> ready(window, 0U);
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::size_t next = 0U;     // the next piece to format
+    std::size_t written = 0U;  // pieces handed to the sink
+    auto format = [&](std::size_t k) {
         const std::size_t m = k / n_blocks;
         const CaseBlock& block = blocks[k % n_blocks];
-        std::string& out = pieces[1U + k];
+        std::string& out = buffers[k % window];
+        out.clear();
         out.reserve((block.end - block.first) * 160U);
         for (std::size_t c = block.first; c < block.end; ++c) {
             const std::size_t j = c - block.first;
             const std::size_t begin = (j == 0U) ? 0U : block.cell_end[j - 1U];
             append_case_row(out, request, result, rules, m, c, block.cells.data() + begin, block.cell_end[j] - begin);
         }
-    });
-    return pieces;
+    };
+    auto formatter = [&]() {
+        std::unique_lock<std::mutex> lock(mutex);
+        for (;;) {
+            changed.wait(lock, [&]() { return next >= n_pieces || next < written + window; });
+            if (next >= n_pieces) {
+                return;
+            }
+            const std::size_t k = next++;
+            lock.unlock();
+            format(k);
+            lock.lock();
+            ready[k % window] = 1U;
+            changed.notify_all();
+        }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t t = 0; t < n_threads; ++t) {
+        pool.emplace_back(formatter);
+    }
+    for (std::size_t k = 0; k < n_pieces; ++k) {
+        {
+            std::unique_lock<std::mutex> lock(mutex);
+            changed.wait(lock, [&]() { return ready[k % window] != 0U; });
+        }
+        sink(buffers[k % window]);  // no formatter touches this buffer until `written` passes it
+        std::lock_guard<std::mutex> lock(mutex);
+        ready[k % window] = 0U;
+        written = k + 1U;
+        changed.notify_all();
+    }
+    for (std::thread& t : pool) {
+        t.join();
+    }
 }
 
 std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
-    const std::vector<std::string> pieces = cases_csv_pieces(request, result, 1);
-    std::size_t size = 0U;
-    for (const std::string& piece : pieces) {
-        size += piece.size();
-    }
     std::string out;
-    out.reserve(size);
-    for (const std::string& piece : pieces) {
-        out += piece;
-    }
+    stream_cases_csv(request, result, 1, [&out](const std::string& piece) { out += piece; });
     return out;
 }
 
@@ -617,8 +657,8 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
 
 namespace {
 
-/// write_file_atomic() of `count` pieces, written one after the other.
-bool write_pieces_atomic(const std::string& path, const std::string* pieces, std::size_t count, std::string& error) {
+/// write_file_atomic() of what `write` puts into the stream.
+bool write_stream_atomic(const std::string& path, const std::function<void(std::ostream&)>& write, std::string& error) {
     const std::string tmp = path + ".tmp." + std::to_string(static_cast<long>(::getpid()));
     {
         std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
@@ -626,9 +666,7 @@ bool write_pieces_atomic(const std::string& path, const std::string* pieces, std
             error = "cannot write '" + tmp + "'";
             return false;
         }
-        for (std::size_t k = 0; k < count; ++k) {
-            f.write(pieces[k].data(), static_cast<std::streamsize>(pieces[k].size()));
-        }
+        write(f);
         f.flush();
         if (!f) {
             error = "write to '" + tmp + "' failed";
@@ -647,11 +685,20 @@ bool write_pieces_atomic(const std::string& path, const std::string* pieces, std
 }  // namespace
 
 bool write_file_atomic(const std::string& path, const std::string& text, std::string& error) {
-    return write_pieces_atomic(path, &text, 1U, error);
+    return write_stream_atomic(
+        path, [&text](std::ostream& f) { f.write(text.data(), static_cast<std::streamsize>(text.size())); }, error);
 }
 
-bool write_file_atomic(const std::string& path, const std::vector<std::string>& pieces, std::string& error) {
-    return write_pieces_atomic(path, pieces.data(), pieces.size(), error);
+bool write_cases_csv_atomic(const std::string& path, const SweepRequest& request, const SweepResult& result,
+                            std::int32_t threads, std::string& error) {
+    return write_stream_atomic(
+        path,
+        [&](std::ostream& f) {
+            stream_cases_csv(request, result, threads, [&f](const std::string& piece) {
+                f.write(piece.data(), static_cast<std::streamsize>(piece.size()));
+            });
+        },
+        error);
 }
 
 }  // namespace fsmh_sim

@@ -427,7 +427,7 @@ bool decode_results(const std::string& bytes, const SweepRequest& request, Parti
         return false;
     }
     if (result.results.size() != request.models.size()) {
-        result.results.assign(request.models.size(), std::vector<CaseResult>(n_cases));
+        result.results.assign(request.models.size(), CaseResults(n_cases));
     }
     Decoder d(bytes, 0U);
     for (std::size_t k = 0; k < jobs; ++k) {

@@ -158,7 +158,8 @@ bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, s
             staging_ = staging;
         }
         const std::string dir = staging_ + "/" + setting_dir_name(s, settings);
-        if (!make_one_dir(dir, error) || !write_file_atomic(dir + "/cases.csv", cases_csv_pieces(request, result, request.threads), error) ||
+        if (!make_one_dir(dir, error) ||
+            !write_cases_csv_atomic(dir + "/cases.csv", request, result, request.threads, error) ||
             !write_file_atomic(dir + "/summary.json", summary_json(request, result, study_.meta), error)) {
             return false;
         }
@@ -169,8 +170,8 @@ bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, s
 bool StudyWriter::finish(std::string& error) {
     if (study_.kind == StudyKind::sweep) {
         report_ = report_text(sweep_request_, sweep_result_, study_.meta);
-        return write_file_atomic(out_dir_ + "/cases.csv",
-                                 cases_csv_pieces(sweep_request_, sweep_result_, sweep_request_.threads), error) &&
+        return write_cases_csv_atomic(out_dir_ + "/cases.csv", sweep_request_, sweep_result_, sweep_request_.threads,
+                                      error) &&
                write_file_atomic(out_dir_ + "/summary.json", summary_json(sweep_request_, sweep_result_, study_.meta),
                                  error) &&
                write_file_atomic(out_dir_ + "/report.txt", report_, error);

@@ -25,7 +25,12 @@ SweepResult run_sweep(const SweepRequest& request) {
     SweepResult out;
     const std::size_t n_cases = request.cases.size();
     const std::size_t n_models = request.models.size();
-    out.results.assign(n_models, std::vector<CaseResult>(n_cases));
+    // One column per model, each made in place (a temporary copied n_models times touched every
+    // page of the largest buffer twice more).
+    out.results.resize(n_models);
+    for (CaseResults& column : out.results) {
+        column.resize(n_cases);
+    }
     // The jobs of this partition: the k-th is job index + k * count (Partition).
     const std::size_t total = partition_jobs(n_cases * n_models, request.partition);
     const std::size_t job_first = request.partition.index;

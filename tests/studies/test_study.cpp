@@ -196,7 +196,7 @@ TEST_CASE("study: partitions: each job in exactly one, their bytes put back toge
     SweepRequest req = reduced(500);  // 152 cases x 3 models
     const SweepResult whole = fsmh_sim::run_sweep(req);
     SweepResult rebuilt;
-    rebuilt.results.assign(req.models.size(), std::vector<fsmh_sim::CaseResult>(req.cases.size()));
+    rebuilt.results.assign(req.models.size(), fsmh_sim::CaseResults(req.cases.size()));
     for (std::uint32_t k = 0; k < 3U; ++k) {
         SweepRequest part = req;
         part.partition = {k, 3U};

@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "fsmh/controllers.hpp"
+#include "fsmh_sim/large_pages.hpp"
 
 namespace fsmh_sim {
 
@@ -162,6 +164,9 @@ struct CaseResult {
     double jrc_cfs = 0.0;
     double speed_difference = 0.0;         ///< car-following: v_ego - v_lead at the crash step
 };
+
+/// One model's results, case by case: a sweep's largest buffer, on large pages (large_pages.hpp).
+using CaseResults = std::vector<CaseResult, LargePageAllocator<CaseResult>>;
 
 /// One tick of a trace: world truth, what the controller saw and answered.
 struct TraceRow {

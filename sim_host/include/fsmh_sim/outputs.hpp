@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -42,7 +43,7 @@ struct ModelStats {
     std::vector<double> impact_rel;  ///< impact_speed_rel of the crashes
     std::vector<double> switch_ttc;  ///< finite switch_ttc of the cases that steered
 };
-ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases, const std::vector<CaseResult>& results);
+ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases, const CaseResults& results);
 
 /// The lines a sensor or parameter overrides add to summary.json ("  \"sensor\": {...},\n",
 /// "  \"overrides\": {...},\n") and to the printed report; "" for the ideal sensor and no overrides,
@@ -54,11 +55,12 @@ std::string study_report_lines(const SweepRequest& request);
 /// model, the scenario's case columns, the outcome columns, the scenario's
 /// extra columns (cut-out, car-following), case_id.
 std::string cases_csv(const SweepRequest& request, const SweepResult& result);
-/// cases.csv in pieces whose concatenation is cases_csv(): the header, then blocks of rows, formatted
-/// on up to `threads` threads (a paper sweep writes 226,800 rows; one thread formatting them after
-/// the parallel sweep was what kept two threads from being twice as fast as one).
-std::vector<std::string> cases_csv_pieces(const SweepRequest& request, const SweepResult& result,
-                                          std::int32_t threads);
+/// cases.csv handed to `sink` in pieces whose concatenation is cases_csv(): the header, then blocks
+/// of rows formatted on up to `threads` threads while the sink takes the earlier ones (a paper sweep
+/// writes 226,800 rows; one thread formatting them after the parallel sweep was what kept two threads
+/// from being twice as fast as one). Only a few pieces are held at a time.
+void stream_cases_csv(const SweepRequest& request, const SweepResult& result, std::int32_t threads,
+                      const std::function<void(const std::string&)>& sink);
 /// summary.json text: counts per model and speed, and for the cut-in the paper's figures.
 std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta);
 /// The printed report: crash table by speed (for the cut-in with the paper's
@@ -76,8 +78,9 @@ std::string occupancy_label(const CaseSpec& spec);
 /// Write `text` to `path` through a temporary file in the same directory and
 /// rename(2), so an interrupted run leaves no half-written file.
 bool write_file_atomic(const std::string& path, const std::string& text, std::string& error);
-/// The same for a text in pieces, written one after the other.
-bool write_file_atomic(const std::string& path, const std::vector<std::string>& pieces, std::string& error);
+/// The same for cases.csv, formatted on up to `threads` threads as it is written (stream_cases_csv()).
+bool write_cases_csv_atomic(const std::string& path, const SweepRequest& request, const SweepResult& result,
+                            std::int32_t threads, std::string& error);
 
 /// Summary statistics used by the report (linear-interpolated quantiles, numpy's default).
 double quantile(std::vector<double> values, double q);

@@ -51,7 +51,7 @@ struct SweepRequest {
 
 struct SweepResult {
     /// results[m][c]: model index m (in request order), case c.
-    std::vector<std::vector<CaseResult>> results;
+    std::vector<CaseResults> results;
     double wall_s = 0.0;
     std::string error;  ///< non-empty: a transport failed and the results are incomplete
 };

@@ -1,0 +1,46 @@
+// fsmh-sim — an allocator for the sweep's large buffers (the result rows of every case and model):
+// blocks of 4 MiB and more are mapped 2 MiB-aligned and offered to the kernel's transparent huge
+// pages (madvise), so that their first touch costs one fault per 2 MiB instead of one per 4 KiB.
+// On a virtual machine a 4 KiB fault costs 10-15 us: the 36 MB of the paper grid's three-model
+// result rows took about 130 ms to touch, serially, before any case ran (README "Speed").
+// Smaller blocks come from operator new. Host code only: lib/ never allocates.
+#pragma once
+
+#include <cstddef>
+#include <new>
+#include <vector>
+
+namespace fsmh_sim {
+
+/// Blocks from this size on are mapped on their own.
+constexpr std::size_t kLargeBlockBytes = std::size_t{4} << 20U;
+
+/// `bytes` of storage aligned for any scalar type; throws std::bad_alloc when none is left.
+void* allocate_large(std::size_t bytes);
+/// Give back a block of allocate_large(bytes), with the same `bytes`.
+void release_large(void* block, std::size_t bytes) noexcept;
+
+template <typename T>
+struct LargePageAllocator {
+    using value_type = T;
+    LargePageAllocator() noexcept = default;
+    template <typename U>
+    explicit LargePageAllocator(const LargePageAllocator<U>& /*other*/) noexcept {}
+    T* allocate(std::size_t n) {
+        if (n > static_cast<std::size_t>(-1) / sizeof(T)) {
+            throw std::bad_array_new_length();
+        }
+        return static_cast<T*>(allocate_large(n * sizeof(T)));
+    }
+    void deallocate(T* p, std::size_t n) noexcept { release_large(p, n * sizeof(T)); }
+    template <typename U>
+    bool operator==(const LargePageAllocator<U>& /*other*/) const noexcept {
+        return true;
+    }
+    template <typename U>
+    bool operator!=(const LargePageAllocator<U>& /*other*/) const noexcept {
+        return false;
+    }
+};
+
+}  // namespace fsmh_sim

@@ -1,0 +1,72 @@
+// fsmh-sim — the sweep's large buffers: the result rows on 2 MiB-aligned mappings (large_pages.hpp)
+// and cases.csv formatted and handed on piece by piece (outputs.hpp stream_cases_csv).
+#include <catch2/catch.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fsmh_sim/grids.hpp"
+#include "fsmh_sim/large_pages.hpp"
+#include "fsmh_sim/outputs.hpp"
+#include "fsmh_sim/sweep.hpp"
+
+TEST_CASE("large buffers: blocks from 4 MiB on are 2 MiB-aligned, hold their values, copy and move", "[sim]") {
+    constexpr std::size_t kMiB = std::size_t{1} << 20U;
+    // 160-byte rows as in CaseResults: 40,000 of them are 6.4 MB, a mapped block.
+    struct Row {
+        double values[20];
+    };
+    static_assert(sizeof(Row) == 160U, "the rows of this test are CaseResult-sized");
+    std::vector<Row, fsmh_sim::LargePageAllocator<Row>> rows(40000U);
+    REQUIRE(rows.size() * sizeof(Row) >= fsmh_sim::kLargeBlockBytes);
+    CHECK(reinterpret_cast<std::uintptr_t>(rows.data()) % (2U * kMiB) == 0U);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+        rows[k].values[0] = static_cast<double>(k);
+        rows[k].values[19] = -static_cast<double>(k);
+    }
+    const std::vector<Row, fsmh_sim::LargePageAllocator<Row>> copy = rows;
+    CHECK(reinterpret_cast<std::uintptr_t>(copy.data()) % (2U * kMiB) == 0U);
+    CHECK(copy[39999].values[0] == Approx(39999.0));
+    CHECK(copy[12345].values[19] == Approx(-12345.0));
+    std::vector<Row, fsmh_sim::LargePageAllocator<Row>> moved = std::move(rows);
+    CHECK(moved[7].values[0] == Approx(7.0));
+    moved.resize(80000U);  // grows into a new mapping, keeps the values
+    CHECK(moved[39999].values[19] == Approx(-39999.0));
+    // Small blocks come from operator new: any address, still usable.
+    std::vector<Row, fsmh_sim::LargePageAllocator<Row>> few(3U);
+    few[2].values[5] = 2.5;
+    CHECK(few[2].values[5] == Approx(2.5));
+}
+
+TEST_CASE("cases.csv handed on in pieces: the same bytes on any number of threads, a piece per model and block",
+          "[sim]") {
+    fsmh_sim::SweepRequest request;
+    const std::vector<fsmh_sim::CaseSpec> paper = fsmh_sim::grid_paper(157);
+    for (std::size_t k = 0; k < paper.size(); k += 7U) {
+        request.cases.push_back(paper[k]);  // 10,800 cases: three blocks of 4,096 rows per model
+    }
+    request.models = {fsmh::Model::fsm, fsmh::Model::fsm_h};
+    request.threads = 2;
+    const fsmh_sim::SweepResult result = fsmh_sim::run_sweep(request);
+    REQUIRE(result.error.empty());
+    std::string one;
+    std::size_t pieces_one = 0U;
+    fsmh_sim::stream_cases_csv(request, result, 1, [&](const std::string& piece) {
+        one += piece;
+        ++pieces_one;
+    });
+    CHECK(pieces_one == 1U + 2U * 3U);  // the header, then 2 models x 3 blocks
+    CHECK(one == fsmh_sim::cases_csv(request, result));
+    std::size_t lines = 0U;
+    for (const char c : one) {
+        lines += (c == '\n') ? 1U : 0U;
+    }
+    CHECK(lines == 1U + 2U * request.cases.size());
+    for (const std::int32_t threads : {2, 3, 8}) {
+        std::string text;
+        fsmh_sim::stream_cases_csv(request, result, threads, [&](const std::string& piece) { text += piece; });
+        INFO(threads << " threads");
+        CHECK(text == one);
+    }
+}
