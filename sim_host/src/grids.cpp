@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "fsmh_sim/large_pages.hpp"
 #include "fsmh_sim/scenario.hpp"
 
 namespace fsmh_sim {
@@ -91,7 +92,7 @@ std::vector<CaseSpec> grid_jrc_low() { return cut_in_grid(10, 60, 10, 10, 1, 59,
 std::vector<CaseSpec> grid_paper(std::uint64_t seed) {
     std::mt19937_64 rng(seed);
     std::vector<CaseSpec> cases;
-    cases.reserve(75600);
+    reserve_large(cases, 75600U);  // 7.3 MB, touched once
     for (int ego = 70; ego <= 130; ego += 10) {
         for (int cut = 10; cut <= ego - 10; cut += 10) {
             for (int k = 0; k < 1200; ++k) {

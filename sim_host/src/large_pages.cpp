@@ -42,6 +42,15 @@ void* allocate_large(std::size_t bytes) {
     return reinterpret_cast<void*>(aligned);
 }
 
+void advise_large_pages(const void* block, std::size_t bytes) noexcept {
+    const auto begin = reinterpret_cast<std::uintptr_t>(block);
+    const std::uintptr_t first = (begin + kHugePageBytes - 1U) & ~static_cast<std::uintptr_t>(kHugePageBytes - 1U);
+    const std::uintptr_t last = (begin + bytes) & ~static_cast<std::uintptr_t>(kHugePageBytes - 1U);
+    if ((bytes >= kLargeBlockBytes) && (last > first)) {
+        (void)madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+    }
+}
+
 void release_large(void* block, std::size_t bytes) noexcept {
     if (block == nullptr) {
         return;

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "fnv.hpp"
+#include "fsmh_sim/large_pages.hpp"
 #include "fsmh_sim/overrides.hpp"
 
 namespace fsmh_sim {
@@ -279,6 +280,9 @@ namespace {
 /// for a paper-grid sweep) where only the configuration is looked at.
 bool build_setting(const Study& study, std::size_t s, SweepRequest& out, std::string& error, bool with_cases = true) {
     if (with_cases) {
+        // The copy of the case list lands in storage reserved on large pages (vector's copy
+        // assignment reuses a capacity that fits): a paper grid's is 7.3 MB.
+        reserve_large(out.cases, study.request.cases.size());
         out = study.request;
     } else {
         out.models = study.request.models;

@@ -20,6 +20,19 @@ void* allocate_large(std::size_t bytes);
 /// Give back a block of allocate_large(bytes), with the same `bytes`.
 void release_large(void* block, std::size_t bytes) noexcept;
 
+/// Ask for transparent huge pages on the 2 MiB-aligned part of [block, block + bytes) (advice only;
+/// for buffers of a standard container, whose allocation this cannot place).
+void advise_large_pages(const void* block, std::size_t bytes) noexcept;
+
+/// v.reserve(n), with the new storage's aligned part on huge pages before anything touches it.
+template <typename T, typename A>
+void reserve_large(std::vector<T, A>& v, std::size_t n) {
+    if (n > v.capacity()) {
+        v.reserve(n);
+        advise_large_pages(v.data(), v.capacity() * sizeof(T));
+    }
+}
+
 template <typename T>
 struct LargePageAllocator {
     using value_type = T;
