@@ -39,6 +39,23 @@ TEST_CASE("large buffers: blocks from 4 MiB on are 2 MiB-aligned, hold their val
     CHECK(few[2].values[5] == Approx(2.5));
 }
 
+TEST_CASE("large buffers: reserve_large keeps its storage through a copy assignment that fits", "[sim]") {
+    // study.cpp reserves the copy of a sweep's case list with reserve_large() and then assigns the
+    // whole request: the copy must land in that storage, not in a new allocation.
+    const std::vector<fsmh_sim::CaseSpec> paper = fsmh_sim::grid_paper(157);
+    std::vector<fsmh_sim::CaseSpec> copy;
+    fsmh_sim::reserve_large(copy, paper.size());
+    REQUIRE(copy.capacity() >= paper.size());
+    const fsmh_sim::CaseSpec* const storage = copy.data();
+    copy = paper;
+    CHECK(copy.data() == storage);
+    REQUIRE(copy.size() == paper.size());
+    CHECK(copy[75599].long_dist_m == Approx(paper[75599].long_dist_m));
+    // Reserving less than the capacity changes nothing.
+    fsmh_sim::reserve_large(copy, 10U);
+    CHECK(copy.data() == storage);
+}
+
 TEST_CASE("cases.csv handed on in pieces: the same bytes on any number of threads, a piece per model and block",
           "[sim]") {
     fsmh_sim::SweepRequest request;
