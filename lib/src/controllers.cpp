@@ -198,8 +198,15 @@ LateralCandidate lateral_candidate(const Setup& s, const Perception& in, const O
             c.pfs_lc.dist_m = g.gap_m;
         }
     } else {
-        c.cfs_lc = cfs_lc_positive_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m, view.remaining_m,
-                                          view.speed_escape_mps);
+        // t_reach reads the escape speed as max(v_y, 0): at lateral rest (v_y <= 0) with the whole
+        // clearance ahead it is the Setup's, computed by the same function from the same values.
+        const bool rest = (view.speed_escape_mps <= R(0.0)) && !(view.remaining_m < p.lat_clearance_m) &&
+                          !(view.remaining_m > p.lat_clearance_m);
+        c.cfs_lc = rest ? cfs_lc_positive_metric_with_times(p, in.ego_speed_mps, o.speed_mps, g.gap_m,
+                                                            view.remaining_m, s.t_reach_rest_comf_s,
+                                                            s.t_reach_rest_evasive_s)
+                        : cfs_lc_positive_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m, view.remaining_m,
+                                                 view.speed_escape_mps);
         if (with_pfs_lc) {
             c.pfs_lc = pfs_lc_metric(s, in.ego_speed_mps, o.speed_mps, g.gap_m);
         }

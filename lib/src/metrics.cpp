@@ -101,8 +101,17 @@ Metric cfs_lc_positive_metric(const Params& p, real_t ego_speed_mps, real_t lead
     // the remaining lateral distance with each lateral acceleration limit.
     const real_t t_comf = time_to_cover_s(lat_remaining_m, lat_speed_escape_mps, p.a_y_comf_mps2, p.lat_jerk_mps3);
     const real_t t_ev = time_to_cover_s(lat_remaining_m, lat_speed_escape_mps, p.a_y_evasive_mps2, p.lat_jerk_mps3);
-    const real_t safe = du * p.tau_s + du * t_comf;
-    const real_t unsafe = du * p.tau_s + du * t_ev;
+    return cfs_lc_positive_metric_with_times(p, ego_speed_mps, lead_speed_mps, gap_m, lat_remaining_m, t_comf, t_ev);
+}
+
+Metric cfs_lc_positive_metric_with_times(const Params& p, real_t ego_speed_mps, real_t lead_speed_mps, real_t gap_m,
+                                         real_t lat_remaining_m, real_t t_comf_s, real_t t_ev_s) noexcept {
+    const real_t du = ego_speed_mps - lead_speed_mps;
+    if (!(du > R(0.0)) || !(lat_remaining_m > R(0.0))) {
+        return zero_metric(Branch::not_closing, gap_m);
+    }
+    const real_t safe = du * p.tau_s + du * t_comf_s;
+    const real_t unsafe = du * p.tau_s + du * t_ev_s;
     return fuzzy_metric(gap_m, safe, unsafe);
 }
 

@@ -195,6 +195,10 @@ ValidationResult prepare(const Params& params, Setup& out) noexcept {
     out.decel_rise_per_tick_mps2 = params.decel_rise_limit_mps3 * params.dt_s;
     out.t_lc_comf_s = lane_change_time_s(params.lane_width_m, params.a_y_comf_mps2, params.lat_jerk_mps3);
     out.t_lc_evasive_s = lane_change_time_s(params.lane_width_m, params.a_y_evasive_mps2, params.lat_jerk_mps3);
+    out.t_reach_rest_comf_s =
+        time_to_cover_s(params.lat_clearance_m, R(0.0), params.a_y_comf_mps2, params.lat_jerk_mps3);
+    out.t_reach_rest_evasive_s =
+        time_to_cover_s(params.lat_clearance_m, R(0.0), params.a_y_evasive_mps2, params.lat_jerk_mps3);
     out.cc_delay_ticks = delay_to_ticks(params.cc_reaction_time_s, params.dt_s, params.tau_counting);
     out.rss_delay_ticks = delay_to_ticks(params.rss_response_time_s, params.dt_s, params.tau_counting);
     out.reg157_delay_ticks = delay_to_ticks(params.reg157_reaction_time_s, params.dt_s, params.tau_counting);

@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "fsmh/kinematics.hpp"
@@ -360,6 +361,43 @@ TEST_CASE("metrics/cfs_lc_positive_metric: from lateral rest, D_rem = 2.2 m", "[
     // gap 20: (20 - 21.079597)/(19.269124 - 21.079597) = 0.5963068
     check_metric(fsmh::cfs_lc_positive_metric(p, R(30.0), R(20.0), R(20.0), R(2.2), R(0.0)), (20.0 - S) / (U - S), 20.0,
                  S, U, Branch::ramp);
+}
+
+TEST_CASE("metrics/cfs_lc_positive_metric: the Setup's times from lateral rest give the same bits", "[metrics][cfs_lc]") {
+    // The controllers take t_reach from the Setup for an ego at lateral rest with the whole
+    // clearance ahead: the times are the hand values above, and the metric is bit for bit the one
+    // computed from scratch for v_y = 0, -0 and any negative v_y (read as 0), on any speeds and gaps.
+    const Params p{};
+    fsmh::Setup s{};
+    REQUIRE(fsmh::prepare(p, s).status == fsmh::Status::ok);
+    CHECK(static_cast<double>(s.t_reach_rest_comf_s) == Approx(0.3 + (-0.45 + std::sqrt(13.1325)) / 3.0).epsilon(1e-6));
+    CHECK(static_cast<double>(s.t_reach_rest_evasive_s) ==
+          Approx(0.5 + (-1.25 + std::sqrt(1.5625 + 10.0 * (2.2 - 5.0 * 0.25 / 6.0))) / 5.0).epsilon(1e-6));
+    const auto same = [](const Metric& a, const Metric& b) {
+        return std::memcmp(&a.value, &b.value, sizeof a.value) == 0 &&
+               std::memcmp(&a.safe_dist_m, &b.safe_dist_m, sizeof a.safe_dist_m) == 0 &&
+               std::memcmp(&a.unsafe_dist_m, &b.unsafe_dist_m, sizeof a.unsafe_dist_m) == 0 &&
+               std::memcmp(&a.dist_m, &b.dist_m, sizeof a.dist_m) == 0 && a.branch == b.branch;
+    };
+    std::uint32_t state = 12345U;
+    const auto next = [&state](double lo, double hi) {
+        state = state * 1664525U + 1013904223U;
+        return lo + (hi - lo) * static_cast<double>(state >> 8U) / 16777216.0;
+    };
+    int checked = 0;
+    for (int k = 0; k < 2000; ++k) {
+        const fsmh::real_t ego = R(next(0.0, 60.0));
+        const fsmh::real_t lead = R(next(0.0, 60.0));
+        const fsmh::real_t gap = R(next(-5.0, 150.0));
+        for (const fsmh::real_t vy : {R(0.0), R(-0.0), R(-next(0.0, 3.0))}) {
+            const Metric direct = fsmh::cfs_lc_positive_metric(p, ego, lead, gap, p.lat_clearance_m, vy);
+            const Metric cached = fsmh::cfs_lc_positive_metric_with_times(p, ego, lead, gap, p.lat_clearance_m,
+                                                                          s.t_reach_rest_comf_s, s.t_reach_rest_evasive_s);
+            CHECK(same(direct, cached));
+            ++checked;
+        }
+    }
+    CHECK(checked == 6000);
 }
 
 TEST_CASE("metrics/cfs_lc_positive_metric: lateral speed already built up; negative v_y counts as 0",

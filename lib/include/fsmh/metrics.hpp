@@ -37,6 +37,11 @@ Metric pfs_lc_metric(const Setup& s, real_t ego_speed_mps, real_t lead_speed_mps
 /// v_y is the ego's lateral speed in the escape direction (negative counts as 0).
 Metric cfs_lc_positive_metric(const Params& p, real_t ego_speed_mps, real_t lead_speed_mps, real_t gap_m,
                               real_t lat_remaining_m, real_t lat_speed_escape_mps) noexcept;
+/// The same with its two times to cover already known (t_comf_s = t_reach(D_rem, v_y, a_y_comf),
+/// t_ev_s = t_reach(D_rem, v_y, a_y_evasive)): the controllers pass the Setup's for an ego at lateral
+/// rest with the whole clearance ahead, where t_reach depends on the parameters only.
+Metric cfs_lc_positive_metric_with_times(const Params& p, real_t ego_speed_mps, real_t lead_speed_mps, real_t gap_m,
+                                         real_t lat_remaining_m, real_t t_comf_s, real_t t_ev_s) noexcept;
 
 /// CFS-LC negative branch (completing the manoeuvre): for v_y > 0,
 /// -fuzzy(D_rem, d_stop(a_y_comf), d_stop(a_y_evasive)), i.e.

@@ -209,6 +209,10 @@ struct Setup {
     real_t decel_rise_per_tick_mps2 = R(0.0);  ///< decel_rise_limit * dt
     real_t t_lc_comf_s = R(0.0);     ///< T_LC(a_y_comf): full lane change, rest to rest
     real_t t_lc_evasive_s = R(0.0);  ///< T_LC(a_y_evasive)
+    /// t_reach(lat_clearance, 0, a_y_comf) and (.., a_y_evasive): CFS-LC's times to cover the whole
+    /// clearance from lateral rest (eq. 5), the common case of every tick before a manoeuvre.
+    real_t t_reach_rest_comf_s = R(0.0);
+    real_t t_reach_rest_evasive_s = R(0.0);
     std::int32_t cc_delay_ticks = 0;      ///< cc_reaction_time_s in ticks (tau_counting)
     std::int32_t rss_delay_ticks = 0;     ///< rss_response_time_s in ticks (tau_counting)
     std::int32_t reg157_delay_ticks = 0;  ///< reg157_reaction_time_s in ticks (tau_counting)
