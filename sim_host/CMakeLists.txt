@@ -5,6 +5,7 @@ add_library(fsmh_sim STATIC
   src/world.cpp
   src/runner.cpp
   src/fast_path.cpp
+  src/fast_path_tail.cpp
   src/large_pages.cpp
   src/scenario_cut_in.cpp
   src/scenario_cut_in_occupied.cpp

@@ -172,6 +172,8 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     has_last_ = false;
     last_nominal_zero_ = false;
     last_decel_mps2_ = 0.0;
+    last_completion_ = false;
+    last_lat_remaining_m_ = 0.0;
     in_ = fsmh::Perception{};
     // Telemetry of the metrics (max_pfs / max_cfs per model, see README); the regulation's
     // rule-based models have none (the reference writes PFS/CFS for the FSM only).
@@ -400,6 +402,8 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     last_nominal_zero_ = (cmd.phase == fsmh::Phase::nominal) && (cmd.faults == 0U) && is_zero(cmd.ax_mps2) &&
                          is_zero(cmd.ay_mps2);
     last_decel_mps2_ = (cmd.phase == fsmh::Phase::braking) ? -static_cast<double>(cmd.ax_mps2) : 0.0;
+    last_completion_ = (cmd.phase == fsmh::Phase::evasive) && (cmd.why.cfs_lc.branch == fsmh::Branch::completion);
+    last_lat_remaining_m_ = static_cast<double>(cmd.why.lat_remaining_m);
     ++calls_;
     r.end_step = idx;
     if (!rules_->after_tick(i, target_, w_, cmd, r)) {

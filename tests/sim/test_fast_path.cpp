@@ -97,6 +97,48 @@ SweepRequest request_for(std::vector<CaseSpec> cases, fsmh_sim::ParamSet set, fs
     return r;
 }
 
+/// Where the fast path's proof, tried at every index after the quiet prefix, first says "settled",
+/// and the outcomes of that early end and of the exhaustive run (which must be bit for bit equal).
+struct FirstSettled {
+    std::int32_t index = -1;
+    fsmh_sim::CaseResult fast;
+    fsmh_sim::CaseResult exhaustive;
+};
+
+FirstSettled first_settled(const CaseSpec& spec, fsmh::Model model) {
+    fsmh_sim::SimConfig config;
+    config.model = model;
+    fsmh::Setup setup{};
+    REQUIRE(fsmh::prepare(fsmh_sim::params_for(config), setup).status == fsmh::Status::ok);
+    fsmh::AnyState state{};
+    fsmh::reset(state, config.model);
+    fsmh_sim::CaseRunner runner(spec, config, nullptr);
+    (void)runner.skip_quiet_prefix();
+    FirstSettled out;
+    while (!runner.done() && out.index < 0) {
+        runner.apply(fsmh::step(setup, runner.perception(), state));
+        if (runner.outcome_settled()) {
+            out.index = runner.index();
+        }
+    }
+    runner.settle();
+    out.fast = runner.finish();
+    out.exhaustive = fsmh_sim::run_case_ideal(spec, config);
+    // Bit for bit, as the written outputs compare them.
+    const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+    CHECK(out.fast.crash == out.exhaustive.crash);
+    CHECK(out.fast.react_step == out.exhaustive.react_step);
+    CHECK(out.fast.steered == out.exhaustive.steered);
+    CHECK(same(out.fast.max_pfs, out.exhaustive.max_pfs));
+    CHECK(same(out.fast.max_cfs, out.exhaustive.max_cfs));
+    CHECK(same(out.fast.min_ttc, out.exhaustive.min_ttc));
+    CHECK(same(out.fast.min_brake_ax, out.exhaustive.min_brake_ax));
+    CHECK(out.fast.ay_sign_changes_max == out.exhaustive.ay_sign_changes_max);
+    CHECK(out.fast.lat_drift == out.exhaustive.lat_drift);
+    CHECK(out.fast.faults_seen == out.exhaustive.faults_seen);
+    return out;
+}
+
 const char* set_name(fsmh_sim::ParamSet s) { return (s == fsmh_sim::ParamSet::paper) ? "paper" : "jrc"; }
 const char* act_name(fsmh_sim::LatActuation a) {
     return (a == fsmh_sim::LatActuation::limited) ? "limited" : "unlimited";
@@ -221,38 +263,36 @@ TEST_CASE("the braking tail settles from its share bound: FSM at 70 km/h behind 
     // gate stays open). At index 21 (du = 10.34) that rise is 1.267 > 1.265. The first argument
     // alone settles this case at index 48. So the proof, tried at every index, must say
     // "settled" first at an index in [17, 22], and the outputs must equal the exhaustive run's.
-    fsmh_sim::SimConfig config;
-    config.model = fsmh::Model::fsm;
     CaseSpec spec;
     spec.ego_kmh = 70.0;
     spec.cutin_kmh = 20.0;
     spec.long_dist_m = 53.8687443432887;
     spec.lat_vel_mps = 0.6159760365727667;
-    fsmh::Setup setup{};
-    REQUIRE(fsmh::prepare(fsmh_sim::params_for(config), setup).status == fsmh::Status::ok);
-    fsmh::AnyState state{};
-    fsmh::reset(state, config.model);
-    fsmh_sim::CaseRunner runner(spec, config, nullptr);
-    (void)runner.skip_quiet_prefix();
-    std::int32_t first_settled = -1;
-    while (!runner.done() && first_settled < 0) {
-        runner.apply(fsmh::step(setup, runner.perception(), state));
-        if (runner.outcome_settled()) {
-            first_settled = runner.index();
-        }
-    }
-    CHECK(first_settled >= 17);
-    CHECK(first_settled <= 22);
-    runner.settle();
-    const fsmh_sim::CaseResult fast = runner.finish();
-    const fsmh_sim::CaseResult full = fsmh_sim::run_case_ideal(spec, config);
-    // Bit for bit, as the written outputs compare them.
-    const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
-    CHECK(fast.crash == full.crash);
-    CHECK(fast.react_step == full.react_step);
-    CHECK(same(fast.max_pfs, full.max_pfs));
-    CHECK(same(fast.max_cfs, full.max_cfs));
-    CHECK(same(fast.min_ttc, full.min_ttc));
-    CHECK(same(fast.min_brake_ax, full.min_brake_ax));
-    CHECK(full.min_ttc == Approx(3.1597).epsilon(1e-4));
+    const FirstSettled run = first_settled(spec, fsmh::Model::fsm);
+    CHECK(run.index >= 17);
+    CHECK(run.index <= 22);
+    CHECK(run.exhaustive.min_ttc == Approx(3.1597).epsilon(1e-4));
+}
+
+TEST_CASE("an evasive completion beside the car settles: FSM-LC at 70 km/h past a 10 km/h cut-in", "[fast][sim]") {
+    // Paper grid case 5 (the second FSM-LC row of every 5th case): ego 70 km/h, cut-in 10 km/h at
+    // 78.63 m, lateral speed 1.905 m/s. From its exhaustive trace, by hand: FSM-LC escapes to the left
+    // from index 35 (a_y -3 in the escape direction, here negative y), its latched completion
+    // (a_y +2.3225) runs from index 43 to 53 and stops the ego at y = -2.202 m at index 54; the
+    // cut-in is laterally still at y = -0.119 m from index 32. The lateral gap (|dy| - 1.9 m)
+    // first exceeds 1 cm at index 49 (y = -2.032: 0.013 m), where the pass time gross/du =
+    // (22.93 + 4.3)/16.67 = 1.6 s is far below 0.013 m over lat_stop_speed 1 mm/s = 13 s and PFS-LC
+    // is already 1 (max_pfs 1 since index 26). The completion argument settles it there; before it,
+    // the ego had to be laterally still (index 54, inert (c)). So "settled" first at an index in
+    // [45, 50], and the outputs equal the exhaustive run's.
+    CaseSpec spec;
+    spec.ego_kmh = 70.0;
+    spec.cutin_kmh = 10.0;
+    spec.long_dist_m = 78.62547459643926;
+    spec.lat_vel_mps = 1.905142801729091;
+    const FirstSettled run = first_settled(spec, fsmh::Model::fsm_lc);
+    CHECK(run.index >= 45);
+    CHECK(run.index <= 50);
+    CHECK(run.exhaustive.steered);
+    CHECK(run.exhaustive.max_pfs == Approx(1.0));
 }

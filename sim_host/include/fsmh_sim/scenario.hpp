@@ -173,6 +173,10 @@ public:
     /// (X <= P W(v)) while the deceleration tracks the demand, which bounds every future PFS, gap,
     /// TTC, CFS and CFS-LC at once; true when they leave every output as it is.
     bool braking_tail_share_settles() const;
+    /// FSM-LC or FSM-H completing its manoeuvre beside the car and away from it (the latched
+    /// completion with the step command on unlimited actuation): true when no remaining tick can
+    /// change an output (docs/reference-simulation.md "The fast path").
+    bool completion_settles() const;
     /// In the braking tail, no future TTC sample lies below min_ttc (see braking_tail_bound()).
     bool tail_ttc_holds(const TailBound& tail, double min_ttc) const;
     /// The case's world. A cut-in writes its tracks as the loop reaches them (World::ensure): samples
@@ -201,6 +205,8 @@ private:
     bool has_last_ = false;
     bool last_nominal_zero_ = false;  ///< the last command: phase nominal, no fault, a_x = a_y = 0
     double last_decel_mps2_ = 0.0;    ///< the last command's deceleration if braking, else 0 (a lower bound of the state's)
+    bool last_completion_ = false;    ///< the last command: evasive, CFS-LC on its completion branch
+    double last_lat_remaining_m_ = 0.0;  ///< the last command's lat_remaining_m
     /// Which explanation metrics are the model's max_pfs / max_cfs (nullptr: none, the rule models).
     fsmh::Metric fsmh::Explanation::*pfs_metric_ = nullptr;
     fsmh::Metric fsmh::Explanation::*cfs_metric_ = nullptr;
