@@ -56,15 +56,19 @@ const char* model_label(fsmh::Model m) {
 }
 
 double quantile(std::vector<double> values, double q) {
-    if (values.empty()) {
+    std::sort(values.begin(), values.end());
+    return quantile_sorted(values, q);
+}
+
+double quantile_sorted(const std::vector<double>& sorted, double q) {
+    if (sorted.empty()) {
         return std::nan("");
     }
-    std::sort(values.begin(), values.end());
-    const double pos = q * static_cast<double>(values.size() - 1U);
+    const double pos = q * static_cast<double>(sorted.size() - 1U);
     const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
-    const std::size_t hi = std::min(lo + 1U, values.size() - 1U);
+    const std::size_t hi = std::min(lo + 1U, sorted.size() - 1U);
     const double frac = pos - static_cast<double>(lo);
-    return values[lo] + (values[hi] - values[lo]) * frac;
+    return sorted[lo] + (sorted[hi] - sorted[lo]) * frac;
 }
 
 namespace {
@@ -95,12 +99,22 @@ double speed_of(ScenarioKind scenario, const CaseSpec& c) {
 ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
                       const CaseResults& results) {
     ModelStats s;
+    // The cases come in runs of one speed (every grid's outer loop): look a speed up once per run
+    // (the same key as the map's: neither is less than the other).
+    double run_speed = 0.0;
+    int* run_cases = nullptr;
+    int* run_crashes = nullptr;
     for (std::size_t c = 0; c < cases.size(); ++c) {
         const CaseResult& r = results[c];
         const double speed = speed_of(scenario, cases[c]);
+        if ((run_cases == nullptr) || (speed < run_speed) || (run_speed < speed)) {
+            run_speed = speed;
+            run_cases = &s.cases_by_ego[speed];
+            run_crashes = &s.crashes_by_ego[speed];
+        }
         ++s.cases;
-        ++s.cases_by_ego[speed];
-        s.crashes_by_ego[speed] += r.crash ? 1 : 0;
+        ++*run_cases;
+        *run_crashes += r.crash ? 1 : 0;
         s.crashes += r.crash ? 1 : 0;
         s.steered += r.steered ? 1 : 0;
         s.cfs_lc_steered += r.cfs_lc_steered ? 1 : 0;
@@ -116,6 +130,10 @@ ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
             s.switch_ttc.push_back(r.switch_ttc);
         }
     }
+    s.impact_rel_sorted = s.impact_rel;
+    std::sort(s.impact_rel_sorted.begin(), s.impact_rel_sorted.end());
+    s.switch_ttc_sorted = s.switch_ttc;
+    std::sort(s.switch_ttc_sorted.begin(), s.switch_ttc_sorted.end());
     return s;
 }
 
@@ -433,12 +451,12 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
             first = false;
         }
         j << "],\n";
-        j << "      \"median_impact_speed_rel\": " << json_number(quantile(s.impact_rel, 0.5)) << ",\n";
+        j << "      \"median_impact_speed_rel\": " << json_number(quantile_sorted(s.impact_rel_sorted, 0.5)) << ",\n";
         j << "      \"switch_ttc\": {\"count\": " << s.switch_ttc.size()
-          << ", \"median\": " << json_number(quantile(s.switch_ttc, 0.5))
+          << ", \"median\": " << json_number(quantile_sorted(s.switch_ttc_sorted, 0.5))
           << ", \"mean\": " << json_number(mean_of(s.switch_ttc))
-          << ", \"q1\": " << json_number(quantile(s.switch_ttc, 0.25))
-          << ", \"q3\": " << json_number(quantile(s.switch_ttc, 0.75)) << "}\n";
+          << ", \"q1\": " << json_number(quantile_sorted(s.switch_ttc_sorted, 0.25))
+          << ", \"q3\": " << json_number(quantile_sorted(s.switch_ttc_sorted, 0.75)) << "}\n";
         j << "    }" << ((m + 1U < request.models.size()) ? "," : "") << "\n";
     }
     j << ((cut_in || occupied) ? "  },\n" : "  }\n");
@@ -519,7 +537,7 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
     }
     o << "\n\nMedian impact speed (relative, m/s)\n";
     for (std::size_t m = 0; m < request.models.size(); ++m) {
-        o << "  " << model_label(request.models[m]) << ": " << fmt(quantile(stats[m].impact_rel, 0.5), 2) << "\n";
+        o << "  " << model_label(request.models[m]) << ": " << fmt(quantile_sorted(stats[m].impact_rel_sorted, 0.5), 2) << "\n";
     }
     if (scenario == ScenarioKind::cut_in_occupied) {
         o << occupancy_report(request, result);
@@ -636,7 +654,7 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
     o << "\nMedian impact speed (relative, m/s)\n";
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         const fsmh::Model model = request.models[m];
-        o << "  " << model_label(model) << ": " << fmt(quantile(stats[m].impact_rel, 0.5), 2);
+        o << "  " << model_label(model) << ": " << fmt(quantile_sorted(stats[m].impact_rel_sorted, 0.5), 2);
         if (model == fsmh::Model::fsm_h) {
             o << " | paper " << fmt(kPaperMedianImpactFsmH, 1);
         } else if (model == fsmh::Model::fsm_lc) {
@@ -646,11 +664,12 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
     }
     if (s_h) {
         const auto& t = s_h->switch_ttc;
+        const auto& sorted = s_h->switch_ttc_sorted;
         o << "\nFSM-H TTC at the brake-to-steer switch (gap/du, s; " << t.size() << " switches)\n";
-        o << "  median " << fmt(quantile(t, 0.5), 2) << " | paper " << fmt(kPaperSwitchTtc[0], 2) << "\n";
+        o << "  median " << fmt(quantile_sorted(sorted, 0.5), 2) << " | paper " << fmt(kPaperSwitchTtc[0], 2) << "\n";
         o << "  mean   " << fmt(mean_of(t), 2) << " | paper " << fmt(kPaperSwitchTtc[1], 2) << "\n";
-        o << "  Q1     " << fmt(quantile(t, 0.25), 2) << " | paper " << fmt(kPaperSwitchTtc[2], 2) << "\n";
-        o << "  Q3     " << fmt(quantile(t, 0.75), 2) << " | paper " << fmt(kPaperSwitchTtc[3], 2) << "\n";
+        o << "  Q1     " << fmt(quantile_sorted(sorted, 0.25), 2) << " | paper " << fmt(kPaperSwitchTtc[2], 2) << "\n";
+        o << "  Q3     " << fmt(quantile_sorted(sorted, 0.75), 2) << " | paper " << fmt(kPaperSwitchTtc[3], 2) << "\n";
     }
     return o.str();
 }

@@ -66,8 +66,8 @@ SettingFigures figures_of(const ModelStats& st) {
     f.crash_rate = (st.cases > 0) ? static_cast<double>(st.crashes) / static_cast<double>(st.cases) : std::nan("");
     f.steered = st.steered;
     f.braking_only = st.pfs_only;
-    f.median_impact = quantile(st.impact_rel, 0.5);
-    f.median_switch_ttc = quantile(st.switch_ttc, 0.5);
+    f.median_impact = quantile_sorted(st.impact_rel_sorted, 0.5);
+    f.median_switch_ttc = quantile_sorted(st.switch_ttc_sorted, 0.5);
     return f;
 }
 

@@ -22,6 +22,9 @@ std::uint64_t bits_of(double v) {
 
 const std::vector<double>& PositionMemo::constant_speed(double speed, std::size_t n_pre, std::size_t n, double rate) {
     const Key key{bits_of(speed), n_pre, n, bits_of(rate)};
+    if ((last_speed_ != nullptr) && (key == last_speed_key_)) {
+        return *last_speed_;
+    }
     auto it = speed_.find(key);
     if (it == speed_.end()) {
         std::vector<double> v(n, speed);
@@ -30,11 +33,16 @@ const std::vector<double>& PositionMemo::constant_speed(double speed, std::size_
         // preroll_positions with p0 = 0 gives 0 + back_k and running/rate + 0: the offsets themselves.
         it = speed_.emplace(key, std::move(offsets)).first;
     }
+    last_speed_key_ = key;
+    last_speed_ = &it->second;
     return it->second;
 }
 
 const std::vector<double>& PositionMemo::lateral_preroll(std::size_t n_pre, double step, double rate) {
     const Key key{bits_of(step), n_pre, 0U, bits_of(rate)};
+    if ((last_lateral_ != nullptr) && (key == last_lateral_key_)) {
+        return *last_lateral_;
+    }
     auto it = lateral_.find(key);
     if (it == lateral_.end()) {
         std::vector<double> offsets(n_pre, 0.0);
@@ -45,6 +53,8 @@ const std::vector<double>& PositionMemo::lateral_preroll(std::size_t n_pre, doub
         }
         it = lateral_.emplace(key, std::move(offsets)).first;
     }
+    last_lateral_key_ = key;
+    last_lateral_ = &it->second;
     return it->second;
 }
 

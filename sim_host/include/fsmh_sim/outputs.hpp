@@ -42,6 +42,8 @@ struct ModelStats {
     int lat_drift = 0;     ///< cases whose ego moves sideways with no manoeuvre under way (CaseResult::lat_drift)
     std::vector<double> impact_rel;  ///< impact_speed_rel of the crashes
     std::vector<double> switch_ttc;  ///< finite switch_ttc of the cases that steered
+    std::vector<double> impact_rel_sorted;  ///< impact_rel in ascending order (for the quantiles)
+    std::vector<double> switch_ttc_sorted;  ///< switch_ttc in ascending order
 };
 ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases, const CaseResults& results);
 
@@ -84,6 +86,8 @@ bool write_cases_csv_atomic(const std::string& path, const SweepRequest& request
 
 /// Summary statistics used by the report (linear-interpolated quantiles, numpy's default).
 double quantile(std::vector<double> values, double q);
+/// The same of values already in ascending order (no copy, no sort).
+double quantile_sorted(const std::vector<double>& sorted, double q);
 
 /// "FSM", "FSM-LC", "FSM-H", "CC driver", "RSS", "Reg157".
 const char* model_label(fsmh::Model model);

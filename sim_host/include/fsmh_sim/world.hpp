@@ -40,6 +40,11 @@ private:
     using Key = std::tuple<std::uint64_t, std::size_t, std::size_t, std::uint64_t>;
     std::map<Key, std::vector<double>> speed_;
     std::map<Key, std::vector<double>> lateral_;
+    // The last entry of each (a grid's cases come in runs that share it; map nodes never move).
+    Key last_speed_key_{};
+    const std::vector<double>* last_speed_ = nullptr;
+    Key last_lateral_key_{};
+    const std::vector<double>* last_lateral_ = nullptr;
 };
 
 struct World;
