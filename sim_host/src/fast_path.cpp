@@ -16,7 +16,8 @@ using fast_path::is_zero;
 using fast_path::pfs_safe_distance_m;
 
 bool CaseRunner::inert() const {
-    if (!has_last_ || done_ || config_.scenario != ScenarioKind::cut_in || target_ != 0 || !last_nominal_zero_) {
+    if (!has_last_ || done_ || config_.scenario != ScenarioKind::cut_in || target_ != 0 || !last_nominal_zero_ ||
+        !ego_size_matches()) {
         return false;
     }
     const std::size_t i = i_;
@@ -94,8 +95,40 @@ void CaseRunner::fast_forward() {
     }
 }
 
+bool CaseRunner::ego_size_matches() const {
+    const fsmh::Params& p = setup_.params;
+    return (std::fabs(static_cast<double>(p.ego_length_m) - w_.ego.length_m) <= 1e-6) &&
+           (std::fabs(static_cast<double>(p.ego_width_m) - w_.ego.width_m) <= 1e-6);
+}
+
+bool CaseRunner::prefix_inputs_in_range(std::size_t k) const {
+    // make_perception()'s values at sample k, against check_perception()'s ranges with a relative
+    // margin of 1e-6 (a float32 rounding is below 6e-8).
+    using Ranges = fsmh::InputRanges;
+    const auto inside = [](double value, fsmh::real_t limit) {
+        return std::fabs(value) <= static_cast<double>(limit) * (1.0 - 1e-6);
+    };
+    const Track& e = w_.ego;
+    const Track& o = w_.others[0];
+    const std::size_t prev = (k == 0U) ? (w_.n_samples - 1U) : (k - 1U);
+    const bool ego_ok = (e.vx[k] >= 0.0) && inside(e.vx[k], Ranges::ego_speed_max_mps) &&
+                        inside((e.vx[k] - e.vx[prev]) * rate_, Ranges::ego_accel_abs_max_mps2) &&
+                        inside(e.y[k], Ranges::ego_lat_pos_abs_max_m) && inside(e.vy[k], Ranges::lat_speed_abs_max_mps);
+    if (!ego_ok) {
+        return false;
+    }
+    if (!(std::fabs(o.x[k] - e.x[k]) <= config_.sensor_range_m)) {
+        return true;  // not perceived: an empty slot is not checked
+    }
+    return inside(o.x[k] - e.x[k], Ranges::rel_x_abs_max_m) && inside(o.y[k] - e.y[k], Ranges::rel_y_abs_max_m) &&
+           (o.vx[k] >= 0.0) && inside(o.vx[k], Ranges::target_speed_max_mps) &&
+           inside(o.vy[k], Ranges::lat_speed_abs_max_mps) && (o.length_m > 1e-3) && inside(o.length_m, Ranges::length_max_m) &&
+           (o.width_m > 1e-3) && inside(o.width_m, Ranges::width_max_m);
+}
+
 bool CaseRunner::outcome_settled() const {
-    if (!has_last_ || done_ || config_.scenario != ScenarioKind::cut_in || target_ != 0 || trace_ != nullptr) {
+    if (!has_last_ || done_ || config_.scenario != ScenarioKind::cut_in || target_ != 0 || trace_ != nullptr ||
+        !ego_size_matches()) {
         return false;
     }
     const fsmh::Model model = config_.model;
@@ -244,7 +277,11 @@ bool CaseRunner::completion_settles() const {
     // (no drift), and the lateral position stays inside the input ranges.
     const fsmh::Model model = config_.model;
     const fsmh::Params& p = setup_.params;
-    if (!last_completion_ || (model != fsmh::Model::fsm_lc && model != fsmh::Model::fsm_h) ||
+    // With a float scalar the controller ends the completion on v_y <= lat_stop_speed in float while
+    // the runner's drift check compares in double: a v_y within a float ulp above it would end the
+    // steering and still count as drift, so the argument is the double build's only.
+    constexpr bool double_scalar = sizeof(fsmh::real_t) == sizeof(double);
+    if (!double_scalar || !last_completion_ || (model != fsmh::Model::fsm_lc && model != fsmh::Model::fsm_h) ||
         (p.lat_completion_latched == 0U) || (p.lat_jerk_limited != 0U) ||
         (config_.lat_actuation != LatActuation::unlimited) || !(r_.min_ttc <= 4.0)) {
         return false;
@@ -316,7 +353,8 @@ bool CaseRunner::completion_settles() const {
 std::size_t CaseRunner::skip_quiet_prefix() {
     const fsmh::Model model = config_.model;
     if (done_ || has_last_ || i_ != 0U || config_.scenario != ScenarioKind::cut_in || trace_ != nullptr ||
-        (model != fsmh::Model::fsm && model != fsmh::Model::fsm_lc && model != fsmh::Model::fsm_h)) {
+        (model != fsmh::Model::fsm && model != fsmh::Model::fsm_lc && model != fsmh::Model::fsm_h) ||
+        !ego_size_matches()) {
         return 0U;
     }
     const fsmh::Params& p = setup_.params;
@@ -368,7 +406,7 @@ std::size_t CaseRunner::skip_quiet_prefix() {
         // Quiet at k: too far for any triggering metric, or (ego still behind the cut-in car's
         // rear) the JRC threat gate is closed, so every metric is 0 whatever the distance.
         const bool quiet = (gap > threshold_m + kMargin_m) || ((gap > kMargin_m) && threat_gate_closed(k));
-        if (!quiet) {
+        if (!quiet || !prefix_inputs_in_range(k)) {
             break;
         }
         // The nominal step of the loop (profile speed followed: u_e; no lateral motion).

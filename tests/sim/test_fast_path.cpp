@@ -249,6 +249,45 @@ TEST_CASE("fast path equals the tick-by-tick path under parameter overrides that
     }
 }
 
+TEST_CASE("fast path equals the tick-by-tick path with the ego's size parameters set apart from the vehicle's, "
+          "and with lateral speeds whose pre-roll starts the car outside the input range",
+          "[fast][sim]") {
+    // The proofs compute the controller's gaps and gates from the simulated vehicles' sizes; the
+    // controller takes the ego's from ego_length_m / ego_width_m. Set apart (both stay in their
+    // documented ranges), a width of 0.5 m made the braking tail's gate argument wrong (a cut-in at
+    // 16 m/s overshoots to |dy| = 1.3 m: overlapping for the vehicles, a gap with no lateral approach
+    // for the controller, whose PFS then drops to 0; the exhaustive run crashes at step 146) and a
+    // width of 3.5 m the completion's and inert()'s (found in review). And a lateral speed of 17 m/s
+    // (allowed up to 20) gives a 114-sample pre-roll that starts the car 100.1 m to the side, outside
+    // rel_y's range: the controller faults at tick 0, which the quiet prefix skipped.
+    std::vector<CaseSpec> cases;
+    const double specials[][4] = {{30.0, 10.0, 10.0, 16.0}, {60.0, 55.0, 41.0, 1.5}, {30.0, 0.0, 5.0, 17.0},
+                                  {50.0, 20.0, 30.0, 18.5}, {120.0, 60.0, 60.0, 19.9}, {70.0, 10.0, 78.6, 1.9}};
+    for (const auto& c : specials) {
+        CaseSpec spec;
+        spec.ego_kmh = c[0];
+        spec.cutin_kmh = c[1];
+        spec.long_dist_m = c[2];
+        spec.lat_vel_mps = c[3];
+        cases.push_back(spec);
+    }
+    const std::vector<CaseSpec> grid = every_kth(fsmh_sim::grid_paper(157), 211, 7);
+    cases.insert(cases.end(), grid.begin(), grid.end());
+    std::uint8_t length = 0U;
+    std::uint8_t width = 0U;
+    std::string error;
+    REQUIRE(fsmh_sim::find_param_field("ego_length_m", length, error));
+    REQUIRE(fsmh_sim::find_param_field("ego_width_m", width, error));
+    // The vehicles' own sizes first (4.3 m x 1.9 m: every proof applies), then sizes set apart.
+    const double sizes[][2] = {{4.3, 1.9}, {4.3, 0.5}, {4.3, 3.5}, {3.0, 1.9}, {6.0, 1.9}};
+    for (const auto& size : sizes) {
+        SweepRequest r = request_for(cases, fsmh_sim::ParamSet::paper, fsmh_sim::LatActuation::unlimited, 10);
+        REQUIRE(r.base.overrides.set(length, size[0]));
+        REQUIRE(r.base.overrides.set(width, size[1]));
+        require_identical(r, "ego_length_m " + std::to_string(size[0]) + ", ego_width_m " + std::to_string(size[1]));
+    }
+}
+
 TEST_CASE("the braking tail settles from its share bound: FSM at 70 km/h behind a 20 km/h cut-in", "[fast][sim]") {
     // Paper grid case 264 (every 5th case of the full grid, job 264 of the FSM): ego 70 km/h, cut-in
     // 20 km/h at 53.87 m, lateral speed 0.616 m/s. From its exhaustive trace, by hand (b_comf 4,

@@ -158,6 +158,13 @@ public:
     std::size_t skip_quiet_prefix();
     /// The JRC threat gate is closed for the cut-in car at prefix sample k, by a safe margin.
     bool threat_gate_closed(std::size_t k) const;
+    /// The controller's idea of the ego's size is the simulated vehicle's (within 1e-6 m: a float32
+    /// parameter's rounding). Every proof computes the controller's gaps and gates from the world's
+    /// sizes, so with the ego_length_m / ego_width_m parameters set apart from them every tick runs.
+    bool ego_size_matches() const;
+    /// Every value of the perception at prefix sample k lies inside the input ranges (types.hpp
+    /// InputRanges) by a margin over float32 rounding: a skipped tick must not be one that faults.
+    bool prefix_inputs_in_range(std::size_t k) const;
     /// outcome_settled()'s second argument for a braking model still closing in on the cut-in
     /// car: while the ego is faster, its braking on PFS keeps the excess X = S(v) - (gap - margin)
     /// below a bound B, so every future PFS is at most B / W(u) and no future gap below
