@@ -110,20 +110,28 @@ bool CaseRunner::prefix_inputs_in_range(std::size_t k) const {
     };
     const Track& e = w_.ego;
     const Track& o = w_.others[0];
-    const std::size_t prev = (k == 0U) ? (w_.n_samples - 1U) : (k - 1U);
+    if (k > 0U) {
+        // Within the prefix only these can grow: the car's lateral speed (its pre-roll ramp) and its
+        // lateral offset; the ego keeps its speed and lane, the car its speed and size, and the
+        // car ahead comes closer (du > 0, gap > 0), so the rest was checked at k = 0.
+        return inside(o.y[k] - e.y[k], Ranges::rel_y_abs_max_m) &&
+               inside(o.vy[k], Ranges::lat_speed_abs_max_mps) &&
+               inside((e.vx[k] - e.vx[k - 1U]) * rate_, Ranges::ego_accel_abs_max_mps2);
+    }
+    const std::size_t prev = w_.n_samples - 1U;
     const bool ego_ok = (e.vx[k] >= 0.0) && inside(e.vx[k], Ranges::ego_speed_max_mps) &&
                         inside((e.vx[k] - e.vx[prev]) * rate_, Ranges::ego_accel_abs_max_mps2) &&
-                        inside(e.y[k], Ranges::ego_lat_pos_abs_max_m) && inside(e.vy[k], Ranges::lat_speed_abs_max_mps);
-    if (!ego_ok) {
-        return false;
-    }
-    if (!(std::fabs(o.x[k] - e.x[k]) <= config_.sensor_range_m)) {
-        return true;  // not perceived: an empty slot is not checked
-    }
-    return inside(o.x[k] - e.x[k], Ranges::rel_x_abs_max_m) && inside(o.y[k] - e.y[k], Ranges::rel_y_abs_max_m) &&
-           (o.vx[k] >= 0.0) && inside(o.vx[k], Ranges::target_speed_max_mps) &&
-           inside(o.vy[k], Ranges::lat_speed_abs_max_mps) && (o.length_m > 1e-3) && inside(o.length_m, Ranges::length_max_m) &&
-           (o.width_m > 1e-3) && inside(o.width_m, Ranges::width_max_m);
+                        inside(e.y[k], Ranges::ego_lat_pos_abs_max_m) &&
+                        inside(e.vy[k], Ranges::lat_speed_abs_max_mps);
+    // The car's values are checked whether it is perceived yet or not (it may come into the
+    // sensor's range later in the prefix).
+    const bool car_ok = inside(o.x[k] - e.x[k], Ranges::rel_x_abs_max_m) &&
+                        inside(o.y[k] - e.y[k], Ranges::rel_y_abs_max_m) && (o.vx[k] >= 0.0) &&
+                        inside(o.vx[k], Ranges::target_speed_max_mps) &&
+                        inside(o.vy[k], Ranges::lat_speed_abs_max_mps) && (o.length_m > 1e-3) &&
+                        inside(o.length_m, Ranges::length_max_m) && (o.width_m > 1e-3) &&
+                        inside(o.width_m, Ranges::width_max_m);
+    return ego_ok && car_ok;
 }
 
 bool CaseRunner::outcome_settled() const {
