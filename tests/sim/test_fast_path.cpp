@@ -323,7 +323,7 @@ TEST_CASE("an evasive completion beside the car settles: FSM-LC at 70 km/h past 
     // (22.93 + 4.3)/16.67 = 1.6 s is far below 0.013 m over lat_stop_speed 1 mm/s = 13 s and PFS-LC
     // is already 1 (max_pfs 1 since index 26). The completion argument settles it there; before it,
     // the ego had to be laterally still (index 54, inert (c)). So "settled" first at an index in
-    // [45, 50], and the outputs equal the exhaustive run's.
+    // [45, 50] (the double build; float: after 50), and the outputs equal the exhaustive run's.
     CaseSpec spec;
     spec.ego_kmh = 70.0;
     spec.cutin_kmh = 10.0;
@@ -331,7 +331,13 @@ TEST_CASE("an evasive completion beside the car settles: FSM-LC at 70 km/h past 
     spec.lat_vel_mps = 1.905142801729091;
     const FirstSettled run = first_settled(spec, fsmh::Model::fsm_lc);
     CHECK(run.index >= 45);
-    CHECK(run.index <= 50);
+    if (sizeof(fsmh::real_t) == sizeof(double)) {
+        CHECK(run.index <= 50);
+    } else {
+        // With a float scalar the argument does not apply (the controller's end of the completion and
+        // the runner's drift check compare v_y in different precisions): the ego must be still first.
+        CHECK(run.index >= 51);
+    }
     CHECK(run.exhaustive.steered);
     CHECK(run.exhaustive.max_pfs == Approx(1.0));
 }
