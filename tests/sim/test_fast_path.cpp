@@ -18,11 +18,12 @@
 #include <string>
 #include <vector>
 
-#include "fsmh_sim/grids.hpp"
 #include "fsmh/controllers.hpp"
+#include "fsmh_sim/grids.hpp"
 #include "fsmh_sim/overrides.hpp"
 #include "fsmh_sim/scenario.hpp"
 #include "fsmh_sim/sweep.hpp"
+#include "fsmh_test_thin.hpp"
 
 namespace {
 
@@ -271,7 +272,8 @@ TEST_CASE("fast path equals the tick-by-tick path with the ego's size parameters
         spec.lat_vel_mps = c[3];
         cases.push_back(spec);
     }
-    const std::vector<CaseSpec> grid = every_kth(fsmh_sim::grid_paper(157), 211, 7);
+    // Every 211th paper case besides (every 211 x FSMH_TEST_THIN-th in the debug preset).
+    const std::vector<CaseSpec> grid = every_kth(fsmh_sim::grid_paper(157), 211U * fsmh_test::thinning(), 7);
     cases.insert(cases.end(), grid.begin(), grid.end());
     std::uint8_t length = 0U;
     std::uint8_t width = 0U;

@@ -58,15 +58,21 @@ TEST_CASE("large buffers: reserve_large keeps its storage through a copy assignm
 
 TEST_CASE("cases.csv handed on in pieces: the same bytes on any number of threads, a piece per model and block",
           "[sim]") {
+    // The formatting only reads the results: default ones for 10,800 cases (three blocks of 4,096
+    // rows per model) with a few set apart, so that no sweep has to run (it cost 21 s in the debug preset).
     fsmh_sim::SweepRequest request;
     const std::vector<fsmh_sim::CaseSpec> paper = fsmh_sim::grid_paper(157);
     for (std::size_t k = 0; k < paper.size(); k += 7U) {
-        request.cases.push_back(paper[k]);  // 10,800 cases: three blocks of 4,096 rows per model
+        request.cases.push_back(paper[k]);
     }
     request.models = {fsmh::Model::fsm, fsmh::Model::fsm_h};
-    request.threads = 2;
-    const fsmh_sim::SweepResult result = fsmh_sim::run_sweep(request);
-    REQUIRE(result.error.empty());
+    fsmh_sim::SweepResult result;
+    result.results.assign(2U, fsmh_sim::CaseResults(request.cases.size()));
+    for (std::size_t c = 0; c < request.cases.size(); c += 101U) {
+        result.results[c % 2U][c].crash = true;
+        result.results[c % 2U][c].crash_step = static_cast<std::int32_t>(c % 300U);
+        result.results[c % 2U][c].min_ttc = 0.001 * static_cast<double>(c);
+    }
     std::string one;
     std::size_t pieces_one = 0U;
     fsmh_sim::stream_cases_csv(request, result, 1, [&](const std::string& piece) {
