@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "fsmh/kinematics.hpp"
 #include "fsmh/types.hpp"
 #include "fsmh_sim/scenario.hpp"
 
@@ -237,8 +236,7 @@ bool CaseRunner::outcome_settled() const {
         } else {
             // FSM-H: CFS-LC > 0 (which alone could start steering) needs gap < du (tau + t_reach),
             // t_reach at most the time to cover the whole clearance from rest with a_y_comf.
-            const double t_reach = static_cast<double>(
-                fsmh::time_to_cover_s(p.lat_clearance_m, fsmh::R(0.0), p.a_y_comf_mps2, p.lat_jerk_mps3));
+            const double t_reach = static_cast<double>(setup_.t_reach_rest_comf_s);
             closing_bound_m = du * (tau + t_reach);
         }
         if (!(gap_min > closing_bound_m + kEps_m)) {
@@ -389,8 +387,7 @@ std::size_t CaseRunner::skip_quiet_prefix() {
         // CFS-LC positive branch of a laterally still ego: S = du (tau + t_reach(D_rem, 0, a_y_comf))
         // with D_rem at most the clearance; FSM-LC's PFS-LC: max(u_e (tau + T_LC) - u_c^2/(2 b_lead)
         // + d_margin, u_e/2) on the plain gap.
-        const double t_reach = static_cast<double>(
-            fsmh::time_to_cover_s(p.lat_clearance_m, fsmh::R(0.0), p.a_y_comf_mps2, p.lat_jerk_mps3));
+        const double t_reach = static_cast<double>(setup_.t_reach_rest_comf_s);
         threshold_m = std::max(threshold_m, du * (tau + t_reach));
         if (model == fsmh::Model::fsm_lc) {
             const double s_lc = std::max(u_e * (tau + static_cast<double>(setup_.t_lc_comf_s)) - lead_stop_m +

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 
-#include "fsmh/kinematics.hpp"
 #include "fsmh_sim/scenario.hpp"
 
 #include "fast_path_common.hpp"
@@ -250,8 +249,7 @@ bool CaseRunner::braking_tail_share_settles() const {
         return false;
     }
     if (config_.model == fsmh::Model::fsm_h) {
-        const double t_reach = static_cast<double>(
-            fsmh::time_to_cover_s(p.lat_clearance_m, fsmh::R(0.0), p.a_y_comf_mps2, p.lat_jerk_mps3));
+        const double t_reach = static_cast<double>(setup_.t_reach_rest_comf_s);
         const auto lc_margin_m = [&](double s) { return gap_low_m(s) - (s - u) * (tau + t_reach); };
         if (!(lc_margin_m(lowest_at(t_reach / (2.0 * alpha))) > kEps_m) || !(lc_margin_m(v) > kEps_m)) {
             return false;
