@@ -3,7 +3,10 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <thread>
+#include <vector>
 
 namespace fsmh_sim {
 
@@ -48,6 +51,29 @@ void advise_large_pages(const void* block, std::size_t bytes) noexcept {
     const std::uintptr_t last = (begin + bytes) & ~static_cast<std::uintptr_t>(kHugePageBytes - 1U);
     if ((bytes >= kLargeBlockBytes) && (last > first)) {
         (void)madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+    }
+}
+
+void prefault_pages(void* block, std::size_t bytes, std::int32_t threads) {
+    constexpr std::size_t kPageBytes = 4096U;
+    volatile unsigned char* const bytes_of = static_cast<unsigned char*>(block);
+    const std::size_t pages = (bytes + kPageBytes - 1U) / kPageBytes;
+    const std::size_t n_threads =
+        std::min<std::size_t>(static_cast<std::size_t>(std::max<std::int32_t>(threads, 1)), std::max<std::size_t>(pages, 1U));
+    auto touch = [&](std::size_t slice) {
+        const std::size_t first = pages * slice / n_threads;
+        const std::size_t end = pages * (slice + 1U) / n_threads;
+        for (std::size_t page = first; page < end; ++page) {
+            bytes_of[page * kPageBytes] = 0U;
+        }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t slice = 1; slice < n_threads; ++slice) {
+        pool.emplace_back(touch, slice);
+    }
+    touch(0U);
+    for (std::thread& t : pool) {
+        t.join();
     }
 }
 

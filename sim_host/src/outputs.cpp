@@ -139,6 +139,12 @@ ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
 
 namespace {
 
+/// map[key] without inserting: 0 for a key it does not hold.
+int count_at(const std::map<double, int>& map, double key) {
+    const auto it = map.find(key);
+    return (it == map.end()) ? 0 : it->second;
+}
+
 double mean_of(const std::vector<double>& v) {
     if (v.empty()) {
         return std::nan("");
@@ -399,7 +405,19 @@ std::string cases_csv(const SweepRequest& request, const SweepResult& result) {
     return out;
 }
 
-std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {
+std::vector<ModelStats> sweep_stats(const SweepRequest& request, const SweepResult& result, std::int32_t threads) {
+    std::vector<ModelStats> stats(result.results.size());
+    run_parallel(stats.size(), threads, [&](std::size_t m) {
+        stats[m] = stats_for(request.base.scenario, request.cases, result.results[m]);
+    });
+    return stats;
+}
+
+std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta,
+                         const std::vector<ModelStats>* given_stats) {
+    const std::vector<ModelStats> own_stats =
+        (given_stats != nullptr) ? std::vector<ModelStats>{} : sweep_stats(request, result, 1);
+    const std::vector<ModelStats>& stats = (given_stats != nullptr) ? *given_stats : own_stats;
     std::ostringstream j;
     const bool cut_in = request.base.scenario == ScenarioKind::cut_in;
     const bool occupied = request.base.scenario == ScenarioKind::cut_in_occupied;
@@ -432,7 +450,7 @@ std::string summary_json(const SweepRequest& request, const SweepResult& result,
     j << "  \"models\": {\n";
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         const fsmh::Model model = request.models[m];
-        const ModelStats s = stats_for(request.base.scenario, request.cases, result.results[m]);
+        const ModelStats& s = stats[m];
         j << "    \"" << fsmh::model_name(model) << "\": {\n";
         j << "      \"cases\": " << s.cases << ",\n";
         j << "      \"crashes\": " << s.crashes << ",\n";
@@ -485,7 +503,8 @@ namespace {
 
 /// The report of the scenarios without the paper's figures (cut-out, car-following):
 /// crashes by speed per model, impact speeds.
-std::string scenario_report(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {
+std::string scenario_report(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta,
+                            const std::vector<ModelStats>& stats) {
     std::ostringstream o;
     const ScenarioKind scenario = request.base.scenario;
     o << "fsmh-sim sweep: scenario " << scenario_name(scenario) << ", grid " << meta.grid;
@@ -501,10 +520,6 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
       << ", lateral completion " << lat_completion_name(request.base) << ", lateral command "
       << lat_command_name(request.base) << ", transport " << meta.transport << "\n";
     o << study_report_lines(request);
-    std::vector<ModelStats> stats;
-    for (std::size_t m = 0; m < request.models.size(); ++m) {
-        stats.push_back(stats_for(scenario, request.cases, result.results[m]));
-    }
     if (scenario == ScenarioKind::cut_in_occupied) {
         o << "\nCrashes by ego speed (km/h; every occupancy setting)\n";
     } else {
@@ -524,7 +539,7 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
         std::snprintf(line, sizeof(line), "%-8s %6d", format_double(kv.first).c_str(), kv.second);
         o << line;
         for (std::size_t m = 0; m < request.models.size(); ++m) {
-            std::snprintf(line, sizeof(line), " | %9d", stats[m].crashes_by_ego[kv.first]);
+            std::snprintf(line, sizeof(line), " | %9d", count_at(stats[m].crashes_by_ego, kv.first));
             o << line;
         }
         o << "\n";
@@ -547,9 +562,13 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
 
 }  // namespace
 
-std::string report_text(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {
+std::string report_text(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta,
+                        const std::vector<ModelStats>* given_stats) {
+    const std::vector<ModelStats> own_stats =
+        (given_stats != nullptr) ? std::vector<ModelStats>{} : sweep_stats(request, result, 1);
+    const std::vector<ModelStats>& stats = (given_stats != nullptr) ? *given_stats : own_stats;
     if (request.base.scenario != ScenarioKind::cut_in) {
-        return scenario_report(request, result, meta);
+        return scenario_report(request, result, meta, stats);
     }
     std::ostringstream o;
     const bool paper = is_paper_grid(request, meta);
@@ -568,10 +587,6 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
     o << study_report_lines(request);
     if (!paper) {
         o << "(paper columns are shown for reference only: they belong to the full 75,600-case paper grid)\n";
-    }
-    std::vector<ModelStats> stats;
-    for (std::size_t m = 0; m < request.models.size(); ++m) {
-        stats.push_back(stats_for(request.base.scenario, request.cases, result.results[m]));
     }
     // Crash table by ego speed, in the shape of the paper's Table II.
     o << "\nCrashes by ego speed (fsmh | paper | fsmh/paper)\n";
@@ -594,7 +609,7 @@ std::string report_text(const SweepRequest& request, const SweepResult& result, 
             }
         }
         for (std::size_t m = 0; m < request.models.size(); ++m) {
-            const int ours = stats[m].crashes_by_ego[kv.first];
+            const int ours = count_at(stats[m].crashes_by_ego, kv.first);
             const int row = paper_index(request.models[m]);
             const int theirs = (paper_k >= 0 && row >= 0) ? kPaperCrashes[row][paper_k] : -1;
             std::snprintf(line, sizeof(line), " | %-6s %6d %6s %6s", "", ours,

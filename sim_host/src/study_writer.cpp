@@ -169,11 +169,13 @@ bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, s
 
 bool StudyWriter::finish(std::string& error) {
     if (study_.kind == StudyKind::sweep) {
-        report_ = report_text(sweep_request_, sweep_result_, study_.meta);
+        // The models' statistics once, for the report and summary.json.
+        const std::vector<ModelStats> stats = sweep_stats(sweep_request_, sweep_result_, sweep_request_.threads);
+        report_ = report_text(sweep_request_, sweep_result_, study_.meta, &stats);
         return write_cases_csv_atomic(out_dir_ + "/cases.csv", sweep_request_, sweep_result_, sweep_request_.threads,
                                       error) &&
-               write_file_atomic(out_dir_ + "/summary.json", summary_json(sweep_request_, sweep_result_, study_.meta),
-                                 error) &&
+               write_file_atomic(out_dir_ + "/summary.json",
+                                 summary_json(sweep_request_, sweep_result_, study_.meta, &stats), error) &&
                write_file_atomic(out_dir_ + "/report.txt", report_, error);
     }
     const Study& st = study_;

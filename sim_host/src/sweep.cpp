@@ -21,14 +21,25 @@ std::size_t partition_jobs(std::size_t total, Partition partition) {
     return (partition.index < total) ? (total - partition.index + count - 1U) / count : 0U;
 }
 
+namespace {
+
+/// Jobs a fast-path worker takes at a time.
+constexpr std::size_t kFastChunk = 16U;
+
+}  // namespace
+
 SweepResult run_sweep(const SweepRequest& request) {
     SweepResult out;
     const std::size_t n_cases = request.cases.size();
     const std::size_t n_models = request.models.size();
     // One column per model, each made in place (a temporary copied n_models times touched every
     // page of the largest buffer twice more).
+    // The rows' pages are first touched on all the sweep's threads (prefault_pages), then the rows
+    // are made in them.
     out.results.resize(n_models);
     for (CaseResults& column : out.results) {
+        column.reserve(n_cases);
+        prefault_pages(column.data(), n_cases * sizeof(CaseResult), request.threads);
         column.resize(n_cases);
     }
     // The jobs of this partition: the k-th is job index + k * count (Partition).
@@ -137,10 +148,20 @@ SweepResult run_sweep(const SweepRequest& request) {
         CaseRunner runner;
         fsmh::AnyState state{};
         Sensor sensor;
-        for (;;) {
-            const std::size_t nth = next.fetch_add(1);
-            if (nth >= total) {
-                return;
+        // Jobs are taken kFastChunk at a time: one atomic add per chunk, not two per case, and the
+        // threads write their result rows in runs rather than into neighbouring rows.
+        std::size_t nth = 0U;
+        std::size_t chunk_first = 0U;
+        std::size_t chunk_end = 0U;
+        for (;; ++nth) {
+            if (nth >= chunk_end) {
+                done.fetch_add(chunk_end - chunk_first);
+                nth = next.fetch_add(kFastChunk);
+                if (nth >= total) {
+                    return;
+                }
+                chunk_first = nth;
+                chunk_end = std::min(total, nth + kFastChunk);
             }
             const std::size_t job = job_first + nth * job_stride;
             SimConfig config = request.base;
@@ -155,7 +176,6 @@ SweepResult run_sweep(const SweepRequest& request) {
                     runner.apply(fsmh::step(setup, sensor.see(runner.perception()), state));
                 }
                 out.results[job / n_cases][job % n_cases] = runner.finish();
-                done.fetch_add(1);
                 continue;
             }
             (void)runner.skip_quiet_prefix();
@@ -167,7 +187,6 @@ SweepResult run_sweep(const SweepRequest& request) {
                 }
             }
             out.results[job / n_cases][job % n_cases] = runner.finish();
-            done.fetch_add(1);
         }
     };
 

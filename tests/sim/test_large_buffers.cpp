@@ -56,6 +56,40 @@ TEST_CASE("large buffers: reserve_large keeps its storage through a copy assignm
     CHECK(copy.data() == storage);
 }
 
+TEST_CASE("large buffers: prefault_pages writes one zero per 4 KiB page of the range, on any number of threads",
+          "[sim]") {
+    // The range starts 17 bytes into a page and ends 50 bytes short of the buffer: its pages are
+    // touched at offsets 0, 4096, 8192, ... from its start, ceil(bytes / 4096) of them, and nothing
+    // outside it is written.
+    constexpr std::size_t kBuffer = (std::size_t{5} << 20U) + 123U;
+    constexpr std::size_t kStart = 4096U + 17U;
+    constexpr std::size_t kBytes = kBuffer - kStart - 50U;
+    constexpr std::size_t kTouched = (kBytes + 4095U) / 4096U;  // 5,238,840 bytes: 1279 whole pages and 56 bytes, 1280
+    static_assert(kTouched == 1280U, "the hand count of the pages");
+    for (const std::int32_t threads : {1, 2, 3, 7, 0}) {
+        std::vector<unsigned char> buffer(kBuffer, 0xABU);
+        fsmh_sim::prefault_pages(buffer.data() + kStart, kBytes, threads);
+        std::size_t zeros = 0U;
+        bool only_page_starts = true;
+        for (std::size_t k = 0; k < kBuffer; ++k) {
+            if (buffer[k] == 0U) {
+                ++zeros;
+                only_page_starts = only_page_starts && (k >= kStart) && ((k - kStart) % 4096U == 0U) &&
+                                   (k < kStart + kBytes);
+            } else if (buffer[k] != 0xABU) {
+                only_page_starts = false;
+            }
+        }
+        INFO("threads " << threads);
+        CHECK(zeros == kTouched);
+        CHECK(only_page_starts);
+    }
+    // An empty range touches nothing.
+    std::vector<unsigned char> one(16U, 0xABU);
+    fsmh_sim::prefault_pages(one.data(), 0U, 2);
+    CHECK(one[0] == 0xABU);
+}
+
 TEST_CASE("cases.csv handed on in pieces: the same bytes on any number of threads, a piece per model and block",
           "[sim]") {
     // The formatting only reads the results: default ones for 10,800 cases (three blocks of 4,096

@@ -46,6 +46,9 @@ struct ModelStats {
     std::vector<double> switch_ttc_sorted;  ///< switch_ttc in ascending order
 };
 ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases, const CaseResults& results);
+/// stats_for() of every model of a sweep, in request order, the models on up to `threads` threads
+/// (summary.json and the report share them: each pass over a model's rows sorts two quantile lists).
+std::vector<ModelStats> sweep_stats(const SweepRequest& request, const SweepResult& result, std::int32_t threads);
 
 /// The lines a sensor or parameter overrides add to summary.json ("  \"sensor\": {...},\n",
 /// "  \"overrides\": {...},\n") and to the printed report; "" for the ideal sensor and no overrides,
@@ -64,10 +67,13 @@ std::string cases_csv(const SweepRequest& request, const SweepResult& result);
 void stream_cases_csv(const SweepRequest& request, const SweepResult& result, std::int32_t threads,
                       const std::function<void(const std::string&)>& sink);
 /// summary.json text: counts per model and speed, and for the cut-in the paper's figures.
-std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta);
+/// `stats`: sweep_stats(request, result, ...) when the caller has them (nullptr: computed here).
+std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta,
+                         const std::vector<ModelStats>* stats = nullptr);
 /// The printed report: crash table by speed (for the cut-in with the paper's
 /// numbers and the ratios beside it), then the paper's other figures.
-std::string report_text(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta);
+std::string report_text(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta,
+                        const std::vector<ModelStats>* stats = nullptr);
 
 /// cut-in-occupied: the crash tables by occupancy setting and by ego speed per occupancy group
 /// (free, escape lane, both lanes), and which vehicle was hit (outputs_occupied.cpp).
