@@ -23,11 +23,19 @@ void append_double(std::string& out, double v) {
         out += "nan";
     } else if (std::isinf(v)) {
         out += (v > 0.0) ? "inf" : "-inf";
+    } else if ((v >= 0.0) && (v < 10000.0) && !std::signbit(v) &&
+               !(static_cast<double>(static_cast<std::int32_t>(v)) < v)) {  // truncation: == v when whole
+        // A whole number in [0, 10^4) (most of cases.csv's PFS, CFS and TTC cells are 0 or 1): the
+        // shortest form std::to_chars picks is its plain digits ("70"; from 10^5 on, "1e+05" is as
+        // short as "100000" or shorter, and -0 keeps its sign), written as the integer it is.
+        char buf[8];
+        const auto res = std::to_chars(buf, buf + sizeof(buf), static_cast<std::int32_t>(v));
+        out.append(buf, static_cast<std::size_t>(res.ptr - buf));
     } else {
         char buf[64];
         const auto res = std::to_chars(buf, buf + sizeof(buf), v);
         // Integral values print as "70"; keep them so (the published lists do too).
-        out.append(buf, res.ptr);
+        out.append(buf, static_cast<std::size_t>(res.ptr - buf));
     }
 }
 
@@ -183,7 +191,7 @@ std::string csv_bool(bool v) { return v ? "True" : "False"; }
 void append_int(std::string& out, long long v) {
     char buf[24];
     const auto res = std::to_chars(buf, buf + sizeof(buf), v);  // as std::to_string
-    out.append(buf, res.ptr);
+    out.append(buf, static_cast<std::size_t>(res.ptr - buf));
 }
 
 void outcome_cells(std::string& out, const CaseResult& r, bool lateral) {
@@ -330,6 +338,7 @@ void stream_cases_csv(const SweepRequest& request, const SweepResult& result, st
         block.first = b * kBlockCases;
         block.end = std::min(n_cases, block.first + kBlockCases);
         block.cell_end.resize(block.end - block.first);
+        block.cells.reserve((block.end - block.first) * rules.columns().size() * 20U);  // ~18 characters a cell
         for (std::size_t c = block.first; c < block.end; ++c) {
             for (const CaseColumn& col : rules.columns()) {
                 block.cells += ',';

@@ -2,6 +2,8 @@
 // and cases.csv formatted and handed on piece by piece (outputs.hpp stream_cases_csv).
 #include <catch2/catch.hpp>
 
+#include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -126,4 +128,30 @@ TEST_CASE("cases.csv handed on in pieces: the same bytes on any number of thread
         INFO(threads << " threads");
         CHECK(text == one);
     }
+}
+
+TEST_CASE("cases.csv cells: format_double is std::to_chars' shortest form, whole numbers included", "[sim]") {
+    // The reference is the standard library's shortest round-trip form (what the cells have always
+    // been); format_double writes whole numbers in [0, 10^4) as integers, which must be the same text.
+    auto shortest = [](double v) {
+        char buf[64];
+        const auto res = std::to_chars(buf, buf + sizeof(buf), v);
+        return std::string(buf, res.ptr);
+    };
+    std::size_t differ = 0U;
+    for (std::int32_t k = -20000; k <= 200000; ++k) {
+        const double v = static_cast<double>(k);
+        differ += (fsmh_sim::format_double(v) == shortest(v)) ? 0U : 1U;
+        const double near_whole = std::nextafter(v, 1e9);  // not whole: the general path
+        differ += (fsmh_sim::format_double(near_whole) == shortest(near_whole)) ? 0U : 1U;
+    }
+    CHECK(differ == 0U);
+    CHECK(fsmh_sim::format_double(-0.0) == "-0");
+    CHECK(fsmh_sim::format_double(0.0) == "0");
+    CHECK(fsmh_sim::format_double(1.0) == "1");
+    CHECK(fsmh_sim::format_double(9999.0) == "9999");
+    CHECK(fsmh_sim::format_double(100000.0) == "1e+05");
+    CHECK(fsmh_sim::format_double(0.5) == "0.5");
+    CHECK(fsmh_sim::format_double(1e-7) == "1e-07");
+    CHECK(fsmh_sim::format_double(12.261386908573419) == "12.261386908573419");
 }
