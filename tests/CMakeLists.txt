@@ -25,3 +25,26 @@ endforeach()
 foreach(target test_sim test_studies)
   set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 endforeach()
+
+# Build time (CI): the Catch2 test executables share one precompiled Catch2 header (about 1 s of
+# parsing per test file at -O3, 0.3 s with it), and their own code compiles at -O1 in the optimised
+# presets: a test file's code drives the project's archives, which keep the preset's -O3 (lib/,
+# can_dbc/, port/, sim_host/ and every program the tests run); -O1 roughly halves the compilation of
+# the largest test files (tests/can/test_codec.cpp 23 s at -O3, 14 s at -O1) without slowing the
+# runs, whose time is spent in those archives. Not for bench_step (it times the loop it compiles)
+# nor fsmh_instr_harness (tests/budget: its instruction counts are budgets).
+set(FSMH_CATCH_TESTS test_lib test_sim test_studies test_can test_bus test_ecu_alloc test_port test_port_vcan
+    test_capi test_capi_alloc test_alloc)
+set(_fsmh_pch_owner "")
+foreach(t IN LISTS FSMH_CATCH_TESTS)
+  if(NOT TARGET ${t})
+    continue()
+  endif()
+  target_compile_options(${t} PRIVATE $<$<AND:$<COMPILE_LANGUAGE:CXX>,$<CONFIG:Release>>:-O1>)
+  if(_fsmh_pch_owner STREQUAL "")
+    target_precompile_headers(${t} PRIVATE <catch2/catch.hpp>)
+    set(_fsmh_pch_owner ${t})
+  else()
+    target_precompile_headers(${t} REUSE_FROM ${_fsmh_pch_owner})
+  endif()
+endforeach()
