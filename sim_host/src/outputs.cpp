@@ -11,6 +11,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -18,25 +19,57 @@
 
 namespace fsmh_sim {
 
-void append_double(std::string& out, double v) {
+namespace {
+
+// cases.csv's cells are written through a raw cursor into a stack buffer and appended a row part at
+// a time: a sweep writes several hundred thousand rows of 15-20 small cells, and a string append per
+// cell (with its capacity check and copy call) cost more than formatting the numbers.
+
+/// Longest text put_double() writes: "-2.2250738585072014e-308" is 24 characters.
+constexpr std::size_t kDoubleChars = 24U;
+/// Longest text put_int() writes (a long long: "-9223372036854775808").
+constexpr std::size_t kIntChars = 20U;
+
+void put(char*& p, const char* text, std::size_t n) {
+    std::memcpy(p, text, n);
+    p += n;
+}
+template <std::size_t N>
+void put(char*& p, const char (&literal)[N]) {
+    put(p, literal, N - 1U);
+}
+void put(char*& p, char c) { *p++ = c; }
+void put_int(char*& p, long long v) { p = std::to_chars(p, p + kIntChars, v).ptr; }  // as std::to_string
+
+/// Shortest decimal that reads back to v (Python's repr for finite values), "nan", "inf", "-inf".
+void put_double(char*& p, double v) {
     if (std::isnan(v)) {
-        out += "nan";
+        put(p, "nan");
     } else if (std::isinf(v)) {
-        out += (v > 0.0) ? "inf" : "-inf";
+        if (v > 0.0) {
+            put(p, "inf");
+        } else {
+            put(p, "-inf");
+        }
     } else if ((v >= 0.0) && (v < 10000.0) && !std::signbit(v) &&
                !(static_cast<double>(static_cast<std::int32_t>(v)) < v)) {  // truncation: == v when whole
         // A whole number in [0, 10^4) (most of cases.csv's PFS, CFS and TTC cells are 0 or 1): the
         // shortest form std::to_chars picks is its plain digits ("70"; from 10^5 on, "1e+05" is as
         // short as "100000" or shorter, and -0 keeps its sign), written as the integer it is.
-        char buf[8];
-        const auto res = std::to_chars(buf, buf + sizeof(buf), static_cast<std::int32_t>(v));
-        out.append(buf, static_cast<std::size_t>(res.ptr - buf));
+        p = std::to_chars(p, p + kIntChars, static_cast<std::int32_t>(v)).ptr;
     } else {
-        char buf[64];
-        const auto res = std::to_chars(buf, buf + sizeof(buf), v);
         // Integral values print as "70"; keep them so (the published lists do too).
-        out.append(buf, static_cast<std::size_t>(res.ptr - buf));
+        p = std::to_chars(p, p + kDoubleChars, v).ptr;
     }
+}
+
+}  // namespace
+
+void append_double(std::string& out, double v) {
+    char buf[kDoubleChars];
+    char* p = buf;
+    put_double(p, v);
+    out.append(buf, static_cast<std::size_t>(p - buf));
 }
 
 std::string format_double(double v) {
@@ -185,55 +218,70 @@ namespace {
 
 std::string csv_bool(bool v) { return v ? "True" : "False"; }
 
-/// The outcome columns every scenario shares, from crash to cfs_lc_steered (README "fsmh-sim").
-// The cells are appended in place with append_double (no temporary string per cell): a sweep
-// writes several hundred thousand rows (formatted in blocks on the sweep's threads, cases_csv_pieces()).
-void append_int(std::string& out, long long v) {
-    char buf[24];
-    const auto res = std::to_chars(buf, buf + sizeof(buf), v);  // as std::to_string
-    out.append(buf, static_cast<std::size_t>(res.ptr - buf));
-}
+/// Longest text outcome_cells() writes: 7 doubles, 4 integers (ints) and 21 characters of commas and
+/// booleans at most, well below this.
+constexpr std::size_t kOutcomeChars = 7U * kDoubleChars + 4U * 11U + 64U;
 
+/// The outcome columns every scenario shares, from crash to cfs_lc_steered (README "fsmh-sim").
 void outcome_cells(std::string& out, const CaseResult& r, bool lateral) {
-    out += r.crash ? ",True," : ",False,";
-    append_int(out, r.crash_type);
-    out += ',';
-    append_int(out, r.crash_step);
-    out += ',';
+    char buf[kOutcomeChars];
+    char* p = buf;
     if (r.crash) {
-        append_double(out, r.impact_speed_ego);
-        out += ',';
-        append_double(out, r.impact_speed_rel);
+        put(p, ",True,");
     } else {
-        out += ',';
+        put(p, ",False,");
     }
-    out += ',';
-    append_int(out, r.react_step);
-    out += ',';
-    append_double(out, r.max_pfs);
-    out += ',';
-    append_double(out, r.max_cfs);
-    out += ',';
+    put_int(p, r.crash_type);
+    put(p, ',');
+    put_int(p, r.crash_step);
+    put(p, ',');
+    if (r.crash) {
+        put_double(p, r.impact_speed_ego);
+        put(p, ',');
+        put_double(p, r.impact_speed_rel);
+    } else {
+        put(p, ',');
+    }
+    put(p, ',');
+    put_int(p, r.react_step);
+    put(p, ',');
+    put_double(p, r.max_pfs);
+    put(p, ',');
+    put_double(p, r.max_cfs);
+    put(p, ',');
     if (r.has_min_ttc) {
-        append_double(out, r.min_ttc);
+        put_double(p, r.min_ttc);
     }
-    out += ',';
+    put(p, ',');
     if (lateral) {
-        out += r.steered ? "True," : "False,";
-        out += r.pfs_only ? "True," : "False,";
+        if (r.steered) {
+            put(p, "True,");
+        } else {
+            put(p, "False,");
+        }
+        if (r.pfs_only) {
+            put(p, "True,");
+        } else {
+            put(p, "False,");
+        }
         if (r.switch_step >= 0) {
-            append_int(out, r.switch_step);
-            out += ',';
+            put_int(p, r.switch_step);
+            put(p, ',');
             if (std::isfinite(r.switch_ttc)) {
-                append_double(out, r.switch_ttc);
+                put_double(p, r.switch_ttc);
             }
         } else {
-            out += ',';
+            put(p, ',');
         }
-        out += r.cfs_lc_steered ? ",True" : ",False";
+        if (r.cfs_lc_steered) {
+            put(p, ",True");
+        } else {
+            put(p, ",False");
+        }
     } else {
-        out += ",,,,";
+        put(p, ",,,,");
     }
+    out.append(buf, static_cast<std::size_t>(p - buf));
 }
 
 bool is_lateral(fsmh::Model m) { return (m == fsmh::Model::fsm_lc) || (m == fsmh::Model::fsm_h); }
@@ -316,9 +364,12 @@ void append_case_row(std::string& out, const SweepRequest& request, const SweepR
             out += ',' + crash_with;  // cut-in-occupied
         }
     }
-    out += ',';
-    append_int(out, static_cast<long long>(c));
-    out += '\n';
+    char tail[kIntChars + 2U];
+    char* p = tail;
+    put(p, ',');
+    put_int(p, static_cast<long long>(c));
+    put(p, '\n');
+    out.append(tail, static_cast<std::size_t>(p - tail));
 }
 
 }  // namespace
