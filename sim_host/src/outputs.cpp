@@ -40,6 +40,14 @@ void put(char*& p, const char (&literal)[N]) {
 }
 void put(char*& p, char c) { *p++ = c; }
 void put_int(char*& p, long long v) { p = std::to_chars(p, p + kIntChars, v).ptr; }  // as std::to_string
+/// Python's spelling, as the reference's files have it.
+void put_bool(char*& p, bool v) {
+    if (v) {
+        put(p, "True");
+    } else {
+        put(p, "False");
+    }
+}
 
 /// Shortest decimal that reads back to v (Python's repr for finite values), "nan", "inf", "-inf".
 void put_double(char*& p, double v) {
@@ -226,11 +234,9 @@ constexpr std::size_t kOutcomeChars = 7U * kDoubleChars + 4U * 11U + 64U;
 void outcome_cells(std::string& out, const CaseResult& r, bool lateral) {
     char buf[kOutcomeChars];
     char* p = buf;
-    if (r.crash) {
-        put(p, ",True,");
-    } else {
-        put(p, ",False,");
-    }
+    put(p, ',');
+    put_bool(p, r.crash);
+    put(p, ',');
     put_int(p, r.crash_type);
     put(p, ',');
     put_int(p, r.crash_step);
@@ -254,16 +260,10 @@ void outcome_cells(std::string& out, const CaseResult& r, bool lateral) {
     }
     put(p, ',');
     if (lateral) {
-        if (r.steered) {
-            put(p, "True,");
-        } else {
-            put(p, "False,");
-        }
-        if (r.pfs_only) {
-            put(p, "True,");
-        } else {
-            put(p, "False,");
-        }
+        put_bool(p, r.steered);
+        put(p, ',');
+        put_bool(p, r.pfs_only);
+        put(p, ',');
         if (r.switch_step >= 0) {
             put_int(p, r.switch_step);
             put(p, ',');
@@ -273,11 +273,8 @@ void outcome_cells(std::string& out, const CaseResult& r, bool lateral) {
         } else {
             put(p, ',');
         }
-        if (r.cfs_lc_steered) {
-            put(p, ",True");
-        } else {
-            put(p, ",False");
-        }
+        put(p, ',');
+        put_bool(p, r.cfs_lc_steered);
     } else {
         put(p, ",,,,");
     }
