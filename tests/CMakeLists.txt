@@ -35,6 +35,11 @@ endforeach()
 # nor fsmh_instr_harness (tests/budget: its instruction counts are budgets).
 set(FSMH_CATCH_TESTS test_lib test_sim test_studies test_can test_bus test_ecu_alloc test_port test_port_vcan
     test_capi test_capi_alloc test_alloc)
+if(FSMH_SANITIZE)
+  # With the sanitizers test_port_vcan is a UBSan-only build of port/'s sources (tests/port): other
+  # flags than the header's owner, so it keeps its own parsing.
+  list(REMOVE_ITEM FSMH_CATCH_TESTS test_port_vcan)
+endif()
 set(_fsmh_pch_owner "")
 foreach(t IN LISTS FSMH_CATCH_TESTS)
   if(NOT TARGET ${t})

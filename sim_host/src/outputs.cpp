@@ -8,6 +8,7 @@
 #include <functional>
 #include <condition_variable>
 #include <atomic>
+#include <cassert>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -40,12 +41,14 @@ void put(char*& p, const char (&literal)[N]) {
 }
 void put(char*& p, char c) { *p++ = c; }
 void put_int(char*& p, long long v) { p = std::to_chars(p, p + kIntChars, v).ptr; }  // as std::to_string
-/// Python's spelling, as the reference's files have it.
+/// Python's spelling of a boolean, as the reference's files have it (put_bool, csv_bool).
+constexpr char kTrueText[] = "True";
+constexpr char kFalseText[] = "False";
 void put_bool(char*& p, bool v) {
     if (v) {
-        put(p, "True");
+        put(p, kTrueText);
     } else {
-        put(p, "False");
+        put(p, kFalseText);
     }
 }
 
@@ -66,7 +69,8 @@ void put_double(char*& p, double v) {
         // short as "100000" or shorter, and -0 keeps its sign), written as the integer it is.
         p = std::to_chars(p, p + kIntChars, static_cast<std::int32_t>(v)).ptr;
     } else {
-        // Integral values print as "70"; keep them so (the published lists do too).
+        // The shortest form: whole values print without a point ("12345", "1e+05"), as the
+        // published lists have them.
         p = std::to_chars(p, p + kDoubleChars, v).ptr;
     }
 }
@@ -224,11 +228,13 @@ bool is_paper_grid(const SweepRequest& request, const SweepMeta& meta) {
 
 namespace {
 
-std::string csv_bool(bool v) { return v ? "True" : "False"; }
+std::string csv_bool(bool v) { return v ? kTrueText : kFalseText; }
 
-/// Longest text outcome_cells() writes: 7 doubles, 4 integers (ints) and 21 characters of commas and
-/// booleans at most, well below this.
+/// Longest text outcome_cells() writes: 6 doubles (impact speeds, max PFS and CFS, min TTC, switch
+/// TTC), 4 int32 of at most 11 characters (crash type and step, react and switch step) and 34
+/// characters of commas and booleans: 222. The buffer leaves room to spare.
 constexpr std::size_t kOutcomeChars = 7U * kDoubleChars + 4U * 11U + 64U;
+static_assert(kOutcomeChars >= 6U * kDoubleChars + 4U * 11U + 34U, "outcome_cells' longest row part");
 
 /// The outcome columns every scenario shares, from crash to cfs_lc_steered (README "fsmh-sim").
 void outcome_cells(std::string& out, const CaseResult& r, bool lateral) {
@@ -278,6 +284,7 @@ void outcome_cells(std::string& out, const CaseResult& r, bool lateral) {
     } else {
         put(p, ",,,,");
     }
+    assert(p <= buf + kOutcomeChars);
     out.append(buf, static_cast<std::size_t>(p - buf));
 }
 

@@ -23,7 +23,8 @@ std::size_t partition_jobs(std::size_t total, Partition partition) {
 
 namespace {
 
-/// Jobs a fast-path worker takes at a time.
+/// Jobs a fast-path worker takes at a time: 16 cases are 40-80 us of work, few enough that the
+/// last chunks still share the threads evenly, many enough that claiming them is rare.
 constexpr std::size_t kFastChunk = 16U;
 
 }  // namespace
@@ -148,8 +149,8 @@ SweepResult run_sweep(const SweepRequest& request) {
         CaseRunner runner;
         fsmh::AnyState state{};
         Sensor sensor;
-        // Jobs are taken kFastChunk at a time: one atomic add per chunk, not two per case, and the
-        // threads write their result rows in runs rather than into neighbouring rows.
+        // Jobs are taken kFastChunk at a time: two atomic adds per chunk (the claim and the progress
+        // count), not two per case, and each thread writes its result rows in runs of that length.
         std::size_t nth = 0U;
         std::size_t chunk_first = 0U;
         std::size_t chunk_end = 0U;

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -154,4 +155,47 @@ TEST_CASE("cases.csv cells: format_double is std::to_chars' shortest form, whole
     CHECK(fsmh_sim::format_double(0.5) == "0.5");
     CHECK(fsmh_sim::format_double(1e-7) == "1e-07");
     CHECK(fsmh_sim::format_double(12.261386908573419) == "12.261386908573419");
+}
+
+TEST_CASE("cases.csv rows at their widest: every outcome cell at its longest text, FSM and a lateral model", "[sim]") {
+    // The row writer formats into fixed stack buffers: the widest values of every cell must come out
+    // whole. Expected rows written out by hand: INT32_MIN / INT32_MAX in the integer cells and
+    // -2.2250738585072014e-308 (-DBL_MIN, 24 characters, the longest shortest form) in the doubles.
+    fsmh_sim::SweepRequest request;
+    fsmh_sim::CaseSpec spec;
+    spec.ego_kmh = 130.0;
+    spec.cutin_kmh = 10.0;
+    spec.long_dist_m = 12.261386908573419;
+    spec.lat_vel_mps = 0.5;
+    request.cases = {spec};
+    request.models = {fsmh::Model::fsm, fsmh::Model::fsm_lc};
+    const double widest = -std::numeric_limits<double>::min();
+    fsmh_sim::CaseResult r;
+    r.crash = true;
+    r.crash_type = std::numeric_limits<std::int32_t>::min();
+    r.crash_step = std::numeric_limits<std::int32_t>::min();
+    r.impact_speed_ego = widest;
+    r.impact_speed_rel = widest;
+    r.react_step = std::numeric_limits<std::int32_t>::min();
+    r.max_pfs = widest;
+    r.max_cfs = widest;
+    r.min_ttc = widest;
+    r.has_min_ttc = true;
+    r.steered = true;
+    r.pfs_only = true;
+    r.switch_step = std::numeric_limits<std::int32_t>::max();
+    r.switch_ttc = widest;
+    r.cfs_lc_steered = true;
+    fsmh_sim::SweepResult result;
+    result.results.assign(2U, fsmh_sim::CaseResults(1U, r));
+    const std::string d = "-2.2250738585072014e-308";
+    const std::string i_min = "-2147483648";
+    const std::string head = ",130,10,12.261386908573419,0.5,True," + i_min + "," + i_min + "," + d + "," + d + "," +
+                             i_min + "," + d + "," + d + "," + d + ",";
+    const std::string expected =
+        "model,ego_kmh,cutin_kmh,long_dist,lat_vel,crash,crash_type,crash_step,impact_speed_ego,impact_speed_rel,"
+        "react_step,max_pfs,max_cfs,min_ttc,steered,pfs_only,switch_step,switch_ttc,cfs_lc_steered,case_id\n"
+        "fsm" + head + ",,,,,0\n" +
+        "fsm-lc" + head + "True,True,2147483647," + d + ",True,0\n";
+    CHECK(fsmh_sim::cases_csv(request, result) == expected);
 }

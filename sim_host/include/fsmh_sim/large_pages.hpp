@@ -25,10 +25,11 @@ void release_large(void* block, std::size_t bytes) noexcept;
 /// for buffers of a standard container, whose allocation this cannot place).
 void advise_large_pages(const void* block, std::size_t bytes) noexcept;
 
-/// Touch every page of [block, block + bytes) for writing, the range cut into `threads` slices each
-/// touched by its own thread: the kernel zeroes a fresh page at its first touch (on a virtual machine
-/// the larger part of making the rows, and serial if the thread that constructs them does it). The
-/// bytes written are zeros; call it on storage that holds no objects yet (a reserved capacity).
+/// Write a zero byte at block + k * 4096 for every k with k * 4096 < bytes (every page of the range
+/// when `block` is page-aligned, as allocate_large's mappings are), the range cut into `threads`
+/// slices each touched by its own thread: the kernel zeroes a fresh page at its first touch (on a
+/// virtual machine the larger part of making the rows, and serial if the thread that constructs them
+/// does it). Call it on storage that holds no objects yet (a vector's reserved capacity).
 void prefault_pages(void* block, std::size_t bytes, std::int32_t threads);
 
 /// v.reserve(n), with the new storage's aligned part on huge pages before anything touches it.
