@@ -477,11 +477,12 @@ std::vector<ModelStats> sweep_stats(const SweepRequest& request, const SweepResu
     return stats;
 }
 
+std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {
+    return summary_json(request, result, meta, sweep_stats(request, result, 1));
+}
+
 std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta,
-                         const std::vector<ModelStats>* given_stats) {
-    const std::vector<ModelStats> own_stats =
-        (given_stats != nullptr) ? std::vector<ModelStats>{} : sweep_stats(request, result, 1);
-    const std::vector<ModelStats>& stats = (given_stats != nullptr) ? *given_stats : own_stats;
+                         const std::vector<ModelStats>& stats) {
     std::ostringstream j;
     const bool cut_in = request.base.scenario == ScenarioKind::cut_in;
     const bool occupied = request.base.scenario == ScenarioKind::cut_in_occupied;
@@ -626,11 +627,12 @@ std::string scenario_report(const SweepRequest& request, const SweepResult& resu
 
 }  // namespace
 
+std::string report_text(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {
+    return report_text(request, result, meta, sweep_stats(request, result, 1));
+}
+
 std::string report_text(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta,
-                        const std::vector<ModelStats>* given_stats) {
-    const std::vector<ModelStats> own_stats =
-        (given_stats != nullptr) ? std::vector<ModelStats>{} : sweep_stats(request, result, 1);
-    const std::vector<ModelStats>& stats = (given_stats != nullptr) ? *given_stats : own_stats;
+                        const std::vector<ModelStats>& stats) {
     if (request.base.scenario != ScenarioKind::cut_in) {
         return scenario_report(request, result, meta, stats);
     }

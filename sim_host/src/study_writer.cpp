@@ -126,9 +126,11 @@ bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, s
     char line[256];
     std::snprintf(line, sizeof(line), "%7zu", s);
     std::string row = line + values_text;
+    // The models' statistics once, for this setting's figures and (setting_cases) its summary.json.
+    const std::vector<ModelStats> stats = sweep_stats(request, result, request.threads);
     for (std::size_t m = 0; m < request.models.size(); ++m) {
         const char* model = fsmh::model_name(request.models[m]);
-        const SettingFigures f = figures_of(stats_for(request.base.scenario, request.cases, result.results[m]));
+        const SettingFigures f = figures_of(stats[m]);
         csv_ += std::to_string(s) + values_csv + "," + model + "," + std::to_string(f.cases) + "," +
                 std::to_string(f.crashes) + "," + number_or_blank(f.crash_rate) + "," + std::to_string(f.steered) + "," +
                 std::to_string(f.braking_only) + "," + number_or_blank(f.median_impact) + "," +
@@ -160,7 +162,7 @@ bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, s
         const std::string dir = staging_ + "/" + setting_dir_name(s, settings);
         if (!make_one_dir(dir, error) ||
             !write_cases_csv_atomic(dir + "/cases.csv", request, result, request.threads, error) ||
-            !write_file_atomic(dir + "/summary.json", summary_json(request, result, study_.meta), error)) {
+            !write_file_atomic(dir + "/summary.json", summary_json(request, result, study_.meta, stats), error)) {
             return false;
         }
     }
@@ -171,11 +173,11 @@ bool StudyWriter::finish(std::string& error) {
     if (study_.kind == StudyKind::sweep) {
         // The models' statistics once, for the report and summary.json.
         const std::vector<ModelStats> stats = sweep_stats(sweep_request_, sweep_result_, sweep_request_.threads);
-        report_ = report_text(sweep_request_, sweep_result_, study_.meta, &stats);
+        report_ = report_text(sweep_request_, sweep_result_, study_.meta, stats);
         return write_cases_csv_atomic(out_dir_ + "/cases.csv", sweep_request_, sweep_result_, sweep_request_.threads,
                                       error) &&
                write_file_atomic(out_dir_ + "/summary.json",
-                                 summary_json(sweep_request_, sweep_result_, study_.meta, &stats), error) &&
+                                 summary_json(sweep_request_, sweep_result_, study_.meta, stats), error) &&
                write_file_atomic(out_dir_ + "/report.txt", report_, error);
     }
     const Study& st = study_;

@@ -34,9 +34,8 @@ SweepResult run_sweep(const SweepRequest& request) {
     const std::size_t n_cases = request.cases.size();
     const std::size_t n_models = request.models.size();
     // One column per model, each made in place (a temporary copied n_models times touched every
-    // page of the largest buffer twice more).
-    // The rows' pages are first touched on all the sweep's threads (prefault_pages), then the rows
-    // are made in them.
+    // page of the largest buffer twice more): its pages first touched on all the sweep's threads
+    // (prefault_pages), then the rows made in them.
     out.results.resize(n_models);
     for (CaseResults& column : out.results) {
         column.reserve(n_cases);

@@ -67,13 +67,16 @@ std::string cases_csv(const SweepRequest& request, const SweepResult& result);
 void stream_cases_csv(const SweepRequest& request, const SweepResult& result, std::int32_t threads,
                       const std::function<void(const std::string&)>& sink);
 /// summary.json text: counts per model and speed, and for the cut-in the paper's figures.
-/// `stats`: sweep_stats(request, result, ...) when the caller has them (nullptr: computed here).
+std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta);
+/// The same from the models' statistics the caller already has (sweep_stats(request, result, ...)).
 std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta,
-                         const std::vector<ModelStats>* stats = nullptr);
+                         const std::vector<ModelStats>& stats);
 /// The printed report: crash table by speed (for the cut-in with the paper's
 /// numbers and the ratios beside it), then the paper's other figures.
+std::string report_text(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta);
+/// The same from the models' statistics the caller already has (sweep_stats(request, result, ...)).
 std::string report_text(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta,
-                        const std::vector<ModelStats>* stats = nullptr);
+                        const std::vector<ModelStats>& stats);
 
 /// cut-in-occupied: the crash tables by occupancy setting and by ego speed per occupancy group
 /// (free, escape lane, both lanes), and which vehicle was hit (outputs_occupied.cpp).
