@@ -6,6 +6,7 @@ add_library(fsmh_sim STATIC
   src/runner.cpp
   src/fast_path.cpp
   src/fast_path_tail.cpp
+  src/fast_path_tau.cpp
   src/large_pages.cpp
   src/scenario_cut_in.cpp
   src/scenario_cut_in_occupied.cpp

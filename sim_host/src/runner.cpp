@@ -150,6 +150,7 @@ void CaseRunner::start(const CaseSpec& spec, const SimConfig& config, std::vecto
     ttc_next_ = 0U;
     settled_ = false;
     skipped_ = 0U;
+    wait_stats_ = WaitStats{};
     skipped_ttc_bound_ = 0.0;
     skipped_ttc_capped_ = false;
     r_.has_min_ttc = rules_->has_min_ttc();
@@ -226,11 +227,13 @@ void CaseRunner::run_to_next_call() {
 }
 
 void CaseRunner::make_perception(std::size_t target) {
-    const std::size_t i = i_;
+    // Written in place: start() cleared in_, and a case fills the same slots at every call.
+    fill_perception(i_, target, in_);
+}
+
+void CaseRunner::fill_perception(std::size_t i, std::size_t target, fsmh::Perception& in) const {
     const std::size_t prev = (i == 0) ? (w_.n_samples - 1) : (i - 1);  // Python v[-1] at i = 0
     const Track& e = w_.ego;
-    // Written in place: start() cleared in_, and a case fills the same slots at every call.
-    fsmh::Perception& in = in_;
     in.ego_speed_mps = static_cast<fsmh::real_t>(e.vx[i]);
     in.ego_accel_mps2 = static_cast<fsmh::real_t>((e.vx[i] - e.vx[prev]) * rate_);
     in.ego_lat_pos_m = static_cast<fsmh::real_t>(e.y[i]);

@@ -26,6 +26,10 @@ namespace {
 /// Jobs a fast-path worker takes at a time: 16 cases are 40-80 us of work, few enough that the
 /// last chunks still share the threads evenly, many enough that claiming them is rare.
 constexpr std::size_t kFastChunk = 16U;
+// Control calls between two tries of CaseRunner::outcome_settled(): a try costs about half a tick.
+// Every 2nd, 3rd, 4th, 5th call: 498, 495, 499, 507 M instructions (callgrind) for the three fuzzy
+// models of `sweep --grid paper --every 20`.
+constexpr std::int32_t kProofPeriod = 3;
 
 }  // namespace
 
@@ -179,11 +183,32 @@ SweepResult run_sweep(const SweepRequest& request) {
                 continue;
             }
             (void)runner.skip_quiet_prefix();
-            // The proof is tried every fourth index: a settled case runs at most three more.
-            for (std::uint32_t k = 1U; !runner.done(); ++k) {
-                runner.apply(fsmh::step(setup, runner.perception(), state));
-                if ((k & 3U) == 0U && runner.outcome_settled()) {
-                    runner.settle();
+            // The proof is tried every kProofPeriod control calls (a reaction's wait runs several
+            // in one iteration): a settled case runs at most kProofPeriod - 1 more.
+            bool rerun = false;
+            std::int32_t next_proof = runner.tick() + kProofPeriod;
+            while (!runner.done()) {
+                const fsmh::Command command = fsmh::step(setup, runner.perception(), state);
+                runner.apply(command);
+                // A wait starts only at a trigger, whose command is perceiving for every fuzzy model.
+                if ((command.phase == fsmh::Phase::perceiving) &&
+                    (runner.run_reaction_wait(setup, state, command) == CaseRunner::TauRun::rerun)) {
+                    rerun = true;
+                    break;
+                }
+                if (runner.tick() >= next_proof) {
+                    next_proof = runner.tick() + kProofPeriod;
+                    if (runner.outcome_settled()) {
+                        runner.settle();
+                    }
+                }
+            }
+            if (rerun) {
+                // The reaction wait's check failed: the case tick by tick, from the start.
+                fsmh::reset(state, config.model);
+                runner.start(request.cases[job % n_cases], config, nullptr);
+                while (!runner.done()) {
+                    runner.apply(fsmh::step(setup, runner.perception(), state));
                 }
             }
             out.results[job / n_cases][job % n_cases] = runner.finish();

@@ -156,6 +156,29 @@ public:
     /// ego keeps its speed. Those samples' TTC is bounded from below and computed in finish() only
     /// if the bound does not already exceed the case's minimum. Returns the indices skipped.
     std::size_t skip_quiet_prefix();
+    /// What run_reaction_wait() did.
+    enum class TauRun : std::uint8_t {
+        none = 0,   ///< nothing: not right after a fuzzy model's trigger, or nothing to gain
+        ran = 1,    ///< ran the wait's ticks, its last one stepped; outputs as tick by tick
+        rerun = 2,  ///< the controller disagreed with the ticks run: run the case again tick by tick
+    };
+    /// The fast path, after each apply() of a sweep without a sensor (cut-in, FSM, FSM-LC, FSM-H;
+    /// `last` the command just applied): right after a trigger, run the ticks of the reaction's wait
+    /// (a_x = a_y = 0: the FSM's tau while each tick is shown unsafe, FSM-LC's and FSM-H's tau stage,
+    /// FSM-LC's lane check) without stepping the controller, advance its counts, and step the wait's
+    /// last tick; the ticks run are stepped afterwards on a copy of the state (for max_pfs, max_cfs)
+    /// unless that last tick's metrics provably bound theirs (docs/reference-simulation.md "The fast
+    /// path").
+    TauRun run_reaction_wait(const fsmh::Setup& setup, fsmh::AnyState& state, const fsmh::Command& last);
+    /// What run_reaction_wait() has done in this case (start() clears it).
+    struct WaitStats {
+        std::int32_t waits = 0;      ///< waits run (each ends in one stepped tick)
+        std::int32_t ticks_run = 0;  ///< ticks run without the controller
+        std::int32_t replays = 0;    ///< waits whose ticks were stepped afterwards (the bound did not hold)
+    };
+    const WaitStats& wait_stats() const { return wait_stats_; }
+    /// The JRC threat gate is open for the cut-in car at sample k of a laterally still ego, by a safe margin.
+    bool threat_gate_open(std::size_t k) const;
     /// The JRC threat gate is closed for the cut-in car at prefix sample k, by a safe margin.
     bool threat_gate_closed(std::size_t k) const;
     /// The controller's idea of the ego's size is the simulated vehicle's (within 1e-6 m: a float32
@@ -194,6 +217,8 @@ private:
     void accumulate_ttc(std::size_t k);
     void run_to_next_call();
     void make_perception(std::size_t target);
+    /// The perception of loop index i (make_perception() writes that of i_ into in_).
+    void fill_perception(std::size_t i, std::size_t target, fsmh::Perception& in) const;
     void record(std::size_t i, std::int32_t target, bool called, const fsmh::Command& cmd, bool overlap);
     const ScenarioRules* rules_ = nullptr;
     bool traffic_ = false;  ///< rules_->traffic(), once per case
@@ -227,6 +252,7 @@ private:
     std::size_t skipped_ = 0;          ///< samples 0 .. skipped_-1 skipped by skip_quiet_prefix()
     double skipped_ttc_bound_ = 0.0;   ///< their TTC is at least this (or exactly 4, if capped)
     bool skipped_ttc_capped_ = false;
+    WaitStats wait_stats_{};
 };
 
 /// Run one case in slot 0 of a transport. `trace`, if given, receives one row per loop index.
