@@ -18,14 +18,23 @@ def pyplot():
 
 
 def save(fig, plt, path, caption, fontsize=8.5):
-    """Puts the caption just under the drawn content and saves (bbox_inches='tight' keeps it)."""
-    fig.canvas.draw()
-    bb = fig.get_tightbbox(fig.canvas.get_renderer())  # inches
+    """Puts the caption just under the drawn content and saves, cropped as bbox_inches='tight' crops.
+
+    One layout pass and one rendering: the layout is drawn without pixels, and the saved box is the
+    content's tight box joined with the caption's, padded by 0.15 in. That is the box savefig's
+    bbox_inches="tight" would compute in a layout pass of its own (a figure's tight box is the union
+    of its artists' boxes, scaled to inches), so it is given to savefig instead.
+    """
+    from matplotlib.transforms import Bbox
+    fig.draw_without_rendering()
+    renderer = fig.canvas.get_renderer()
+    bb = fig.get_tightbbox(renderer)  # inches
     w, h = fig.get_figwidth(), fig.get_figheight()
     chars = max(40, int(bb.width * 72.0 / (fontsize * 0.52)))
-    fig.text(bb.x0 / w, bb.y0 / h - 0.12 / h, textwrap.fill(caption, chars), ha="left", va="top",
-             fontsize=fontsize, transform=fig.transFigure)
-    fig.savefig(path, dpi=DPI, bbox_inches="tight", pad_inches=0.15)
+    text = fig.text(bb.x0 / w, bb.y0 / h - 0.12 / h, textwrap.fill(caption, chars), ha="left", va="top",
+                    fontsize=fontsize, transform=fig.transFigure)
+    caption_bb = text.get_tightbbox(renderer).transformed(fig.dpi_scale_trans.inverted())
+    fig.savefig(path, dpi=DPI, bbox_inches=Bbox.union([bb, caption_bb]).padded(0.15))
     plt.close(fig)
 
 
