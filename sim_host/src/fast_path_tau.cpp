@@ -31,8 +31,11 @@ bool formula_branch(fsmh::Branch b) {
 
 /// A waiting tick's command as the fuzzy models give it (controllers.cpp): a_x = a_y = +0, no fault;
 /// the FSM while it counts unsafe ticks, FSM-LC and FSM-H in their tau stage (FSM-H does not brake
-/// before the lane check), FSM-LC in its lane check too. The runner reads nothing else from it but
-/// the metrics, left at 0 here (max_pfs and max_cfs are completed by run_reaction_wait).
+/// before the lane check), FSM-LC in its lane check too. Of its explanation CaseRunner::apply reads
+/// the metrics, left at 0 here (max_pfs and max_cfs are completed by run_reaction_wait), CFS-LC's
+/// value and branch (evasive ticks only), why.rule.large_ttc (the cut-in's end rule; 0 for every
+/// fuzzy model) and why.lat_remaining_m, kept for completion_settles() after an evasive tick: 0 here,
+/// overwritten by the wait's stepped last tick, and unread if the case ends within the wait.
 fsmh::Command waiting_command(fsmh::Phase phase) {
     fsmh::Command c{};
     c.phase = phase;
@@ -47,12 +50,18 @@ bool same_bits(fsmh::real_t a, fsmh::real_t b) {
 /// The same number (a NaN never is).
 bool same_value(double a, double b) { return !std::isnan(a) && !(a < b) && !(a > b); }
 
+using Ranges = fsmh::InputRanges;
+
+/// |value| inside an input range's limit by a relative margin over float32 rounding (below 6e-8).
+bool inside(double value, fsmh::real_t limit) { return std::fabs(value) <= static_cast<double>(limit) * (1.0 - 1e-6); }
+
 }  // namespace
 
 bool CaseRunner::threat_gate_open(std::size_t k) const {
     // fsmh::threat_gate (docs/models.md "Threat gating") for the cut-in car at sample k of a
     // laterally still ego, from the world's values in double, with margins that cover the rounding
-    // of the perception to real_t (float32 included): open only when it is open by far.
+    // of the perception to double: open only when it is open by far. (With a float scalar the speed
+    // difference's rounding can exceed them at a small du: run_reaction_wait steps those ticks after.)
     const Track& e = w_.ego;
     const Track& o = w_.others[0];
     const fsmh::Params& p = setup_.params;
@@ -145,12 +154,12 @@ CaseRunner::TauRun CaseRunner::run_reaction_wait(const fsmh::Setup& setup, fsmh:
     std::size_t ran = 0;
     while ((ran < to_run) && !done_) {
         const std::size_t k = i_;
-        // Inputs that change within the run, inside their ranges (types.hpp InputRanges) by a margin
-        // over float32 rounding: none of these ticks may be one that faults. The longitudinal
-        // distance lies between its values at the trigger and at the stepped tick, both checked by
-        // the controller itself.
-        const bool in_range = (std::fabs(o.y[k] - e.y[k]) <= 100.0 * (1.0 - 1e-6)) &&
-                              (std::fabs(o.vy[k]) <= 20.0 * (1.0 - 1e-6));
+        // The inputs that change within the run, inside their ranges (types.hpp InputRanges) by a
+        // margin over float32 rounding: none of these ticks may be one that faults (the others are
+        // the trigger's, which did not).
+        const bool in_range = inside(o.x[k] - e.x[k], Ranges::rel_x_abs_max_m) &&
+                              inside(o.y[k] - e.y[k], Ranges::rel_y_abs_max_m) &&
+                              inside(o.vy[k], Ranges::lat_speed_abs_max_mps);
         if (!in_range || !same_value(e.vx[k], v0) || !same_value(o.vx[k], u0)) {
             break;
         }
@@ -198,6 +207,14 @@ CaseRunner::TauRun CaseRunner::run_reaction_wait(const fsmh::Setup& setup, fsmh:
                   same_value(e.vx[k], v0) && same_value(o.vx[k], u0) && is_zero(e.vy[k]) && (rel_x_m >= 0.0) &&
                   (rel_x_min_m >= rel_x_m);
         apply(next);
+    }
+    // With a float scalar the FSM's unsafe argument above is not taken on trust: threat_gate_open()'s
+    // margins cover the rounding of the perception but not that of a small du in float (one ulp of
+    // the speeds is 1e-4 of a du of a few cm/s, and the pass time gross/du moves with it), so a tick
+    // run could have been a safe one. Its ticks are stepped afterwards, which shows it.
+    constexpr bool double_scalar = sizeof(fsmh::real_t) == sizeof(double);
+    if (!double_scalar && (model == fsmh::Model::fsm)) {
+        bounded = false;
     }
     if (bounded) {
         return TauRun::ran;

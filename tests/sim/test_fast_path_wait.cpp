@@ -96,7 +96,8 @@ TEST_CASE("a reaction's wait runs without the controller: 6 ticks of the FSM and
     // the trigger tick 7 ticks of tau remain; FSM-LC waits through the 5 of the lane check as well
     // (12). The last of them is stepped: 6, 6 and 11 ticks run. In case 264 the car is 0.55 m from
     // the ego's lane when the models trigger and reaches it long before the ego could pass it, so
-    // the threat gate stays open: the last tick bounds the others, nothing is stepped again.
+    // the threat gate stays open: the last tick bounds the others, nothing is stepped again (but the
+    // FSM's with a float scalar).
     const CaseSpec spec = case_264();
     struct Expect {
         fsmh::Model model;
@@ -107,7 +108,9 @@ TEST_CASE("a reaction's wait runs without the controller: 6 ticks of the FSM and
         const WaitRun run = run_with_waits(spec, e.model);
         CHECK(run.stats.waits == 1);
         CHECK(run.stats.ticks_run == e.ticks);
-        CHECK(run.stats.replays == 0);
+        // With a float scalar the FSM's waits are always stepped afterwards (fast_path_tau.cpp).
+        const bool float_fsm = (sizeof(fsmh::real_t) != sizeof(double)) && (e.model == fsmh::Model::fsm);
+        CHECK(run.stats.replays == (float_fsm ? 1 : 0));
         require_same_outcome(run);
     }
 }
