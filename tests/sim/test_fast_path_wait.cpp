@@ -77,15 +77,17 @@ void require_same_outcome(const WaitRun& run) {
     CHECK(f.end_step == x.end_step);
 }
 
-/// Paper grid case 264: ego 70 km/h, a 20 km/h cut-in at 53.87 m, lateral speed 0.616 m/s.
-CaseSpec case_264() {
+CaseSpec cut_in(double ego_kmh, double cutin_kmh, double long_dist_m, double lat_vel_mps) {
     CaseSpec spec;
-    spec.ego_kmh = 70.0;
-    spec.cutin_kmh = 20.0;
-    spec.long_dist_m = 53.8687443432887;
-    spec.lat_vel_mps = 0.6159760365727667;
+    spec.ego_kmh = ego_kmh;
+    spec.cutin_kmh = cutin_kmh;
+    spec.long_dist_m = long_dist_m;
+    spec.lat_vel_mps = lat_vel_mps;
     return spec;
 }
+
+/// Paper grid case 264: ego 70 km/h, a 20 km/h cut-in at 53.87 m, lateral speed 0.616 m/s.
+CaseSpec case_264() { return cut_in(70.0, 20.0, 53.8687443432887, 0.6159760365727667); }
 
 }  // namespace
 
@@ -146,11 +148,7 @@ TEST_CASE("a wait whose last tick does not bound the others is stepped afterward
     // nothing and every tick run is stepped afterwards on a copy of the controller's state. (The
     // replay does not raise max_pfs here: it is 1 from the trigger on. The seeded random cases of
     // test_fast_path.cpp fail when the replay's maxima are dropped.)
-    CaseSpec spec;
-    spec.ego_kmh = 100.0;
-    spec.cutin_kmh = 10.0;
-    spec.long_dist_m = 8.5433296055407304;
-    spec.lat_vel_mps = 2.2213664539048059;
+    const CaseSpec spec = cut_in(100.0, 10.0, 8.5433296055407304, 2.2213664539048059);
     for (const fsmh::Model model : {fsmh::Model::fsm, fsmh::Model::fsm_lc, fsmh::Model::fsm_h}) {
         INFO(fsmh::model_name(model));
         const WaitRun run = run_with_waits(spec, model);
@@ -166,11 +164,7 @@ TEST_CASE("a wait the controller disagrees with asks for the case to be run agai
     // there (PFS's safe distance at 100 km/h behind 60 km/h is about 100 m, CFS's about 24 m), so
     // the ticks run as perceiving would have been nominal. The wait's last tick shows it (nominal,
     // not perceiving), the replay finds the first tick nominal too, and the runner says rerun.
-    CaseSpec spec;
-    spec.ego_kmh = 100.0;
-    spec.cutin_kmh = 60.0;
-    spec.long_dist_m = 300.0;
-    spec.lat_vel_mps = 2.0;
+    const CaseSpec spec = cut_in(100.0, 60.0, 300.0, 2.0);
     fsmh_sim::SimConfig config;
     config.model = fsmh::Model::fsm;
     const fsmh::Setup setup = setup_for(config);
