@@ -8,7 +8,8 @@
 #
 # Then the sweep table (issue 15): `fsmh-sim sweep --grid paper --models M`
 # for fsm, fsm-lc and fsm-h on one and on two threads, and the three models
-# together, each run FSMH_BENCH_REPEAT times; per model the median wall time
+# together, each run FSMH_BENCH_REPEAT times on each (one and two threads in
+# turns, so that both medians come from the same minutes); per model the median wall time
 # of the whole command (start-up, sweep, writing cases.csv and summary.json)
 # divided by the paper grid's cases as summary.json counts them, the ns per
 # step from bench_step's medians for that controller, and the ratio of the
@@ -91,13 +92,23 @@ print("%.6f %d %d" % (wall, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxr
 PY
 }
 
-# median_sweep THREADS MODELS: FSMH_BENCH_REPEAT runs; prints "median_wall_s max_rss_kib cases".
-median_sweep() {
-    local threads=$1 models=$2 k
+# paired_sweeps MODELS: FSMH_BENCH_REPEAT rounds of one run on 1 thread then one on 2 threads, so that
+# both medians (and their ratio) come from the same minutes of a machine whose speed drifts; prints
+# "median_wall_1T_s median_wall_2T_s max_rss_2T_kib cases".
+paired_sweeps() {
+    local models=$1 k t rounds=$work/rounds
+    : >"$rounds"
     for ((k = 0; k < repeat; ++k)); do
-        run_sweep "$work/s" "$threads" "$models" || return 1
-    done | sort -n | awk -v n="$repeat" '{w[NR] = $1; if ($2 > rss) rss = $2; c = $3}
-        END {m = (n % 2) ? w[(n + 1) / 2] : (w[n / 2] + w[n / 2 + 1]) / 2; printf "%.6f %d %d\n", m, rss, c}'
+        for t in 1 2; do
+            printf '%s ' "$t" >>"$rounds"
+            run_sweep "$work/s" "$t" "$models" >>"$rounds" || return 1
+        done
+    done
+    local median='{w[NR] = $2; if ($3 > rss) rss = $3; c = $4}
+        END {m = (NR % 2) ? w[(NR + 1) / 2] : (w[NR / 2] + w[NR / 2 + 1]) / 2; printf "%.6f %d %d\n", m, rss, c}'
+    read -r wall1 _ cases < <(grep '^1 ' "$rounds" | sort -n -k2 | awk "$median")
+    read -r wall2 rss2 _ < <(grep '^2 ' "$rounds" | sort -n -k2 | awk "$median")
+    echo "$wall1 $wall2 $rss2 $cases"
 }
 
 # ns per step of one controller from bench_step's medians, "nominal/braking/evasive".
@@ -108,15 +119,14 @@ step_ns() {
 
 echo
 echo "Sweeps: $sim sweep --grid paper --models M --threads T --quiet --out TMP"
-echo "  median of $repeat runs; wall time of the whole command; $(nproc 2>/dev/null || echo '?') CPUs," \
+echo "  median of $repeat runs, 1 and 2 threads in turns; wall time of the whole command; $(nproc 2>/dev/null || echo '?') CPUs," \
      "$(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //'), load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
 printf '%-7s %6s %12s %12s %8s %22s %12s\n' "model" "cases" "us/case 1T" "us/case 2T" "2T/1T" "ns/step (nom/brk/eva)" "1.2 ms / 1T"
 printf '%-7s %6s %12s %12s %8s %22s %12s\n' "-------" "------" "------------" "------------" "--------" \
     "----------------------" "------------"
 # The three fuzzy models together (fsmh-sim's own `--models all` would add the three rule models).
 for model in fsm fsm-lc fsm-h fsm,fsm-lc,fsm-h; do
-    read -r wall1 _ cases < <(median_sweep 1 "$model")
-    read -r wall2 rss2 _ < <(median_sweep 2 "$model")
+    read -r wall1 wall2 rss2 cases < <(paired_sweeps "$model")
     case $model in
         *,*) runs=$((cases * 3)); label="all 3"; ns="-" ;;
         *) runs=$cases; label=$model; ns=$(step_ns "${model//-/_}") ;;
