@@ -217,6 +217,7 @@ CaseRunner::TauRun CaseRunner::run_reaction_wait(const fsmh::Setup& setup, fsmh:
         bounded = false;
     }
     if (bounded) {
+        run_lane_check_braking(setup, state);
         return TauRun::ran;
     }
     // Otherwise the ticks run are stepped now, on a copy of the controller's state as it was, for
@@ -235,7 +236,95 @@ CaseRunner::TauRun CaseRunner::run_reaction_wait(const fsmh::Setup& setup, fsmh:
         r_.max_pfs = std::max(r_.max_pfs, static_cast<double>((c.why.*pfs_metric_).value));
         r_.max_cfs = std::max(r_.max_cfs, static_cast<double>((c.why.*cfs_metric_).value));
     }
+    run_lane_check_braking(setup, state);
     return TauRun::ran;
+}
+
+bool CaseRunner::lane_check_tick_known(const fsmh::Setup& setup, std::size_t k) const {
+    // At lane-check tick k of FSM-H, from the world's values in double with margins (double scalar):
+    // no input fault, PFS exactly 1 and CFS-LC not above max_cfs (see run_lane_check_braking).
+    const Track& e = w_.ego;
+    const Track& o = w_.others[0];
+    const fsmh::Params& p = setup.params;
+    const double dx = o.x[k] - e.x[k];
+    const bool in_range = (k > 0U) && inside(dx, Ranges::rel_x_abs_max_m) &&
+                          inside(o.y[k] - e.y[k], Ranges::rel_y_abs_max_m) &&
+                          inside(o.vy[k], Ranges::lat_speed_abs_max_mps) &&
+                          inside((e.vx[k] - e.vx[k - 1U]) * rate_, Ranges::ego_accel_abs_max_mps2);
+    // The ego at its lane's centre and laterally still: D_rem is the whole clearance, at lateral rest.
+    if (!in_range || !is_zero(e.y[k]) || !is_zero(e.vy[k]) || !is_zero(w_.ego_ay[k]) || !threat_gate_open(k)) {
+        return false;
+    }
+    const double v = e.vx[k];
+    const double u = o.vx[k];
+    const double gap_m = (dx - static_cast<double>(p.ego_length_m) / 2.0) - o.length_m / 2.0;  // dx > 0 (gate open)
+    const double tau = static_cast<double>(p.tau_s);
+    // PFS (metrics.cpp pfs_metric): 1 on the unsafe branch (d' < U) and on the empty band's crisp one
+    // (d' < S): d' below both by a margin far above the rounding of either computation.
+    const double lead_stop_m = u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2));
+    const double safe_m = v * tau + v * v / (2.0 * static_cast<double>(p.b_comf_mps2)) - lead_stop_m +
+                          static_cast<double>(p.d_margin_m);
+    const double unsafe_m = v * tau + v * v / (2.0 * static_cast<double>(p.b_max_mps2)) - lead_stop_m;
+    const double d_m = gap_m - static_cast<double>(p.pfs_gap_margin_m);
+    const double tol_m = 1e-6 * (1.0 + std::fabs(d_m) + std::fabs(safe_m) + std::fabs(unsafe_m));
+    if (!(d_m < unsafe_m - tol_m) || !(d_m < safe_m - tol_m)) {
+        return false;
+    }
+    if (r_.max_cfs >= 1.0) {
+        return true;  // CFS-LC never exceeds 1
+    }
+    // CFS-LC (cfs_lc_positive_metric_with_times, the Setup's times to cover the clearance from rest):
+    // 0 when not closing, else fuzzy on the gap against S = du (tau + t_comf), U = du (tau + t_ev).
+    const double du = v - u;
+    if (du < -1e-9) {
+        return true;  // not closing: 0
+    }
+    if (!(du > 1e-9) || !(static_cast<double>(p.lat_clearance_m) > 0.0)) {
+        return false;
+    }
+    const double s_m = du * tau + du * static_cast<double>(setup.t_reach_rest_comf_s);
+    const double u_m = du * tau + du * static_cast<double>(setup.t_reach_rest_evasive_s);
+    const double tol_lc_m = 1e-6 * (1.0 + std::fabs(gap_m) + std::fabs(s_m) + std::fabs(u_m));
+    double cfs_lc_max = 1.0;
+    if (gap_m > s_m + tol_lc_m) {
+        cfs_lc_max = 0.0;  // beyond the safe distance (or the empty band's crisp 0)
+    } else if ((s_m - u_m > tol_lc_m) && (gap_m > u_m + tol_lc_m)) {
+        cfs_lc_max = std::min(1.0, (s_m - gap_m + tol_lc_m) / (s_m - u_m - tol_lc_m)) + 1e-9;  // on the ramp
+    }
+    return cfs_lc_max <= r_.max_cfs;
+}
+
+void CaseRunner::run_lane_check_braking(const fsmh::Setup& setup, fsmh::AnyState& state) {
+    // FSM-H's lane check right after its tau stage (paper Fig. 3: it brakes while it checks the lane):
+    // every lane-check tick commands a_y = 0 and eq. 7's a_x = -PFS b_comf at once (no ramp unless
+    // fsm_h_brake_rise_limited), phase lane_check. Where PFS is provably 1 the command is a_x = -b_comf
+    // exactly, its max_pfs 1, and where CFS-LC provably does not exceed max_cfs no maximum moves either:
+    // such ticks are applied without the controller, whose state then holds the lane check's count, the
+    // deceleration b_comf and the reaction. The margins are the double build's (as completion_settles).
+    constexpr bool double_scalar = sizeof(fsmh::real_t) == sizeof(double);
+    const fsmh::Params& p = setup.params;
+    fsmh::fsm_h::State& st = state.fsm_h;
+    if (!double_scalar || done_ || (state.model != fsmh::Model::fsm_h) || (p.fsm_h_brake_rise_limited != 0U) ||
+        (st.stage != kStageTau) || (st.stage_ticks < setup.tau_ticks) || (st.steering != 0U) ||
+        (setup.lane_check_ticks < 1)) {
+        return;
+    }
+    fsmh::Command braking = waiting_command(fsmh::Phase::lane_check);
+    braking.ax_mps2 = -(fsmh::R(1.0) * p.b_comf_mps2);  // fsm_h::step: demand = PFS b_comf, a_x = -demand
+    braking.why.pfs.value = fsmh::R(1.0);
+    std::int32_t ran = 0;
+    while ((ran < setup.lane_check_ticks) && !done_ && lane_check_tick_known(setup, i_)) {
+        apply(braking);
+        ++ran;
+    }
+    if (ran == 0) {
+        return;
+    }
+    st.stage = kStageLaneCheck;
+    st.stage_ticks = ran;
+    st.decel_mps2 = fsmh::R(1.0) * p.b_comf_mps2;
+    st.reacted = 1U;
+    wait_stats_.lane_ticks_run += ran;
 }
 
 }  // namespace fsmh_sim

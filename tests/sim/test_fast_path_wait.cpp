@@ -117,6 +117,19 @@ TEST_CASE("a reaction's wait runs without the controller: 6 ticks of the FSM and
     }
 }
 
+TEST_CASE("FSM-H's lane check runs without the controller while PFS is 1 and CFS-LC stays at max_cfs", "[fast][sim]") {
+    // Case 264 from its tick-by-tick trace (fsmh-sim case --trace): FSM-H triggers at index 3, tau
+    // runs to index 10, the lane check brakes from index 11 with a_x = -PFS b_comf: PFS is 1 (unsafe
+    // branch) at 11 and 12, 0.992 (ramp) at 13; CFS-LC is 0 (safe) throughout and max_cfs 0. So the
+    // lane check's first 2 ticks are run without the controller (a_x = -4 exactly), then it steps.
+    // The double build's margins only: with a float scalar none is run.
+    const WaitRun run = run_with_waits(case_264(), fsmh::Model::fsm_h);
+    CHECK(run.stats.waits == 1);
+    CHECK(run.stats.lane_ticks_run == ((sizeof(fsmh::real_t) == sizeof(double)) ? 2 : 0));
+    CHECK(run.exhaustive.min_brake_ax == Approx(-4.0));
+    require_same_outcome(run);
+}
+
 TEST_CASE("a reaction's wait at 100 Hz runs tau's ticks but the trigger's and the last", "[fast][sim]") {
     // tau 0.75 s at dt 0.01 s: 75 ticks with exact counting (FSM-LC, FSM-H), the lane check 50; the
     // Setup's own counts are used for the FSM, whose paper set counts like the reference.

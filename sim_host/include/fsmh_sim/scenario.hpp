@@ -175,6 +175,7 @@ public:
         std::int32_t waits = 0;      ///< waits run (each ends in one stepped tick)
         std::int32_t ticks_run = 0;  ///< ticks run without the controller
         std::int32_t replays = 0;    ///< waits whose ticks were stepped afterwards (the bound did not hold)
+        std::int32_t lane_ticks_run = 0;  ///< FSM-H's lane-check ticks run without the controller
     };
     const WaitStats& wait_stats() const { return wait_stats_; }
     /// The JRC threat gate is open for the cut-in car at sample k of a laterally still ego, by a safe margin.
@@ -219,6 +220,10 @@ private:
     void make_perception(std::size_t target);
     /// The perception of loop index i (make_perception() writes that of i_ into in_).
     void fill_perception(std::size_t i, std::size_t target, fsmh::Perception& in) const;
+    /// After FSM-H's wait: its lane check's ticks of known command, run without the controller.
+    void run_lane_check_braking(const fsmh::Setup& setup, fsmh::AnyState& state);
+    /// FSM-H's lane-check tick k has PFS 1 and CFS-LC <= max_cfs, no input fault (by margins).
+    bool lane_check_tick_known(const fsmh::Setup& setup, std::size_t k) const;
     void record(std::size_t i, std::int32_t target, bool called, const fsmh::Command& cmd, bool overlap);
     const ScenarioRules* rules_ = nullptr;
     bool traffic_ = false;  ///< rules_->traffic(), once per case
