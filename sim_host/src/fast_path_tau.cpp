@@ -251,8 +251,12 @@ bool CaseRunner::lane_check_tick_known(const fsmh::Setup& setup, std::size_t k) 
                           inside(o.y[k] - e.y[k], Ranges::rel_y_abs_max_m) &&
                           inside(o.vy[k], Ranges::lat_speed_abs_max_mps) &&
                           inside((e.vx[k] - e.vx[k - 1U]) * rate_, Ranges::ego_accel_abs_max_mps2);
-    // The ego at its lane's centre and laterally still: D_rem is the whole clearance, at lateral rest.
-    if (!in_range || !is_zero(e.y[k]) || !is_zero(e.vy[k]) || !is_zero(w_.ego_ay[k]) || !threat_gate_open(k)) {
+    // The car reported (fill_perception's sensor range, the same expression: beyond it the controller
+    // sees no object, PFS 0 and a_x = -0), the ego at its lane's centre and laterally still (D_rem is the
+    // whole clearance, at lateral rest), the gate open.
+    const bool reported = std::fabs(o.x[k] - e.x[k]) <= config_.sensor_range_m;
+    if (!in_range || !reported || !is_zero(e.y[k]) || !is_zero(e.vy[k]) || !is_zero(w_.ego_ay[k]) ||
+        !threat_gate_open(k)) {
         return false;
     }
     const double v = e.vx[k];

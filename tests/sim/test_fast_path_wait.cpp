@@ -34,10 +34,12 @@ fsmh::Setup setup_for(const fsmh_sim::SimConfig& config) {
 }
 
 /// The sweep's fast loop for one case (sweep.cpp, without the settle proof), and the exhaustive run.
-WaitRun run_with_waits(const CaseSpec& spec, fsmh::Model model, std::int32_t rate_hz = 10) {
+WaitRun run_with_waits(const CaseSpec& spec, fsmh::Model model, std::int32_t rate_hz = 10,
+                       double sensor_range_m = 500.0) {
     fsmh_sim::SimConfig config;
     config.model = model;
     config.rate_hz = rate_hz;
+    config.sensor_range_m = sensor_range_m;
     const fsmh::Setup setup = setup_for(config);
     fsmh::AnyState state{};
     fsmh::reset(state, model);
@@ -127,6 +129,19 @@ TEST_CASE("FSM-H's lane check runs without the controller while PFS is 1 and CFS
     CHECK(run.stats.waits == 1);
     CHECK(run.stats.lane_ticks_run == ((sizeof(fsmh::real_t) == sizeof(double)) ? 2 : 0));
     CHECK(run.exhaustive.min_brake_ax == Approx(-4.0));
+    require_same_outcome(run);
+}
+
+TEST_CASE("FSM-H's lane check stops running without the controller where the car leaves the sensor's range",
+          "[fast][sim]") {
+    // Ego 100 km/h, a 110 km/h cut-in 6 m ahead at 2 m/s: from the tick-by-tick trace, FSM-H triggers at
+    // index 22 and brakes through its lane check (indices 30-34) with PFS 1 while the faster car pulls
+    // away, rel_x 14.74, 15.06, 15.42, 15.82, 16.26 m. With the sensor's range at 15.2 m the car is not
+    // reported from index 32 on: the controller then sees no object (PFS 0, a_x = -0). Only indices 30
+    // and 31 may be run without it, and the outcome must be the tick-by-tick one.
+    const CaseSpec spec = cut_in(100.0, 110.0, 6.0, 2.0);
+    const WaitRun run = run_with_waits(spec, fsmh::Model::fsm_h, 10, 15.2);
+    CHECK(run.stats.lane_ticks_run == ((sizeof(fsmh::real_t) == sizeof(double)) ? 2 : 0));
     require_same_outcome(run);
 }
 

@@ -132,7 +132,7 @@ struct CaseResult {
     double impact_speed_rel = 0.0;  ///< du at the first overlap, valid when crash
     std::int32_t react_step = -1;   ///< first tick whose command left nominal
     double max_pfs = 0.0;
-    double max_cfs = 0.0;           ///< FSM: CFS; lateral models: max |CFS-LC|
+    double max_cfs = 0.0;           ///< FSM: CFS; lateral models: CFS-LC (the largest signed value)
     double min_ttc = 0.0;           ///< cut-in only (has_min_ttc)
     bool has_min_ttc = true;
     bool steered = false;           ///< any evasive tick
