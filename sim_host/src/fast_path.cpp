@@ -104,9 +104,7 @@ bool CaseRunner::prefix_inputs_in_range(std::size_t k) const {
     // make_perception()'s values at sample k, against check_perception()'s ranges with a relative
     // margin of 1e-6 (a float32 rounding is below 6e-8).
     using Ranges = fsmh::InputRanges;
-    const auto inside = [](double value, fsmh::real_t limit) {
-        return std::fabs(value) <= static_cast<double>(limit) * (1.0 - 1e-6);
-    };
+    const auto inside = fast_path::inside_range;
     const Track& e = w_.ego;
     const Track& o = w_.others[0];
     if (k > 0U) {
@@ -350,7 +348,7 @@ bool CaseRunner::completion_settles() const {
         pfs_bound = fuzzy_value(gap_min_m, safe, unsafe);
     } else {
         const double safe = pfs_safe_distance_m(p, u_e, u_l);
-        const double unsafe = u_e * tau + u_e * u_e / (2.0 * static_cast<double>(p.b_max_mps2)) - lead_stop_m;
+        const double unsafe = fast_path::pfs_unsafe_distance_m(p, u_e, u_l);
         pfs_bound = fuzzy_value(gap_min_m - static_cast<double>(p.pfs_gap_margin_m), safe, unsafe);
     }
     return (r_.max_pfs >= 1.0) || (pfs_bound + 1e-3 <= r_.max_pfs);
@@ -447,25 +445,18 @@ bool CaseRunner::threat_gate_closed(std::size_t k) const {
     if (!is_zero(e.vy[k])) {
         return false;  // the nominal prefix has a laterally still ego; anything else steps
     }
-    const double dy = o.y[k] - e.y[k];
-    const double lat_gap_m =
-        (std::fabs(dy) - static_cast<double>(p.ego_width_m) / 2.0) - o.width_m / 2.0;
-    if (!(lat_gap_m > 1e-3)) {
+    const fast_path::GateTerms g = fast_path::gate_terms(p, e, o, k);
+    if (!(g.lat_gap_m > 1e-3)) {
         return false;
     }
     // Laterally still ego: the closing speed is the car's lateral speed towards the ego.
-    const double closing_mps = (dy < 0.0) ? o.vy[k] : -o.vy[k];
-    if (closing_mps < 0.0 || is_zero(closing_mps)) {
+    if (g.closing_mps < 0.0 || is_zero(g.closing_mps)) {
         return true;  // not approaching laterally: gate_lateral (the sign survives rounding)
     }
-    const double du = e.vx[k] - o.vx[k];
-    if (!(du > 1e-3)) {
+    if (!(g.du > 1e-3)) {
         return false;  // equal or opening speeds: the gate's pass time is infinite or negative
     }
-    const double gross_m =
-        (std::fabs(o.x[k] - e.x[k]) + static_cast<double>(p.ego_length_m) / 2.0) + o.length_m / 2.0;
-    const double pass_s = gross_m / du + static_cast<double>(p.gate_time_margin_s);
-    return lat_gap_m / closing_mps > pass_s * (1.0 + 1e-4) + 1e-3;
+    return g.lat_gap_m / g.closing_mps > g.pass_s(p, o) * (1.0 + 1e-4) + 1e-3;
 }
 
 void CaseRunner::settle() {

@@ -50,10 +50,16 @@ bool same_bits(fsmh::real_t a, fsmh::real_t b) {
 /// The same number (a NaN never is).
 bool same_value(double a, double b) { return !std::isnan(a) && !(a < b) && !(a > b); }
 
+using fast_path::inside_range;
 using Ranges = fsmh::InputRanges;
 
-/// |value| inside an input range's limit by a relative margin over float32 rounding (below 6e-8).
-bool inside(double value, fsmh::real_t limit) { return std::fabs(value) <= static_cast<double>(limit) * (1.0 - 1e-6); }
+/// The inputs that change while the ego waits or brakes in its lane: the car's offsets and lateral
+/// speed, inside their ranges (the others are the last stepped tick's, or checked by the caller).
+bool car_inputs_in_range(const Track& e, const Track& o, std::size_t k) {
+    return inside_range(o.x[k] - e.x[k], Ranges::rel_x_abs_max_m) &&
+           inside_range(o.y[k] - e.y[k], Ranges::rel_y_abs_max_m) &&
+           inside_range(o.vy[k], Ranges::lat_speed_abs_max_mps);
+}
 
 }  // namespace
 
@@ -65,23 +71,17 @@ bool CaseRunner::threat_gate_open(std::size_t k) const {
     const Track& e = w_.ego;
     const Track& o = w_.others[0];
     const fsmh::Params& p = setup_.params;
-    const double dx = o.x[k] - e.x[k];
-    if (!(dx > 1e-3) || !is_zero(e.vy[k])) {
+    const fast_path::GateTerms g = fast_path::gate_terms(p, e, o, k);
+    if (!(g.dx > 1e-3) || !is_zero(e.vy[k])) {
         return false;  // the car not ahead of the ego's centre by far (gate_ahead), or a moving ego
     }
-    const double dy = o.y[k] - e.y[k];
-    const double lat_gap_m = (std::fabs(dy) - static_cast<double>(p.ego_width_m) / 2.0) - o.width_m / 2.0;
-    if (lat_gap_m < -1e-3) {
+    if (g.lat_gap_m < -1e-3) {
         return true;  // overlapping laterally: the gate has no lateral early-out
     }
-    const double closing_mps = (dy < 0.0) ? o.vy[k] : -o.vy[k];
-    const double du = e.vx[k] - o.vx[k];
-    if (!(lat_gap_m > 1e-3) || !(closing_mps > 1e-6) || !(du > 1e-3)) {
+    if (!(g.lat_gap_m > 1e-3) || !(g.closing_mps > 1e-6) || !(g.du > 1e-3)) {
         return false;
     }
-    const double gross_m = (dx + static_cast<double>(p.ego_length_m) / 2.0) + o.length_m / 2.0;
-    const double pass_s = gross_m / du + static_cast<double>(p.gate_time_margin_s);
-    return lat_gap_m / closing_mps < pass_s * (1.0 - 1e-4) - 1e-3;
+    return g.lat_gap_m / g.closing_mps < g.pass_s(p, o) * (1.0 - 1e-4) - 1e-3;
 }
 
 CaseRunner::TauRun CaseRunner::run_reaction_wait(const fsmh::Setup& setup, fsmh::AnyState& state,
@@ -140,13 +140,14 @@ CaseRunner::TauRun CaseRunner::run_reaction_wait(const fsmh::Setup& setup, fsmh:
     // the trigger's was 0 too.
     const std::size_t trigger = first - 1U;
     const double rel_x_trigger_m = o.x[trigger] - e.x[trigger];
-    const bool trigger_accel_zero = (trigger > 0U) && same_value(e.vx[trigger], e.vx[trigger - 1U]);
-    const bool fsm_unsafe_stays = (model == fsmh::Model::fsm) &&
-                                  ((last.why.pfs.value > fsmh::R(0.0)) ||
+    if (model == fsmh::Model::fsm) {
+        const bool trigger_accel_zero = (trigger > 0U) && same_value(e.vx[trigger], e.vx[trigger - 1U]);
+        const bool unsafe_stays = ((last.why.pfs.value > fsmh::R(0.0)) ||
                                    ((last.why.cfs.value > fsmh::R(0.0)) && trigger_accel_zero)) &&
                                   same_value(e.vx[trigger], v0) && same_value(o.vx[trigger], u0);
-    if ((model == fsmh::Model::fsm) && !fsm_unsafe_stays) {
-        return TauRun::none;
+        if (!unsafe_stays) {
+            return TauRun::none;
+        }
     }
     const fsmh::AnyState before = state;
     fsmh::Command wait_command = waiting_command(fsmh::Phase::perceiving);
@@ -157,10 +158,7 @@ CaseRunner::TauRun CaseRunner::run_reaction_wait(const fsmh::Setup& setup, fsmh:
         // The inputs that change within the run, inside their ranges (types.hpp InputRanges) by a
         // margin over float32 rounding: none of these ticks may be one that faults (the others are
         // the trigger's, which did not).
-        const bool in_range = inside(o.x[k] - e.x[k], Ranges::rel_x_abs_max_m) &&
-                              inside(o.y[k] - e.y[k], Ranges::rel_y_abs_max_m) &&
-                              inside(o.vy[k], Ranges::lat_speed_abs_max_mps);
-        if (!in_range || !same_value(e.vx[k], v0) || !same_value(o.vx[k], u0)) {
+        if (!car_inputs_in_range(e, o, k) || !same_value(e.vx[k], v0) || !same_value(o.vx[k], u0)) {
             break;
         }
         const double rel_x_m = o.x[k] - e.x[k];
@@ -247,14 +245,12 @@ bool CaseRunner::lane_check_tick_known(const fsmh::Setup& setup, std::size_t k) 
     const Track& o = w_.others[0];
     const fsmh::Params& p = setup.params;
     const double dx = o.x[k] - e.x[k];
-    const bool in_range = (k > 0U) && inside(dx, Ranges::rel_x_abs_max_m) &&
-                          inside(o.y[k] - e.y[k], Ranges::rel_y_abs_max_m) &&
-                          inside(o.vy[k], Ranges::lat_speed_abs_max_mps) &&
-                          inside((e.vx[k] - e.vx[k - 1U]) * rate_, Ranges::ego_accel_abs_max_mps2);
+    const bool in_range = (k > 0U) && car_inputs_in_range(e, o, k) &&
+                          inside_range((e.vx[k] - e.vx[k - 1U]) * rate_, Ranges::ego_accel_abs_max_mps2);
     // The car reported (fill_perception's sensor range, the same expression: beyond it the controller
     // sees no object, PFS 0 and a_x = -0), the ego at its lane's centre and laterally still (D_rem is the
     // whole clearance, at lateral rest), the gate open.
-    const bool reported = std::fabs(o.x[k] - e.x[k]) <= config_.sensor_range_m;
+    const bool reported = std::fabs(dx) <= config_.sensor_range_m;
     if (!in_range || !reported || !is_zero(e.y[k]) || !is_zero(e.vy[k]) || !is_zero(w_.ego_ay[k]) ||
         !threat_gate_open(k)) {
         return false;
@@ -265,10 +261,8 @@ bool CaseRunner::lane_check_tick_known(const fsmh::Setup& setup, std::size_t k) 
     const double tau = static_cast<double>(p.tau_s);
     // PFS (metrics.cpp pfs_metric): 1 on the unsafe branch (d' < U) and on the empty band's crisp one
     // (d' < S): d' below both by a margin far above the rounding of either computation.
-    const double lead_stop_m = u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2));
-    const double safe_m = v * tau + v * v / (2.0 * static_cast<double>(p.b_comf_mps2)) - lead_stop_m +
-                          static_cast<double>(p.d_margin_m);
-    const double unsafe_m = v * tau + v * v / (2.0 * static_cast<double>(p.b_max_mps2)) - lead_stop_m;
+    const double safe_m = fast_path::pfs_safe_distance_m(p, v, u);
+    const double unsafe_m = fast_path::pfs_unsafe_distance_m(p, v, u);
     const double d_m = gap_m - static_cast<double>(p.pfs_gap_margin_m);
     const double tol_m = 1e-6 * (1.0 + std::fabs(d_m) + std::fabs(safe_m) + std::fabs(unsafe_m));
     if (!(d_m < unsafe_m - tol_m) || !(d_m < safe_m - tol_m)) {
