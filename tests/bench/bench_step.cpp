@@ -21,8 +21,8 @@
 // Reg157 perceive the slower lead once its TTC is below their thresholds).
 // One benchmark iteration is one step(); the listener below prints the median
 // of the per-iteration samples, which is ns/step.
+// The Catch2 runner (main) is bench_main.cpp: compiled only when bench_step is built.
 #define CATCH_CONFIG_ENABLE_BENCHMARKING
-#define CATCH_CONFIG_RUNNER
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -302,7 +302,5 @@ TEST_CASE("step() cost per controller and situation", "[bench]") {
     }
 }
 
-int main(int argc, char* argv[]) {
-    describe_windows();
-    return Catch::Session().run(argc, argv);
-}
+/// Prints the recorded windows (bench_main.cpp calls it before the run).
+void fsmh_bench_describe_windows() { describe_windows(); }

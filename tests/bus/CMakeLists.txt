@@ -33,12 +33,16 @@ foreach(t equivalence replay bad_frames realtime)
   add_test(NAME "vcan: ${t}"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
                    ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/${t} $<TARGET_FILE:fsmh-replay>)
-  # RUN_SERIAL: User-Mode Linux is slow to switch between its processes when the
-  # host is busy, so these run alone. (Tried for issue 15: RESOURCE_LOCK uml, one UML at a time with
-  # other tests beside it, saved nothing: a UML run keeps both cores busy, `vcan: equivalence` took
-  # 108 s instead of 67 s, and the release ctest 370 s as before.)
-  set_tests_properties("vcan: ${t}" PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE)
+  set_tests_properties("vcan: ${t}" PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500)
 endforeach()
+# RUN_SERIAL for the equivalence run only: its two User-Mode Linux instances keep both cores busy
+# (user + system time ~1.75 x its wall time) and UML is slow to switch between its processes when
+# the host is busy (tried for issue 15: with other tests beside it, it took 108 s instead of 67 s and
+# the release ctest was no shorter). The other vcan tests mostly wait (on sleeps, timeouts and the
+# real-time run): 3-14 s of CPU time for 15-33 s of wall time, so each takes one of ctest's slots
+# beside the other tests (with one core busy beside them they took ~10 % longer and passed; the
+# real-time test prints its figures, it does not assert them).
+set_tests_properties("vcan: equivalence" PROPERTIES RUN_SERIAL TRUE)
 # COST (ctest starts the costliest tests first; a fresh build has no timings of its own). Seconds
 # measured in an idle release ctest.
 set_tests_properties("vcan: equivalence" PROPERTIES COST 70)
@@ -52,4 +56,4 @@ add_test(NAME "vcan: bench client (python-can, canmatrix, DBC only)"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_client.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
                  ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/bench_client ${FSMH_DBC})
 set_tests_properties("vcan: bench client (python-can, canmatrix, DBC only)"
-                     PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE COST 35)
+                     PROPERTIES LABELS "vcan" SKIP_RETURN_CODE 77 TIMEOUT 1500 COST 35)
