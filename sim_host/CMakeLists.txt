@@ -7,6 +7,7 @@ add_library(fsmh_sim STATIC
   src/fast_path.cpp
   src/fast_path_tail.cpp
   src/fast_path_tau.cpp
+  src/known_command.cpp
   src/large_pages.cpp
   src/scenario_cut_in.cpp
   src/scenario_cut_in_occupied.cpp

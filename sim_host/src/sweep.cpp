@@ -8,6 +8,8 @@
 #include <mutex>
 #include <thread>
 
+#include "fsmh_sim/known_command.hpp"
+
 namespace fsmh_sim {
 
 TransportFactory ideal_transport_factory() {
@@ -151,6 +153,8 @@ SweepResult run_sweep(const SweepRequest& request) {
         const ModelSetups setups(request.base);
         CaseRunner runner;
         fsmh::AnyState state{};
+        // fsm_braking_command() writes only the fields that vary; the rest stay zero, as in the FSM's own command.
+        fsmh::Command known{};
         Sensor sensor;
         // Jobs are taken kFastChunk at a time: two atomic adds per chunk (the claim and the progress
         // count), not two per case, and each thread writes its result rows in runs of that length.
@@ -187,14 +191,20 @@ SweepResult run_sweep(const SweepRequest& request) {
             // in one iteration): a settled case runs at most kProofPeriod - 1 more.
             bool rerun = false;
             std::int32_t next_proof = runner.tick() + kProofPeriod;
+            const bool fsm = (config.model == fsmh::Model::fsm);
             while (!runner.done()) {
-                const fsmh::Command command = fsmh::step(setup, runner.perception(), state);
-                runner.apply(command);
-                // A wait starts only at a trigger, whose command is perceiving for every fuzzy model.
-                if ((command.phase == fsmh::Phase::perceiving) &&
-                    (runner.run_reaction_wait(setup, state, command) == CaseRunner::TauRun::rerun)) {
-                    rerun = true;
-                    break;
+                if (fsm && fsm_braking_command(setup, runner.perception(), state.fsm, known)) {
+                    // Past its reaction time the FSM's command is computed here (known_command.hpp).
+                    runner.apply(known);
+                } else {
+                    const fsmh::Command command = fsmh::step(setup, runner.perception(), state);
+                    runner.apply(command);
+                    // A wait starts only at a trigger, whose command is perceiving for every fuzzy model.
+                    if ((command.phase == fsmh::Phase::perceiving) &&
+                        (runner.run_reaction_wait(setup, state, command) == CaseRunner::TauRun::rerun)) {
+                        rerun = true;
+                        break;
+                    }
                 }
                 if (runner.tick() >= next_proof) {
                     next_proof = runner.tick() + kProofPeriod;
