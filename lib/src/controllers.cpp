@@ -183,7 +183,7 @@ struct LateralCandidate {
 };
 
 LateralCandidate lateral_candidate(const Setup& s, const Perception& in, const Object& o, const PairGeometry& g,
-                                   const LateralView& view, bool with_pfs_lc) noexcept {
+                                   const LateralView& view, bool with_pfs_lc, bool cfs_lc_unread) noexcept {
     const Params& p = s.params;
     LateralCandidate c{};
     c.gap_m = g.gap_m;
@@ -202,11 +202,15 @@ LateralCandidate lateral_candidate(const Setup& s, const Perception& in, const O
         // clearance ahead it is the Setup's, computed by the same function from the same values.
         const bool rest = (view.speed_escape_mps <= R(0.0)) && !(view.remaining_m < p.lat_clearance_m) &&
                           !(view.remaining_m > p.lat_clearance_m);
-        c.cfs_lc = rest ? cfs_lc_positive_metric_with_times(p, in.ego_speed_mps, o.speed_mps, g.gap_m,
-                                                            view.remaining_m, s.t_reach_rest_comf_s,
-                                                            s.t_reach_rest_evasive_s)
-                        : cfs_lc_positive_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m, view.remaining_m,
-                                                 view.speed_escape_mps);
+        if (cfs_lc_unread) {
+            // Nothing reads it (pick_lateral): left at its reset value, 0.
+        } else if (rest) {
+            c.cfs_lc = cfs_lc_positive_metric_with_times(p, in.ego_speed_mps, o.speed_mps, g.gap_m, view.remaining_m,
+                                                         s.t_reach_rest_comf_s, s.t_reach_rest_evasive_s);
+        } else {
+            c.cfs_lc = cfs_lc_positive_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m, view.remaining_m,
+                                              view.speed_escape_mps);
+        }
         if (with_pfs_lc) {
             c.pfs_lc = pfs_lc_metric(s, in.ego_speed_mps, o.speed_mps, g.gap_m);
         }
@@ -236,7 +240,11 @@ bool outranks(const LateralCandidate& c, const LateralCandidate& best) noexcept 
     return c.gap_m < best.gap_m;
 }
 
-LateralPick pick_lateral(const Setup& s, const Perception& in, std::int8_t latched_sign, bool with_pfs_lc) noexcept {
+/// `steering` is the manoeuvre's state: during a latched completion the explanation's CFS-LC is the
+/// completion metric (lateral_metrics), so with a single object, which needs no ranking, its positive
+/// CFS-LC is not computed (it would be overwritten unread; the Command's bytes are the same).
+LateralPick pick_lateral(const Setup& s, const Perception& in, std::int8_t latched_sign, bool with_pfs_lc,
+                         std::uint8_t steering) noexcept {
     const Params& p = s.params;
     LateralPick pick{};
     pick.object = kNoObject;
@@ -245,6 +253,7 @@ LateralPick pick_lateral(const Setup& s, const Perception& in, std::int8_t latch
     pick.view = view_for_side(p, in, (latched_sign != 0) ? latched_sign : p.escape_side_if_centred);
     LateralCandidate best{};
     const detail::ObjectSpan span = detail::valid_span(in);
+    const bool cfs_lc_unread = completion_latched(p, steering) && (span.end == span.first + 1U);
     for (std::size_t k = span.first; k < span.end; ++k) {
         const Object& o = in.objects[k];
         if (o.valid == 0U) {
@@ -253,7 +262,7 @@ LateralPick pick_lateral(const Setup& s, const Perception& in, std::int8_t latch
         const LateralView view = view_for_side(p, in, (latched_sign != 0) ? latched_sign : side_away_from(p, o));
         const PairGeometry g = pair_geometry(p, in, o);
         pick.overlap = static_cast<std::uint8_t>(pick.overlap | g.overlap);
-        const LateralCandidate c = lateral_candidate(s, in, o, g, view, with_pfs_lc);
+        const LateralCandidate c = lateral_candidate(s, in, o, g, view, with_pfs_lc, cfs_lc_unread);
         if ((pick.object == kNoObject) || outranks(c, best)) {
             best = c;
             pick.pfs_lc = c.pfs_lc;
@@ -405,7 +414,7 @@ template <typename LateralState>
 LateralTick lateral_tick_view(const Setup& s, const Perception& in, bool with_pfs_lc, const LateralState& state,
                               Command& c) noexcept {
     LateralTick t{};
-    t.pick = pick_lateral(s, in, state.escape_sign, with_pfs_lc);
+    t.pick = pick_lateral(s, in, state.escape_sign, with_pfs_lc, state.steering);
     t.pick.view.blocked = !side_free(s.params, in, t.pick.view.escape_sign, t.pick.object, false, t.blocking);
     lateral_metrics(s.params, t.pick, state.steering, accel_escape(state, t.pick.view.escape_sign), t.blocking,
                     c.why);
@@ -524,7 +533,7 @@ real_t steer_escape(const Setup& s, const Perception& in, bool with_pfs_lc, Late
     if (wanted) {
         const auto other = static_cast<std::int8_t>(-t.pick.view.escape_sign);
         LateralTick alt{};
-        alt.pick = pick_lateral(s, in, other, with_pfs_lc);
+        alt.pick = pick_lateral(s, in, other, with_pfs_lc, state.steering);
         alt.pick.view.blocked = !side_free(p, in, other, alt.pick.object, true, alt.blocking);
         if (!alt.pick.view.blocked) {
             Explanation why_alt = c.why;
