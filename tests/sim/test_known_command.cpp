@@ -53,6 +53,9 @@ Tally run_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks
     fsmh::fsm::State fast{};
     fsmh::fsm::reset(reference);
     fsmh::fsm::reset(fast);
+    // One Command for the whole stream, as the sweep keeps one: the fields the function writes are
+    // spoiled before each call (so that one it failed to write shows), the others stay zero.
+    Command known{};
     Tally t;
     for (std::size_t k = 0; k < ticks; ++k) {
         Perception in = stream.next();
@@ -62,7 +65,10 @@ Tally run_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks
             in.objects[3].rel_x_m = in.objects[0].rel_x_m + fsmh::R(7.5);
         }
         const Command expected = fsmh::fsm::step(setup, in, reference);
-        Command known{};
+        known.ax_mps2 = std::numeric_limits<real_t>::quiet_NaN();
+        known.phase = fsmh::Phase::fault;
+        known.why.pfs.value = std::numeric_limits<real_t>::quiet_NaN();
+        known.why.cfs.value = std::numeric_limits<real_t>::quiet_NaN();
         const fsmh::fsm::State before = fast;
         bool ok = true;
         if (fsm_braking_command(setup, in, fast, known)) {
@@ -180,7 +186,7 @@ TEST_CASE("the fast path's FSM braking command refuses what the controller must 
     CHECK(same_bits(out.ax_mps2, -setup.decel_rise_per_tick_mps2));  // the ramp's first step from 0
     CHECK(std::memcmp(&state, &reference, sizeof state) == 0);
     // Each input the library would reject, and a second object, an invalid Setup: refused, unchanged.
-    std::vector<Perception> bad(8, in);
+    std::vector<Perception> bad(12, in);
     bad[0].ego_speed_mps = fsmh::R(-0.5);
     bad[1].ego_accel_mps2 = std::numeric_limits<real_t>::quiet_NaN();
     bad[2].objects[0].rel_x_m = fsmh::R(2000.0);
@@ -189,6 +195,10 @@ TEST_CASE("the fast path's FSM braking command refuses what the controller must 
     bad[5].left_lane_free = 7U;
     bad[6].objects[1] = in.objects[0];
     bad[7].objects[0].valid = 0U;  // no object: the controller's own no-target answer
+    bad[8].objects[0].width_m = fsmh::R(5.5);  // above the 5 m range
+    bad[9].objects[0].width_m = std::numeric_limits<real_t>::quiet_NaN();
+    bad[10].objects[0].length_m = fsmh::R(0.0);
+    bad[11].objects[0].length_m = fsmh::R(31.0);  // above the 30 m range
     for (std::size_t k = 0; k < bad.size(); ++k) {
         INFO("bad input " << k);
         state = past_tau;
