@@ -2,6 +2,7 @@
 #include "fsmh_sim/known_command.hpp"
 
 #include "fsmh/metrics.hpp"
+#include "fsmh/params.hpp"
 
 namespace fsmh_sim {
 
@@ -74,6 +75,89 @@ bool fsm_braking_command(const fsmh::Setup& setup, const fsmh::Perception& in, f
         out.ax_mps2 = R(0.0);
         out.phase = fsmh::Phase::nominal;
     }
+    return true;
+}
+
+namespace {
+
+/// The part of a latched-completion tick that FSM-LC and FSM-H share (controllers.cpp
+/// begin_lateral_tick, lateral_tick_view, steer_escape, end_lateral_tick), for a state in stage
+/// reacting completing its manoeuvre with the step command: false when the tick is not one this
+/// computes (see fsm_lc_completion_command). PFS-LC is FSM-LC's only (`with_pfs_lc`).
+template <typename LateralState>
+bool completion_tick(const fsmh::Setup& setup, const fsmh::Perception& in, LateralState& state, bool with_pfs_lc,
+                     fsmh::Command& out) {
+    constexpr std::uint8_t kStageReacting = 3U;    // controllers.cpp: the stage after the delays
+    constexpr std::uint8_t kSteerCompleting = 2U;  // controllers.cpp: the manoeuvre's completion
+    const fsmh::Params& p = setup.params;
+    if ((setup.valid == 0U) || (p.lat_completion_latched == 0U) || (p.lat_jerk_limited != 0U) ||
+        (state.stage != kStageReacting) || (state.steering != kSteerCompleting) || !one_object_in_range(in)) {
+        return false;
+    }
+    // controllers.cpp view_for_side for the latched side.
+    const real_t sign = (state.escape_sign > 0) ? R(1.0) : R(-1.0);
+    const real_t y_escape = in.ego_lat_pos_m * sign;
+    const real_t speed_escape = in.ego_lat_speed_mps * sign;
+    const real_t remaining = fsmh::max_r(R(0.0), p.lat_clearance_m - y_escape);
+    if (!(speed_escape > p.lat_stop_speed_mps)) {
+        return false;  // the completion may end this tick (begin_lateral_tick, update_steering)
+    }
+    // pick_lateral with one object: PFS-LC (FSM-LC) from its formula where the gate is open, else 0;
+    // its positive CFS-LC is not computed during a latched completion (lateral_metrics reports the
+    // completion metric, from the jerk-limited command's acceleration: 0 with the step command).
+    if (with_pfs_lc) {
+        const fsmh::Object& o = in.objects[0];
+        const fsmh::PairGeometry g = fsmh::pair_geometry(p, in, o);
+        real_t pfs_lc = R(0.0);
+        if (fsmh::threat_gate(p, g, in.ego_speed_mps, o.speed_mps) == fsmh::Branch::ramp) {
+            pfs_lc = fsmh::pfs_lc_metric(setup, in.ego_speed_mps, o.speed_mps, g.gap_m).value;
+        }
+        out.why.pfs_lc.value = pfs_lc;
+    }
+    const fsmh::Metric completion =
+        fsmh::cfs_lc_completion_metric(p, remaining, speed_escape, state.lat_accel_mps2 * sign);
+    // steer_escape -> lateral_demand_escape: a = -completion_decel = -min(b, a_y_evasive, v/dt),
+    // b = v^2 / (2 D_rem + v dt); the step: a_y = a times the side's sign, phase evasive.
+    const real_t b = (speed_escape * speed_escape) / ((R(2.0) * remaining) + (speed_escape * p.dt_s));
+    const real_t decel = fsmh::min_r(fsmh::min_r(b, p.a_y_evasive_mps2), speed_escape / p.dt_s);
+    out.ax_mps2 = R(0.0);
+    out.ay_mps2 = -decel * sign;
+    out.phase = fsmh::Phase::evasive;
+    out.why.cfs_lc.value = completion.value;
+    out.why.cfs_lc.branch = fsmh::Branch::completion;
+    out.why.lat_remaining_m = remaining;
+    state.reacted = 1U;
+    state.stage_ticks = (state.stage_ticks < fsmh::kMaxDelayTicks) ? (state.stage_ticks + 1) : state.stage_ticks;
+    return true;
+}
+
+}  // namespace
+
+bool fsm_lc_completion_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_lc::State& state,
+                               fsmh::Command& out) noexcept {
+    return completion_tick(setup, in, state, true, out);
+}
+
+bool fsm_h_completion_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_h::State& state,
+                              fsmh::Command& out) noexcept {
+    // fsm_h::step: PFS by longitudinal_metrics (one object: its formula where the gate is open, else
+    // 0), eq. 7's braking not applied while steering (fsm_h_reacting: decel 0, no FSM-like braking).
+    // The PFS is computed before the lateral part may refuse: nothing is written until it accepts.
+    const fsmh::Object& o = in.objects[0];
+    const fsmh::Params& p = setup.params;
+    fsmh::fsm_h::State next = state;
+    if (!completion_tick(setup, in, next, false, out)) {
+        return false;
+    }
+    const fsmh::PairGeometry g = fsmh::pair_geometry(p, in, o);
+    real_t pfs = R(0.0);
+    if (fsmh::threat_gate(p, g, in.ego_speed_mps, o.speed_mps) == fsmh::Branch::ramp) {
+        pfs = fsmh::pfs_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m).value;
+    }
+    out.why.pfs.value = pfs;
+    next.decel_mps2 = R(0.0);
+    next.fsm_like = 0U;
+    state = next;
     return true;
 }
 

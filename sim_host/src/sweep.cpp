@@ -153,8 +153,11 @@ SweepResult run_sweep(const SweepRequest& request) {
         const ModelSetups setups(request.base);
         CaseRunner runner;
         fsmh::AnyState state{};
-        // fsm_braking_command() writes only the fields that vary; the rest stay zero, as in the FSM's own command.
+        // fsm_braking_command() and fsm_lc_completion_command() write only the fields that vary; the
+        // rest stay zero, as in the models' own commands (one Command each: their fields differ).
         fsmh::Command known{};
+        fsmh::Command known_lc{};
+        fsmh::Command known_h{};
         Sensor sensor;
         // Jobs are taken kFastChunk at a time: two atomic adds per chunk (the claim and the progress
         // count), not two per case, and each thread writes its result rows in runs of that length.
@@ -192,10 +195,16 @@ SweepResult run_sweep(const SweepRequest& request) {
             bool rerun = false;
             std::int32_t next_proof = runner.tick() + kProofPeriod;
             const bool fsm = (config.model == fsmh::Model::fsm);
+            const bool fsm_lc = (config.model == fsmh::Model::fsm_lc);
+            const bool fsm_h = (config.model == fsmh::Model::fsm_h);
             while (!runner.done()) {
                 if (fsm && fsm_braking_command(setup, runner.perception(), state.fsm, known)) {
                     // Past its reaction time the FSM's command is computed here (known_command.hpp).
                     runner.apply(known);
+                } else if (fsm_lc && fsm_lc_completion_command(setup, runner.perception(), state.fsm_lc, known_lc)) {
+                    runner.apply(known_lc);  // FSM-LC amid its latched completion (known_command.hpp)
+                } else if (fsm_h && fsm_h_completion_command(setup, runner.perception(), state.fsm_h, known_h)) {
+                    runner.apply(known_h);  // FSM-H amid its latched completion
                 } else {
                     const fsmh::Command command = fsmh::step(setup, runner.perception(), state);
                     runner.apply(command);

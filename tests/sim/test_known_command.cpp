@@ -35,26 +35,51 @@ bool same_bits(real_t a, real_t b) { return std::memcmp(&a, &b, sizeof(real_t)) 
 
 struct Tally {
     std::size_t ticks = 0;
-    std::size_t known = 0;          // answered by fsm_braking_command
-    std::size_t known_braking = 0;  // ... with phase braking
-    std::size_t known_nominal = 0;  // ... safe past tau: nominal, a_x = 0
-    std::size_t known_ramp = 0;     // ... braking below the demand (the ramp limited it)
-    std::size_t known_cfs = 0;      // ... with CFS > 0 (eq. 3's CFS branch)
+    std::size_t known = 0;          // answered by the fast path's function
+    std::size_t known_braking = 0;  // ... with phase braking (FSM)
+    std::size_t known_nominal = 0;  // ... safe past tau: nominal, a_x = 0 (FSM)
+    std::size_t known_ramp = 0;     // ... braking below the demand (the ramp limited it) (FSM)
+    std::size_t known_cfs = 0;      // ... with CFS > 0 (eq. 3's CFS branch) (FSM)
+    std::size_t known_evasive = 0;  // ... an FSM-LC completion tick
+    std::size_t known_pfs_lc = 0;   // ... with PFS-LC > 0 (FSM-LC)
     std::size_t refused_extra_object = 0;  // a second valid object: left to the controller
     std::size_t mismatches = 0;
 };
 
-/// One stream of `ticks` ticks; every 13th tick (of a cycle of 97) gets a second valid object in
-/// slot 3, so that the one-object rule is exercised (the function must refuse those ticks).
+/// The fields of a Command that CaseRunner::apply() and the scenarios read, bit for bit.
+bool same_read_fields(const Command& a, const Command& b) {
+    return same_bits(a.ax_mps2, b.ax_mps2) && same_bits(a.ay_mps2, b.ay_mps2) && (a.phase == b.phase) &&
+           (a.faults == b.faults) && same_bits(a.why.pfs.value, b.why.pfs.value) &&
+           same_bits(a.why.cfs.value, b.why.cfs.value) && same_bits(a.why.pfs_lc.value, b.why.pfs_lc.value) &&
+           same_bits(a.why.cfs_lc.value, b.why.cfs_lc.value) && (a.why.cfs_lc.branch == b.why.cfs_lc.branch) &&
+           same_bits(a.why.lat_remaining_m, b.why.lat_remaining_m) && (a.why.rule.large_ttc == b.why.rule.large_ttc);
+}
+
+/// Spoils the fields a fast-path function writes, so that one it failed to write shows.
+void spoil(Command& c) {
+    const real_t nan = std::numeric_limits<real_t>::quiet_NaN();
+    c.ax_mps2 = nan;
+    c.ay_mps2 = nan;
+    c.phase = fsmh::Phase::fault;
+    c.why.pfs.value = nan;
+    c.why.cfs.value = nan;
+    c.why.pfs_lc.value = nan;
+    c.why.cfs_lc.value = nan;
+    c.why.cfs_lc.branch = fsmh::Branch::no_target;
+    c.why.lat_remaining_m = nan;
+}
+
+/// One stream of `ticks` ticks through two states of a controller: `reference` stepped by `step`
+/// only, `fast` by `known` where it answers (its Command kept for the whole stream, as the sweep
+/// keeps one, with the fields the model's function writes spoiled before each call: `spoiled`
+/// says which) and by `step` elsewhere. Every 13th tick (of a cycle of 97) gets a second valid
+/// object in slot 3, so that the one-object rule is exercised (those ticks must be refused).
+template <typename State, typename Step, typename Known>
 Tally run_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks,
-                 const fsmh_test::InputStream::Config& cfg) {
+                 const fsmh_test::InputStream::Config& cfg, Step step, Known known_command, void (*spoiled)(Command&)) {
     fsmh_test::InputStream stream(seed, cfg);
-    fsmh::fsm::State reference{};
-    fsmh::fsm::State fast{};
-    fsmh::fsm::reset(reference);
-    fsmh::fsm::reset(fast);
-    // One Command for the whole stream, as the sweep keeps one: the fields the function writes are
-    // spoiled before each call (so that one it failed to write shows), the others stay zero.
+    State reference{};
+    State fast{};
     Command known{};
     Tally t;
     for (std::size_t k = 0; k < ticks; ++k) {
@@ -64,47 +89,38 @@ Tally run_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks
             in.objects[3] = in.objects[0];
             in.objects[3].rel_x_m = in.objects[0].rel_x_m + fsmh::R(7.5);
         }
-        const Command expected = fsmh::fsm::step(setup, in, reference);
-        known.ax_mps2 = std::numeric_limits<real_t>::quiet_NaN();
-        known.phase = fsmh::Phase::fault;
-        known.why.pfs.value = std::numeric_limits<real_t>::quiet_NaN();
-        known.why.cfs.value = std::numeric_limits<real_t>::quiet_NaN();
-        const fsmh::fsm::State before = fast;
+        const Command expected = step(setup, in, reference);
+        spoiled(known);
+        const State before = fast;
         bool ok = true;
-        if (fsm_braking_command(setup, in, fast, known)) {
+        if (known_command(setup, in, fast, known)) {
             ++t.known;
-            ok = !extra_object && same_bits(known.ax_mps2, expected.ax_mps2) &&
-                 same_bits(known.ay_mps2, expected.ay_mps2) && (known.phase == expected.phase) &&
-                 (known.faults == expected.faults) && same_bits(known.why.pfs.value, expected.why.pfs.value) &&
-                 same_bits(known.why.cfs.value, expected.why.cfs.value) &&
-                 same_bits(known.why.lat_remaining_m, expected.why.lat_remaining_m) &&
-                 (known.why.rule.large_ttc == expected.why.rule.large_ttc);
+            ok = !extra_object && same_read_fields(known, expected);
             if (known.phase == fsmh::Phase::braking) {
                 ++t.known_braking;
-                if (expected.why.brake_demand_mps2 > -known.ax_mps2) {
-                    ++t.known_ramp;
-                }
-                if (known.why.cfs.value > fsmh::R(0.0)) {
-                    ++t.known_cfs;
-                }
+                t.known_ramp += (expected.why.brake_demand_mps2 > -known.ax_mps2) ? 1U : 0U;
+                t.known_cfs += (known.why.cfs.value > fsmh::R(0.0)) ? 1U : 0U;
+            } else if (known.phase == fsmh::Phase::evasive) {
+                ++t.known_evasive;
+                t.known_pfs_lc += (known.why.pfs_lc.value > fsmh::R(0.0)) ? 1U : 0U;
             } else {
                 ++t.known_nominal;
             }
         } else {
             // Refused: nothing may have changed, and the controller answers.
             ok = (std::memcmp(&before, &fast, sizeof fast) == 0);
-            const Command stepped = fsmh::fsm::step(setup, in, fast);
+            const Command stepped = step(setup, in, fast);
             ok = ok && (std::memcmp(&stepped, &expected, sizeof stepped) == 0);
-            if (extra_object) {
-                ++t.refused_extra_object;
-            }
+            t.refused_extra_object += extra_object ? 1U : 0U;
         }
         ok = ok && (std::memcmp(&reference, &fast, sizeof fast) == 0);
         if (!ok) {
             ++t.mismatches;
             if (t.mismatches <= 3U) {
-                UNSCOPED_INFO("seed " << seed << " tick " << k << ": ax " << static_cast<double>(known.ax_mps2)
-                                      << " vs " << static_cast<double>(expected.ax_mps2) << ", phase "
+                UNSCOPED_INFO("seed " << seed << " tick " << k << ": a_x " << static_cast<double>(known.ax_mps2)
+                                      << " vs " << static_cast<double>(expected.ax_mps2) << ", a_y "
+                                      << static_cast<double>(known.ay_mps2) << " vs "
+                                      << static_cast<double>(expected.ay_mps2) << ", phase "
                                       << static_cast<int>(known.phase) << " vs " << static_cast<int>(expected.phase));
             }
         }
@@ -114,16 +130,69 @@ Tally run_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks
     return t;
 }
 
+void spoil_fsm(Command& c) {
+    spoil(c);
+    // fsm_braking_command writes a_x, the phase and PFS/CFS only: the rest must stay the zeros the
+    // FSM's own command has.
+    c.ay_mps2 = fsmh::R(0.0);
+    c.why.pfs_lc.value = fsmh::R(0.0);
+    c.why.cfs_lc.value = fsmh::R(0.0);
+    c.why.cfs_lc.branch = fsmh::Branch::not_evaluated;
+    c.why.lat_remaining_m = fsmh::R(0.0);
+}
+
+void spoil_fsm_lc(Command& c) {
+    spoil(c);
+    // fsm_lc_completion_command leaves PFS and CFS (FSM-LC's are not evaluated: zeros).
+    c.why.pfs.value = fsmh::R(0.0);
+    c.why.cfs.value = fsmh::R(0.0);
+}
+
+void spoil_fsm_h(Command& c) {
+    spoil(c);
+    // fsm_h_completion_command leaves PFS-LC and CFS (FSM-H evaluates neither: zeros).
+    c.why.pfs_lc.value = fsmh::R(0.0);
+    c.why.cfs.value = fsmh::R(0.0);
+}
+
+Tally run_fsm_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks,
+                     const fsmh_test::InputStream::Config& cfg) {
+    return run_stream<fsmh::fsm::State>(setup, seed, ticks, cfg, fsmh::fsm::step, fsm_braking_command, spoil_fsm);
+}
+
+Tally run_fsm_lc_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks,
+                        const fsmh_test::InputStream::Config& cfg) {
+    return run_stream<fsmh::fsm_lc::State>(setup, seed, ticks, cfg, fsmh::fsm_lc::step,
+                                           fsmh_sim::fsm_lc_completion_command, spoil_fsm_lc);
+}
+
+Tally run_fsm_h_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks,
+                       const fsmh_test::InputStream::Config& cfg) {
+    return run_stream<fsmh::fsm_h::State>(setup, seed, ticks, cfg, fsmh::fsm_h::step,
+                                          fsmh_sim::fsm_h_completion_command, spoil_fsm_h);
+}
+
+/// A parameter set of a stream test, by name.
+struct Set {
+    std::string name;
+    fsmh::Params params;
+};
+
+/// Ticks per stream: 60,000 (fewer where FSMH_TEST_THIN thins the sanitizer build's loops).
+std::size_t stream_ticks() { return 60000U / fsmh_test::thinning(); }
+
+fsmh_test::InputStream::Config stream_config(std::uint32_t fault_permille) {
+    fsmh_test::InputStream::Config c;
+    c.fault_permille = fault_permille;
+    return c;
+}
+
 }  // namespace known_command_test
 
 using namespace known_command_test;
 
 TEST_CASE("the fast path's FSM braking command equals fsm::step bit for bit over long random streams",
           "[known]") {
-    struct Set {
-        std::string name;
-        fsmh::Params params;
-    };
     std::vector<Set> sets;
     sets.push_back({"paper", fsmh::params_paper()});
     sets.push_back({"jrc", fsmh::params_jrc()});
@@ -137,16 +206,14 @@ TEST_CASE("the fast path's FSM braking command equals fsm::step bit for bit over
     low_cap.decel_rise_limit_mps3 = fsmh::R(200.0);
     sets.push_back({"paper, cap 5 m/s^2, fast ramp", low_cap});
 
-    const std::size_t ticks = 60000U / fsmh_test::thinning();
-    fsmh_test::InputStream::Config clean;
-    clean.fault_permille = 0U;
-    fsmh_test::InputStream::Config faulty;
-    faulty.fault_permille = 150U;
+    const std::size_t ticks = stream_ticks();
+    const fsmh_test::InputStream::Config clean = stream_config(0U);
+    const fsmh_test::InputStream::Config faulty = stream_config(150U);
     for (const Set& set : sets) {
         const fsmh::Setup setup = prepared(set.params);
         for (std::uint64_t seed = 1U; seed <= 3U; ++seed) {
             const bool with_faults = (seed == 3U);
-            const Tally t = run_stream(setup, seed * 7919U, ticks, with_faults ? faulty : clean);
+            const Tally t = run_fsm_stream(setup, seed * 7919U, ticks, with_faults ? faulty : clean);
             INFO(set.name << ", seed " << seed << ": " << t.known << " of " << t.ticks << " ticks known ("
                           << t.known_braking << " braking, " << t.known_ramp << " on the ramp, " << t.known_cfs
                           << " with CFS, " << t.known_nominal << " nominal), " << t.refused_extra_object
@@ -209,4 +276,109 @@ TEST_CASE("the fast path's FSM braking command refuses what the controller must 
     invalid.valid = 0U;
     state = past_tau;
     CHECK_FALSE(fsm_braking_command(invalid, in, state, out));
+}
+
+TEST_CASE("the fast path's FSM-LC and FSM-H completion commands equal their step() bit for bit over long random "
+          "streams",
+          "[known]") {
+    std::vector<Set> sets;
+    for (const bool paper : {true, false}) {
+        // params_for_model changes the delay counting only, which neither function reads.
+        fsmh::Params p = fsmh::params_for_model(paper ? fsmh::params_paper() : fsmh::params_jrc(), fsmh::Model::fsm_lc);
+        p.lat_completion_latched = 1U;  // the step command's latched completion (the sweep's default)
+        p.lat_jerk_limited = 0U;
+        sets.push_back({paper ? "paper, step command" : "jrc, step command", p});
+    }
+    fsmh::Params slow_stop = sets[0].params;
+    slow_stop.lat_stop_speed_mps = fsmh::R(0.3);  // the completion ends early: more ticks at its end
+    sets.push_back({"paper, step command, lat_stop_speed 0.3 m/s", slow_stop});
+
+    const std::size_t ticks = stream_ticks();
+    const fsmh_test::InputStream::Config clean = stream_config(0U);
+    const fsmh_test::InputStream::Config faulty = stream_config(150U);
+    for (const fsmh::Model model : {fsmh::Model::fsm_lc, fsmh::Model::fsm_h}) {
+        const bool lc = (model == fsmh::Model::fsm_lc);
+        const auto run = lc ? run_fsm_lc_stream : run_fsm_h_stream;
+        for (const Set& set : sets) {
+            const fsmh::Setup setup = prepared(set.params);
+            for (std::uint64_t seed = 1U; seed <= 3U; ++seed) {
+                const Tally t = run(setup, seed * 6007U, ticks, (seed == 3U) ? faulty : clean);
+                INFO(fsmh::model_name(model) << ", " << set.name << ", seed " << seed << ": " << t.known << " of "
+                                             << t.ticks << " ticks known (" << t.known_pfs_lc << " with PFS-LC > 0), "
+                                             << t.refused_extra_object << " refused for a second object");
+                CHECK(t.mismatches == 0U);
+                CHECK(t.known * 100U >= t.ticks);  // exercised: a few per cent of a closed-loop stream
+                CHECK(t.known_evasive == t.known);
+                CHECK((t.known_pfs_lc > 0U) == lc);  // FSM-H evaluates no PFS-LC
+                CHECK(t.refused_extra_object > 0U);
+            }
+        }
+        // The jerk-limited command (its own completion profile) is always left to the controller.
+        fsmh::Params jerk = sets[0].params;
+        jerk.lat_jerk_limited = 1U;
+        const Tally t = run(prepared(jerk), 11U, ticks, clean);
+        CHECK(t.mismatches == 0U);
+        CHECK(t.known == 0U);
+    }
+}
+
+TEST_CASE("the fast path's completion commands by hand: mid-completion from a given state", "[known]") {
+    // FSM-LC and FSM-H completing a manoeuvre to the left (escape sign +1): the ego 1.0 m left of its
+    // lane centre, moving left at 0.8 m/s, 30 m behind a slower car in the ego's lane. The completion's
+    // deceleration (docs/models.md "Completion"): b = v^2 / (2 D_rem + v dt), D_rem = clearance - y,
+    // at most a_y_evasive and v/dt; a_y = -b (towards the right).
+    fsmh::Params p = fsmh::params_paper();
+    p.lat_completion_latched = 1U;
+    p.lat_jerk_limited = 0U;
+    const fsmh::Setup setup = prepared(p);
+    Perception in = fsmh_test::cut_in_perception(25.0, 20.0, 30.0 + 4.3, -1.0, 0.0);
+    in.ego_lat_pos_m = fsmh::R(1.0);
+    in.ego_lat_speed_mps = fsmh::R(0.8);
+    const real_t remaining = p.lat_clearance_m - fsmh::R(1.0);
+    REQUIRE(remaining > fsmh::R(0.0));
+    const real_t b = (fsmh::R(0.8) * fsmh::R(0.8)) / ((fsmh::R(2.0) * remaining) + (fsmh::R(0.8) * p.dt_s));
+    const real_t expected_ay = -fsmh::min_r(fsmh::min_r(b, p.a_y_evasive_mps2), fsmh::R(0.8) / p.dt_s);
+    {
+        fsmh::fsm_lc::State st{};
+        st.stage = 3U;     // reacting
+        st.steering = 2U;  // completing
+        st.escape_sign = 1;
+        st.stage_ticks = 12;
+        fsmh::fsm_lc::State reference = st;
+        Command out{};
+        REQUIRE(fsmh_sim::fsm_lc_completion_command(setup, in, st, out));
+        const Command expected = fsmh::fsm_lc::step(setup, in, reference);
+        CHECK(same_read_fields(out, expected));
+        CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
+        CHECK(same_bits(out.ay_mps2, expected_ay));
+        CHECK(out.phase == fsmh::Phase::evasive);
+        CHECK(st.stage_ticks == 13);
+    }
+    {
+        // FSM-H, with a deceleration and FSM-like braking left in its state: steering clears both.
+        fsmh::fsm_h::State st{};
+        st.stage = 3U;
+        st.steering = 2U;
+        st.escape_sign = 1;
+        st.decel_mps2 = fsmh::R(3.0);
+        st.fsm_like = 1U;
+        fsmh::fsm_h::State reference = st;
+        Command out{};
+        REQUIRE(fsmh_sim::fsm_h_completion_command(setup, in, st, out));
+        const Command expected = fsmh::fsm_h::step(setup, in, reference);
+        CHECK(same_read_fields(out, expected));
+        CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
+        CHECK(same_bits(st.decel_mps2, fsmh::R(0.0)));
+        CHECK(st.fsm_like == 0U);
+        CHECK(same_bits(out.ay_mps2, expected_ay));
+        CHECK(same_bits(out.ax_mps2, fsmh::R(0.0)));
+    }
+    // At or below the end of the completion (lat_stop_speed_mps) the controller decides.
+    in.ego_lat_speed_mps = p.lat_stop_speed_mps;
+    fsmh::fsm_lc::State st{};
+    st.stage = 3U;
+    st.steering = 2U;
+    st.escape_sign = 1;
+    Command out{};
+    CHECK_FALSE(fsmh_sim::fsm_lc_completion_command(setup, in, st, out));
 }
