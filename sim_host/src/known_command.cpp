@@ -80,18 +80,22 @@ bool fsm_braking_command(const fsmh::Setup& setup, const fsmh::Perception& in, f
 
 namespace {
 
-/// The part of a latched-completion tick that FSM-LC and FSM-H share (controllers.cpp
-/// begin_lateral_tick, lateral_tick_view, steer_escape, end_lateral_tick), for a state in stage
-/// reacting completing its manoeuvre with the step command: false when the tick is not one this
-/// computes (see fsm_lc_completion_command). PFS-LC is FSM-LC's only (`with_pfs_lc`).
+/// The part of a steering tick that FSM-LC and FSM-H share (controllers.cpp begin_lateral_tick,
+/// lateral_tick_view, steer_escape, end_lateral_tick), for a state in stage reacting with a
+/// manoeuvre under way (moving towards the clearance, or completing it) under the latched completion
+/// and the step command: false when the tick is not one this computes (see
+/// fsm_lc_evasive_command). PFS-LC is FSM-LC's only (`with_pfs_lc`).
 template <typename LateralState>
-bool completion_tick(const fsmh::Setup& setup, const fsmh::Perception& in, LateralState& state, bool with_pfs_lc,
-                     fsmh::Command& out) {
+bool steering_tick(const fsmh::Setup& setup, const fsmh::Perception& in, LateralState& state, bool with_pfs_lc,
+                   fsmh::Command& out) {
     constexpr std::uint8_t kStageReacting = 3U;    // controllers.cpp: the stage after the delays
-    constexpr std::uint8_t kSteerCompleting = 2U;  // controllers.cpp: the manoeuvre's completion
+    constexpr std::uint8_t kSteerMoving = 1U;      // controllers.cpp: the manoeuvre under way
+    constexpr std::uint8_t kSteerCompleting = 2U;  // controllers.cpp: its latched completion
     const fsmh::Params& p = setup.params;
+    const bool completing = (state.steering == kSteerCompleting);
     if ((setup.valid == 0U) || (p.lat_completion_latched == 0U) || (p.lat_jerk_limited != 0U) ||
-        (state.stage != kStageReacting) || (state.steering != kSteerCompleting) || !one_object_in_range(in)) {
+        (state.stage != kStageReacting) || (!completing && (state.steering != kSteerMoving)) ||
+        !one_object_in_range(in)) {
         return false;
     }
     // controllers.cpp view_for_side for the latched side.
@@ -99,32 +103,69 @@ bool completion_tick(const fsmh::Setup& setup, const fsmh::Perception& in, Later
     const real_t y_escape = in.ego_lat_pos_m * sign;
     const real_t speed_escape = in.ego_lat_speed_mps * sign;
     const real_t remaining = fsmh::max_r(R(0.0), p.lat_clearance_m - y_escape);
-    if (!(speed_escape > p.lat_stop_speed_mps)) {
-        return false;  // the completion may end this tick (begin_lateral_tick, update_steering)
-    }
-    // pick_lateral with one object: PFS-LC (FSM-LC) from its formula where the gate is open, else 0;
-    // its positive CFS-LC is not computed during a latched completion (lateral_metrics reports the
-    // completion metric, from the jerk-limited command's acceleration: 0 with the step command).
-    if (with_pfs_lc) {
-        const fsmh::Object& o = in.objects[0];
-        const fsmh::PairGeometry g = fsmh::pair_geometry(p, in, o);
-        real_t pfs_lc = R(0.0);
-        if (fsmh::threat_gate(p, g, in.ego_speed_mps, o.speed_mps) == fsmh::Branch::ramp) {
-            pfs_lc = fsmh::pfs_lc_metric(setup, in.ego_speed_mps, o.speed_mps, g.gap_m).value;
-        }
-        out.why.pfs_lc.value = pfs_lc;
-    }
+    // lateral_metrics: under way, the completion metric (from the jerk-limited command's acceleration:
+    // 0 with the step command) is the CFS-LC reported once latched or once negative; update_steering
+    // then latches it, and ends it once v is at most lat_stop_speed_mps (begin_lateral_tick too): a
+    // tick that could end the manoeuvre is left to the controller.
     const fsmh::Metric completion =
         fsmh::cfs_lc_completion_metric(p, remaining, speed_escape, state.lat_accel_mps2 * sign);
-    // steer_escape -> lateral_demand_escape: a = -completion_decel = -min(b, a_y_evasive, v/dt),
-    // b = v^2 / (2 D_rem + v dt); the step: a_y = a times the side's sign, phase evasive.
-    const real_t b = (speed_escape * speed_escape) / ((R(2.0) * remaining) + (speed_escape * p.dt_s));
-    const real_t decel = fsmh::min_r(fsmh::min_r(b, p.a_y_evasive_mps2), speed_escape / p.dt_s);
+    const bool to_completion = completing || (completion.value < R(0.0));
+    if (to_completion && !(speed_escape > p.lat_stop_speed_mps)) {
+        return false;
+    }
+    // pick_lateral with one object: PFS-LC (FSM-LC) and the positive CFS-LC from their formulas where
+    // the gate is open (lateral_candidate; at lateral rest with the whole clearance ahead the Setup's
+    // times), else 0; the positive CFS-LC is not computed during a latched completion.
+    const fsmh::Object& o = in.objects[0];
+    const fsmh::PairGeometry g = fsmh::pair_geometry(p, in, o);
+    const fsmh::Branch gate = fsmh::threat_gate(p, g, in.ego_speed_mps, o.speed_mps);
+    const bool threatening = (gate == fsmh::Branch::ramp);
+    real_t pfs_lc = R(0.0);
+    if (with_pfs_lc && threatening) {
+        pfs_lc = fsmh::pfs_lc_metric(setup, in.ego_speed_mps, o.speed_mps, g.gap_m).value;
+    }
+    real_t a = R(0.0);
+    if (to_completion) {
+        // steer_escape -> lateral_demand_escape, latched: a = -completion_decel = -min(b, a_y_evasive,
+        // v/dt), b = v^2 / (2 D_rem + v dt).
+        const real_t b = (speed_escape * speed_escape) / ((R(2.0) * remaining) + (speed_escape * p.dt_s));
+        a = -fsmh::min_r(fsmh::min_r(b, p.a_y_evasive_mps2), speed_escape / p.dt_s);
+        out.why.cfs_lc.value = completion.value;
+        out.why.cfs_lc.branch = fsmh::Branch::completion;
+        state.steering = kSteerCompleting;
+    } else {
+        fsmh::Metric positive{};  // gated: the metric's zero (lateral_candidate's unused_metric)
+        positive.branch = gate;
+        if (threatening) {
+            const bool rest = (speed_escape <= R(0.0)) && !(remaining < p.lat_clearance_m) &&
+                              !(remaining > p.lat_clearance_m);
+            positive = rest ? fsmh::cfs_lc_positive_metric_with_times(p, in.ego_speed_mps, o.speed_mps, g.gap_m,
+                                                                      remaining, setup.t_reach_rest_comf_s,
+                                                                      setup.t_reach_rest_evasive_s)
+                            : fsmh::cfs_lc_positive_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m, remaining,
+                                                           speed_escape);
+        }
+        // lateral_demand_escape, not latched: eq. 6 on a positive CFS-LC (a negative one is the
+        // completion's, above), else PFS-LC a_comf while there is something to clear.
+        const real_t cfs_lc = positive.value;
+        if (cfs_lc > R(0.0)) {
+            a = cfs_lc * (p.a_y_evasive_mps2 - p.a_y_comf_mps2) + p.a_y_comf_mps2;
+        } else if (cfs_lc < R(0.0)) {
+            return false;  // not a value the positive branch gives: left to the controller
+        } else if (remaining > R(0.0)) {
+            a = pfs_lc * p.a_y_comf_mps2;
+        } else {
+            // nothing left to clear: no lateral demand
+        }
+        out.why.cfs_lc.value = positive.value;
+        out.why.cfs_lc.branch = positive.branch;
+    }
+    if (with_pfs_lc) {
+        out.why.pfs_lc.value = pfs_lc;
+    }
     out.ax_mps2 = R(0.0);
-    out.ay_mps2 = -decel * sign;
+    out.ay_mps2 = a * sign;
     out.phase = fsmh::Phase::evasive;
-    out.why.cfs_lc.value = completion.value;
-    out.why.cfs_lc.branch = fsmh::Branch::completion;
     out.why.lat_remaining_m = remaining;
     state.reacted = 1U;
     state.stage_ticks = (state.stage_ticks < fsmh::kMaxDelayTicks) ? (state.stage_ticks + 1) : state.stage_ticks;
@@ -133,20 +174,25 @@ bool completion_tick(const fsmh::Setup& setup, const fsmh::Perception& in, Later
 
 }  // namespace
 
-bool fsm_lc_completion_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_lc::State& state,
-                               fsmh::Command& out) noexcept {
-    return completion_tick(setup, in, state, true, out);
+bool fsm_lc_evasive_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_lc::State& state,
+                            fsmh::Command& out) noexcept {
+    fsmh::fsm_lc::State next = state;
+    if (!steering_tick(setup, in, next, true, out)) {
+        return false;
+    }
+    state = next;
+    return true;
 }
 
-bool fsm_h_completion_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_h::State& state,
-                              fsmh::Command& out) noexcept {
+bool fsm_h_evasive_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_h::State& state,
+                           fsmh::Command& out) noexcept {
     // fsm_h::step: PFS by longitudinal_metrics (one object: its formula where the gate is open, else
     // 0), eq. 7's braking not applied while steering (fsm_h_reacting: decel 0, no FSM-like braking).
     // The PFS is computed before the lateral part may refuse: nothing is written until it accepts.
     const fsmh::Object& o = in.objects[0];
     const fsmh::Params& p = setup.params;
     fsmh::fsm_h::State next = state;
-    if (!completion_tick(setup, in, next, false, out)) {
+    if (!steering_tick(setup, in, next, false, out)) {
         return false;
     }
     const fsmh::PairGeometry g = fsmh::pair_geometry(p, in, o);

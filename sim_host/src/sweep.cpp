@@ -153,7 +153,7 @@ SweepResult run_sweep(const SweepRequest& request) {
         const ModelSetups setups(request.base);
         CaseRunner runner;
         fsmh::AnyState state{};
-        // fsm_braking_command() and fsm_lc_completion_command() write only the fields that vary; the
+        // fsm_braking_command() and the evasive commands write only the fields that vary; the
         // rest stay zero, as in the models' own commands (one Command each: their fields differ).
         fsmh::Command known{};
         fsmh::Command known_lc{};
@@ -201,10 +201,10 @@ SweepResult run_sweep(const SweepRequest& request) {
                 if (fsm && fsm_braking_command(setup, runner.perception(), state.fsm, known)) {
                     // Past its reaction time the FSM's command is computed here (known_command.hpp).
                     runner.apply(known);
-                } else if (fsm_lc && fsm_lc_completion_command(setup, runner.perception(), state.fsm_lc, known_lc)) {
-                    runner.apply(known_lc);  // FSM-LC amid its latched completion (known_command.hpp)
-                } else if (fsm_h && fsm_h_completion_command(setup, runner.perception(), state.fsm_h, known_h)) {
-                    runner.apply(known_h);  // FSM-H amid its latched completion
+                } else if (fsm_lc && fsm_lc_evasive_command(setup, runner.perception(), state.fsm_lc, known_lc)) {
+                    runner.apply(known_lc);  // FSM-LC steering (known_command.hpp)
+                } else if (fsm_h && fsm_h_evasive_command(setup, runner.perception(), state.fsm_h, known_h)) {
+                    runner.apply(known_h);  // FSM-H steering
                 } else {
                     const fsmh::Command command = fsmh::step(setup, runner.perception(), state);
                     runner.apply(command);

@@ -143,14 +143,14 @@ void spoil_fsm(Command& c) {
 
 void spoil_fsm_lc(Command& c) {
     spoil(c);
-    // fsm_lc_completion_command leaves PFS and CFS (FSM-LC's are not evaluated: zeros).
+    // fsm_lc_evasive_command leaves PFS and CFS (FSM-LC's are not evaluated: zeros).
     c.why.pfs.value = fsmh::R(0.0);
     c.why.cfs.value = fsmh::R(0.0);
 }
 
 void spoil_fsm_h(Command& c) {
     spoil(c);
-    // fsm_h_completion_command leaves PFS-LC and CFS (FSM-H evaluates neither: zeros).
+    // fsm_h_evasive_command leaves PFS-LC and CFS (FSM-H evaluates neither: zeros).
     c.why.pfs_lc.value = fsmh::R(0.0);
     c.why.cfs.value = fsmh::R(0.0);
 }
@@ -163,13 +163,13 @@ Tally run_fsm_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t t
 Tally run_fsm_lc_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks,
                         const fsmh_test::InputStream::Config& cfg) {
     return run_stream<fsmh::fsm_lc::State>(setup, seed, ticks, cfg, fsmh::fsm_lc::step,
-                                           fsmh_sim::fsm_lc_completion_command, spoil_fsm_lc);
+                                           fsmh_sim::fsm_lc_evasive_command, spoil_fsm_lc);
 }
 
 Tally run_fsm_h_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks,
                        const fsmh_test::InputStream::Config& cfg) {
     return run_stream<fsmh::fsm_h::State>(setup, seed, ticks, cfg, fsmh::fsm_h::step,
-                                          fsmh_sim::fsm_h_completion_command, spoil_fsm_h);
+                                          fsmh_sim::fsm_h_evasive_command, spoil_fsm_h);
 }
 
 /// A parameter set of a stream test, by name.
@@ -346,7 +346,7 @@ TEST_CASE("the fast path's completion commands by hand: mid-completion from a gi
         st.stage_ticks = 12;
         fsmh::fsm_lc::State reference = st;
         Command out{};
-        REQUIRE(fsmh_sim::fsm_lc_completion_command(setup, in, st, out));
+        REQUIRE(fsmh_sim::fsm_lc_evasive_command(setup, in, st, out));
         const Command expected = fsmh::fsm_lc::step(setup, in, reference);
         CHECK(same_read_fields(out, expected));
         CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
@@ -364,7 +364,7 @@ TEST_CASE("the fast path's completion commands by hand: mid-completion from a gi
         st.fsm_like = 1U;
         fsmh::fsm_h::State reference = st;
         Command out{};
-        REQUIRE(fsmh_sim::fsm_h_completion_command(setup, in, st, out));
+        REQUIRE(fsmh_sim::fsm_h_evasive_command(setup, in, st, out));
         const Command expected = fsmh::fsm_h::step(setup, in, reference);
         CHECK(same_read_fields(out, expected));
         CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
@@ -380,5 +380,42 @@ TEST_CASE("the fast path's completion commands by hand: mid-completion from a gi
     st.steering = 2U;
     st.escape_sign = 1;
     Command out{};
-    CHECK_FALSE(fsmh_sim::fsm_lc_completion_command(setup, in, st, out));
+    CHECK_FALSE(fsmh_sim::fsm_lc_evasive_command(setup, in, st, out));
+}
+
+TEST_CASE("the fast path's FSM-LC steering command by hand: under way, and at the clearance at rest", "[known]") {
+    fsmh::Params p = fsmh::params_paper();
+    p.lat_completion_latched = 1U;
+    p.lat_jerk_limited = 0U;
+    const fsmh::Setup setup = prepared(p);
+    // Under way to the left (escape sign +1), laterally still, 6 m behind a car cutting in from the left.
+    fsmh::fsm_lc::State moving{};
+    moving.stage = 3U;     // reacting
+    moving.steering = 1U;  // moving
+    moving.escape_sign = 1;
+    const auto compare = [&](const Perception& in, const char* what) {
+        INFO(what);
+        fsmh::fsm_lc::State st = moving;
+        fsmh::fsm_lc::State reference = moving;
+        Command out{};
+        REQUIRE(fsmh_sim::fsm_lc_evasive_command(setup, in, st, out));
+        const Command expected = fsmh::fsm_lc::step(setup, in, reference);
+        CHECK(same_read_fields(out, expected));
+        CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
+        return out;
+    };
+    Perception close = fsmh_test::cut_in_perception(25.0, 15.0, 6.0 + 4.3, 2.0, -1.0);
+    const Command c1 = compare(close, "under way, a close cut-in");
+    // Eq. 6 on the reported CFS-LC (positive here: the car is close and closing).
+    REQUIRE(c1.why.cfs_lc.value > fsmh::R(0.0));
+    CHECK(same_bits(c1.ay_mps2, c1.why.cfs_lc.value * (p.a_y_evasive_mps2 - p.a_y_comf_mps2) + p.a_y_comf_mps2));
+    CHECK(c1.phase == fsmh::Phase::evasive);
+    // Beyond the clearance at lateral rest, a slower car 12 m ahead in the lane reached: nothing left to
+    // clear, no completion (not moving), so a_y = 0 although PFS-LC is positive.
+    Perception beyond = fsmh_test::cut_in_perception(25.0, 20.0, 12.0 + 4.3, 0.0, 0.0);
+    beyond.ego_lat_pos_m = p.lat_clearance_m + fsmh::R(0.1);
+    const Command c2 = compare(beyond, "at rest beyond the clearance");
+    CHECK(c2.why.pfs_lc.value > fsmh::R(0.0));
+    CHECK(same_bits(c2.why.lat_remaining_m, fsmh::R(0.0)));
+    CHECK(same_bits(c2.ay_mps2, fsmh::R(0.0)));
 }

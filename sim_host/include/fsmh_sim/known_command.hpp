@@ -1,6 +1,6 @@
 // fsmh-sim — controller commands the sweep's fast path computes itself, from the library's own
 // metric functions, where the controller's logic for the tick is a few lines
-// (docs/reference-simulation.md "The fast path", "FSM's braking", "FSM-LC's completion").
+// (docs/reference-simulation.md "The fast path", "FSM's braking", "FSM-LC's and FSM-H's steering").
 #pragma once
 
 #include "fsmh/controllers.hpp"
@@ -21,27 +21,30 @@ namespace fsmh_sim {
 bool fsm_braking_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm::State& state,
                          fsmh::Command& out) noexcept;
 
-/// FSM-LC's command for perception `in` in the middle of a latched completion (stage reacting,
-/// state.steering completing, the step lateral command: lat_completion_latched 1, lat_jerk_limited
-/// 0), computed as fsm_lc::step computes it but without the rest of its explanation: one object and
-/// every input in range (as fsm_braking_command), the ego's escape-direction speed above
-/// lat_stop_speed_mps (so that neither begin_lateral_tick nor update_steering ends the completion
-/// this tick), the escape view of the latched side, a_y = -b in the escape direction with the
-/// completion's b = min(v^2 / (2 D_rem + v dt), a_y_evasive, v/dt) (controllers.cpp
-/// completion_decel), PFS-LC by pair_geometry, threat_gate and pfs_lc_metric (gated: 0), CFS-LC by
-/// cfs_lc_completion_metric. On true, `state` is advanced as fsm_lc::step advances it (reacted, the
-/// stage count) and `out` holds ax_mps2 (0), ay_mps2, phase (evasive), why.pfs_lc.value,
-/// why.cfs_lc.value and .branch (completion) and why.lat_remaining_m; its other fields are left as
-/// they were (zero in the sweep's Command, as in the controller's for the fields apply() reads).
-/// False when any condition fails: nothing is changed. Tested against fsm_lc::step bit for bit over
-/// long random input streams (tests/sim/test_known_command.cpp).
-bool fsm_lc_completion_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_lc::State& state,
-                               fsmh::Command& out) noexcept;
+/// FSM-LC's command for perception `in` while its manoeuvre is under way (stage reacting, state.steering
+/// moving or completing) with the step lateral command and the latched completion (lat_jerk_limited 0,
+/// lat_completion_latched 1), computed as fsm_lc::step computes it but without the rest of its
+/// explanation: one object and every input in range (as fsm_braking_command); the escape view of the
+/// latched side; the completion metric (cfs_lc_completion_metric), which is the CFS-LC once latched or
+/// negative and then latches the completion, a_y = -min(v^2 / (2 D_rem + v dt), a_y_evasive, v/dt)
+/// (controllers.cpp completion_decel); otherwise the positive CFS-LC (cfs_lc_positive_metric, or its
+/// Setup-times form at lateral rest) and eq. 6, a_y = CFS-LC (a_ev - a_comf) + a_comf, or PFS-LC
+/// a_comf while something is left to clear; PFS-LC by pfs_lc_metric; the metrics 0 where the JRC gate
+/// is closed. Refused (false, nothing changed) where the tick could end the manoeuvre (the
+/// escape-direction speed at most lat_stop_speed_mps on the completion's side), and on any other
+/// doubt. On true, `state` is advanced as fsm_lc::step advances it (steering, reacted, the stage
+/// count) and `out` holds ax_mps2 (0), ay_mps2, phase (evasive), why.pfs_lc.value, why.cfs_lc.value
+/// and .branch and why.lat_remaining_m; its other fields are left as they were (zero in the sweep's
+/// Command, as in the controller's for the fields apply() reads). Tested against fsm_lc::step bit for
+/// bit over long random input streams (tests/sim/test_known_command.cpp).
+bool fsm_lc_evasive_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_lc::State& state,
+                            fsmh::Command& out) noexcept;
 
-/// FSM-H's command in the middle of a latched completion: as fsm_lc_completion_command (without
-/// PFS-LC, which FSM-H does not evaluate), with why.pfs.value from pfs_metric (gated: 0) and eq. 7's
-/// braking off while steering (the state's deceleration 0, no FSM-like braking), as fsm_h::step.
-bool fsm_h_completion_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_h::State& state,
-                              fsmh::Command& out) noexcept;
+/// FSM-H's command while its manoeuvre is under way: as fsm_lc_evasive_command without PFS-LC, which
+/// FSM-H does not evaluate (so a zero CFS-LC commands a_y = 0), with why.pfs.value from pfs_metric
+/// (gated: 0) and eq. 7's braking off while steering (the state's deceleration 0, no FSM-like
+/// braking), as fsm_h::step.
+bool fsm_h_evasive_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_h::State& state,
+                           fsmh::Command& out) noexcept;
 
 }  // namespace fsmh_sim
