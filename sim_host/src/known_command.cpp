@@ -207,4 +207,92 @@ bool fsm_h_evasive_command(const fsmh::Setup& setup, const fsmh::Perception& in,
     return true;
 }
 
+bool fsm_h_braking_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_h::State& state,
+                           fsmh::Command& out) noexcept {
+    constexpr std::uint8_t kStageLaneCheck = 2U;  // controllers.cpp: FSM-H brakes while it checks the lane
+    constexpr std::uint8_t kStageReacting = 3U;
+    constexpr std::uint8_t kSteerMoving = 1U;
+    const fsmh::Params& p = setup.params;
+    const bool lane_check = (state.stage == kStageLaneCheck) && (state.stage_ticks < setup.lane_check_ticks);
+    if ((setup.valid == 0U) || (p.lat_jerk_limited != 0U) || (state.steering != 0U) || (state.fsm_like != 0U) ||
+        (state.escape_sign == 0) || (!lane_check && (state.stage != kStageReacting)) || !one_object_in_range(in)) {
+        return false;
+    }
+    // The escape side's lane flag: with the one object the lateral threat itself, which side_free does
+    // not count as an obstacle of that side, the side is free exactly when its lane is.
+    const std::uint8_t lane_free = (state.escape_sign > 0) ? in.left_lane_free : in.right_lane_free;
+    if (lane_free == 0U) {
+        return false;  // blocked: no_side_free and the FSM-like braking decide
+    }
+    const real_t sign = (state.escape_sign > 0) ? R(1.0) : R(-1.0);
+    const real_t y_escape = in.ego_lat_pos_m * sign;
+    const real_t speed_escape = in.ego_lat_speed_mps * sign;
+    const real_t remaining = fsmh::max_r(R(0.0), p.lat_clearance_m - y_escape);
+    // longitudinal_metrics (PFS) and pick_lateral (the positive CFS-LC; FSM-H has no PFS-LC), both 0
+    // behind a closed gate.
+    const fsmh::Object& o = in.objects[0];
+    const fsmh::PairGeometry g = fsmh::pair_geometry(p, in, o);
+    const fsmh::Branch gate = fsmh::threat_gate(p, g, in.ego_speed_mps, o.speed_mps);
+    real_t pfs = R(0.0);
+    fsmh::Metric cfs_lc{};
+    cfs_lc.branch = gate;
+    if (gate == fsmh::Branch::ramp) {
+        pfs = fsmh::pfs_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m).value;
+        const bool rest = (speed_escape <= R(0.0)) && !(remaining < p.lat_clearance_m) &&
+                          !(remaining > p.lat_clearance_m);
+        cfs_lc = rest ? fsmh::cfs_lc_positive_metric_with_times(p, in.ego_speed_mps, o.speed_mps, g.gap_m, remaining,
+                                                                setup.t_reach_rest_comf_s, setup.t_reach_rest_evasive_s)
+                      : fsmh::cfs_lc_positive_metric(p, in.ego_speed_mps, o.speed_mps, g.gap_m, remaining,
+                                                     speed_escape);
+    }
+    if (cfs_lc.value < R(0.0)) {
+        return false;  // not a value the positive branch gives: left to the controller
+    }
+    fsmh::fsm_h::State next = state;
+    out.ax_mps2 = R(0.0);
+    out.ay_mps2 = R(0.0);
+    out.phase = lane_check ? fsmh::Phase::lane_check : fsmh::Phase::nominal;
+    bool brake = lane_check;  // fsm_h::step: it brakes while it checks the lane (Fig. 3)
+    if (!lane_check) {
+        // fsm_h_reacting, neither committed to FSM-like braking nor blocked: steer_escape's demand
+        // (eq. 6; no PFS-LC term for FSM-H) starts the manoeuvre where there is something to clear
+        // (escape_demand), braking removed; else eq. 7 while PFS > 0.
+        const bool short_of_target =
+            (p.lat_completion_latched == 0U) || (remaining > (p.lat_stop_speed_mps * p.dt_s));
+        const real_t a = (cfs_lc.value > R(0.0)) ? (cfs_lc.value * (p.a_y_evasive_mps2 - p.a_y_comf_mps2) +
+                                                    p.a_y_comf_mps2)
+                                                 : R(0.0);
+        if (short_of_target && (a > R(0.0))) {
+            next.steering = kSteerMoving;
+            out.phase = fsmh::Phase::evasive;
+            out.ay_mps2 = a * sign;
+            next.decel_mps2 = R(0.0);
+            next.reacted = 1U;
+        } else if (pfs > R(0.0)) {
+            out.phase = fsmh::Phase::braking;
+            brake = true;
+        } else {
+            // the threat gone: nominal, no re-acceleration
+        }
+    }
+    if (brake) {
+        // Eq. 7: a_x = -PFS b_comf, at once or through the JRC ramp (fsm_h_brake_rise_limited).
+        const real_t demand = pfs * p.b_comf_mps2;
+        next.reacted = 1U;
+        next.decel_mps2 = (p.fsm_h_brake_rise_limited != 0U)
+                              ? fsmh::min_r(fsmh::min_r(next.decel_mps2 + setup.decel_rise_per_tick_mps2,
+                                                        p.decel_cap_mps2),
+                                            demand)
+                              : demand;
+        out.ax_mps2 = -next.decel_mps2;
+    }
+    out.why.pfs.value = pfs;
+    out.why.cfs_lc.value = cfs_lc.value;
+    out.why.cfs_lc.branch = cfs_lc.branch;
+    out.why.lat_remaining_m = remaining;
+    next.stage_ticks = (next.stage_ticks < fsmh::kMaxDelayTicks) ? (next.stage_ticks + 1) : next.stage_ticks;
+    state = next;
+    return true;
+}
+
 }  // namespace fsmh_sim

@@ -203,8 +203,9 @@ SweepResult run_sweep(const SweepRequest& request) {
                     runner.apply(known);
                 } else if (fsm_lc && fsm_lc_evasive_command(setup, runner.perception(), state.fsm_lc, known_lc)) {
                     runner.apply(known_lc);  // FSM-LC steering (known_command.hpp)
-                } else if (fsm_h && fsm_h_evasive_command(setup, runner.perception(), state.fsm_h, known_h)) {
-                    runner.apply(known_h);  // FSM-H steering
+                } else if (fsm_h && (fsm_h_evasive_command(setup, runner.perception(), state.fsm_h, known_h) ||
+                                     fsm_h_braking_command(setup, runner.perception(), state.fsm_h, known_h))) {
+                    runner.apply(known_h);  // FSM-H steering, or checking the lane or braking
                 } else {
                     const fsmh::Command command = fsmh::step(setup, runner.perception(), state);
                     runner.apply(command);

@@ -42,6 +42,7 @@ struct Tally {
     std::size_t known_cfs = 0;      // ... with CFS > 0 (eq. 3's CFS branch) (FSM)
     std::size_t known_evasive = 0;  // ... an FSM-LC completion tick
     std::size_t known_pfs_lc = 0;   // ... with PFS-LC > 0 (FSM-LC)
+    std::size_t known_lane_check = 0;  // ... FSM-H checking the lane
     std::size_t refused_extra_object = 0;  // a second valid object: left to the controller
     std::size_t mismatches = 0;
 };
@@ -103,6 +104,8 @@ Tally run_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks
             } else if (known.phase == fsmh::Phase::evasive) {
                 ++t.known_evasive;
                 t.known_pfs_lc += (known.why.pfs_lc.value > fsmh::R(0.0)) ? 1U : 0U;
+            } else if (known.phase == fsmh::Phase::lane_check) {
+                ++t.known_lane_check;
             } else {
                 ++t.known_nominal;
             }
@@ -168,8 +171,11 @@ Tally run_fsm_lc_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_
 
 Tally run_fsm_h_stream(const fsmh::Setup& setup, std::uint64_t seed, std::size_t ticks,
                        const fsmh_test::InputStream::Config& cfg) {
-    return run_stream<fsmh::fsm_h::State>(setup, seed, ticks, cfg, fsmh::fsm_h::step,
-                                          fsmh_sim::fsm_h_evasive_command, spoil_fsm_h);
+    // As the sweep calls them: the manoeuvre's command, else the lane check's or the reaction's.
+    const auto known = [](const fsmh::Setup& s, const Perception& in, fsmh::fsm_h::State& st, Command& out) {
+        return fsmh_sim::fsm_h_evasive_command(s, in, st, out) || fsmh_sim::fsm_h_braking_command(s, in, st, out);
+    };
+    return run_stream<fsmh::fsm_h::State>(setup, seed, ticks, cfg, fsmh::fsm_h::step, known, spoil_fsm_h);
 }
 
 /// A parameter set of a stream test, by name.
@@ -292,6 +298,9 @@ TEST_CASE("the fast path's FSM-LC and FSM-H completion commands equal their step
     fsmh::Params slow_stop = sets[0].params;
     slow_stop.lat_stop_speed_mps = fsmh::R(0.3);  // the completion ends early: more ticks at its end
     sets.push_back({"paper, step command, lat_stop_speed 0.3 m/s", slow_stop});
+    fsmh::Params ramped = sets[1].params;
+    ramped.fsm_h_brake_rise_limited = 1U;  // FSM-H's eq. 7 through the JRC ramp
+    sets.push_back({"jrc, step command, FSM-H braking ramped", ramped});
 
     const std::size_t ticks = stream_ticks();
     const fsmh_test::InputStream::Config clean = stream_config(0U);
@@ -304,13 +313,24 @@ TEST_CASE("the fast path's FSM-LC and FSM-H completion commands equal their step
             for (std::uint64_t seed = 1U; seed <= 3U; ++seed) {
                 const Tally t = run(setup, seed * 6007U, ticks, (seed == 3U) ? faulty : clean);
                 INFO(fsmh::model_name(model) << ", " << set.name << ", seed " << seed << ": " << t.known << " of "
-                                             << t.ticks << " ticks known (" << t.known_pfs_lc << " with PFS-LC > 0), "
-                                             << t.refused_extra_object << " refused for a second object");
+                                             << t.ticks << " ticks known (" << t.known_evasive << " evasive, "
+                                             << t.known_braking << " braking, " << t.known_lane_check
+                                             << " lane check, " << t.known_nominal << " nominal; " << t.known_pfs_lc
+                                             << " with PFS-LC > 0), " << t.refused_extra_object
+                                             << " refused for a second object");
                 CHECK(t.mismatches == 0U);
                 CHECK(t.known * 100U >= t.ticks);  // exercised: a few per cent of a closed-loop stream
-                CHECK(t.known_evasive == t.known);
+                CHECK(t.known_evasive > 0U);
                 CHECK((t.known_pfs_lc > 0U) == lc);  // FSM-H evaluates no PFS-LC
                 CHECK(t.refused_extra_object > 0U);
+                if (lc) {
+                    CHECK(t.known_evasive == t.known);
+                } else {
+                    // FSM-H's lane check and reaction stage too: braking, and ticks with nothing to do.
+                    CHECK(t.known_braking > 0U);
+                    CHECK(t.known_lane_check > 0U);
+                    CHECK(t.known_nominal > 0U);
+                }
             }
         }
         // The jerk-limited command (its own completion profile) is always left to the controller.
@@ -418,4 +438,46 @@ TEST_CASE("the fast path's FSM-LC steering command by hand: under way, and at th
     CHECK(c2.why.pfs_lc.value > fsmh::R(0.0));
     CHECK(same_bits(c2.why.lat_remaining_m, fsmh::R(0.0)));
     CHECK(same_bits(c2.ay_mps2, fsmh::R(0.0)));
+}
+
+TEST_CASE("the fast path's FSM-H lane-check command by hand: eq. 7 while it checks the lane", "[known]") {
+    fsmh::Params p = fsmh::params_paper();
+    p.lat_completion_latched = 1U;
+    p.lat_jerk_limited = 0U;
+    const fsmh::Setup setup = prepared(p);
+    REQUIRE(setup.lane_check_ticks > 1);
+    fsmh::fsm_h::State checking{};
+    checking.stage = 2U;  // lane check
+    checking.stage_ticks = 1;
+    checking.escape_sign = -1;
+    checking.reacted = 1U;
+    checking.decel_mps2 = p.b_comf_mps2;
+    const auto compare = [&](const Perception& in, const char* what) {
+        INFO(what);
+        fsmh::fsm_h::State st = checking;
+        fsmh::fsm_h::State reference = checking;
+        Command out{};
+        REQUIRE(fsmh_sim::fsm_h_braking_command(setup, in, st, out));
+        const Command expected = fsmh::fsm_h::step(setup, in, reference);
+        CHECK(same_read_fields(out, expected));
+        CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
+        CHECK(out.phase == fsmh::Phase::lane_check);
+        CHECK(st.stage_ticks == 2);
+        return out;
+    };
+    // A slower car 8 m ahead in the lane: PFS 1 (its unsafe distance at 25 m/s is tens of metres), so
+    // eq. 7 asks for b_comf.
+    const Command close = compare(fsmh_test::cut_in_perception(25.0, 20.0, 8.0 + 4.3, 0.0, 0.0), "close");
+    CHECK(same_bits(close.why.pfs.value, fsmh::R(1.0)));
+    CHECK(same_bits(close.ax_mps2, -p.b_comf_mps2));
+    // The car gone far ahead and faster: PFS 0, the lane check still "brakes" with demand 0: a_x = -0.
+    const Command far = compare(fsmh_test::cut_in_perception(25.0, 30.0, 300.0, 0.0, 0.0), "far");
+    CHECK(same_bits(far.why.pfs.value, fsmh::R(0.0)));
+    CHECK(same_bits(far.ax_mps2, -fsmh::R(0.0)));
+    // Its last tick (stage_ticks at lane_check_ticks) turns into the reaction stage: the controller decides.
+    fsmh::fsm_h::State last = checking;
+    last.stage_ticks = setup.lane_check_ticks;
+    Command out{};
+    CHECK_FALSE(fsmh_sim::fsm_h_braking_command(setup, fsmh_test::cut_in_perception(25.0, 20.0, 12.3, 0.0, 0.0), last,
+                                                out));
 }

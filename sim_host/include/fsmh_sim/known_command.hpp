@@ -47,4 +47,18 @@ bool fsm_lc_evasive_command(const fsmh::Setup& setup, const fsmh::Perception& in
 bool fsm_h_evasive_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_h::State& state,
                            fsmh::Command& out) noexcept;
 
+/// FSM-H's command in its lane check (stage 2, before its last tick) or in its reaction stage with no
+/// manoeuvre under way and no FSM-like braking (step lateral command), computed as fsm_h::step
+/// computes it: one object and every input in range, the escape side's lane free (the one object is
+/// the lateral threat, which does not block its own escape side), PFS (pfs_metric) and the positive
+/// CFS-LC of the latched side (cfs_lc_positive_metric, the Setup-times form at lateral rest), both 0
+/// behind a closed gate. The lane check brakes with eq. 7's a_x = -PFS b_comf; the reaction stage
+/// starts the manoeuvre where eq. 6's demand on a positive CFS-LC is positive and something is left
+/// to clear (phase evasive, braking removed), else brakes with eq. 7 while PFS > 0 (phase braking),
+/// else commands nothing; eq. 7 at once, or through the JRC ramp with fsm_h_brake_rise_limited. On
+/// true, `state` is advanced as fsm_h::step advances it and `out` holds ax_mps2, ay_mps2, phase,
+/// why.pfs.value, why.cfs_lc.value and .branch and why.lat_remaining_m (other fields as they were).
+bool fsm_h_braking_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_h::State& state,
+                           fsmh::Command& out) noexcept;
+
 }  // namespace fsmh_sim
