@@ -193,6 +193,20 @@ fsmh_test::InputStream::Config stream_config(std::uint32_t fault_permille) {
     return c;
 }
 
+/// One tick from state `st` through a fast-path function and through the controller's step(): the
+/// function must answer, with the fields apply() reads and the state bit for bit the step's. `st`
+/// is left as the function advanced it; the function's command is returned.
+template <typename State, typename Known, typename Step>
+Command check_against_step(const fsmh::Setup& setup, const Perception& in, State& st, Known known, Step step) {
+    State reference = st;
+    Command out{};
+    REQUIRE(known(setup, in, st, out));
+    const Command expected = step(setup, in, reference);
+    CHECK(same_read_fields(out, expected));
+    CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
+    return out;
+}
+
 }  // namespace known_command_test
 
 using namespace known_command_test;
@@ -364,12 +378,7 @@ TEST_CASE("the fast path's completion commands by hand: mid-completion from a gi
         st.steering = 2U;  // completing
         st.escape_sign = 1;
         st.stage_ticks = 12;
-        fsmh::fsm_lc::State reference = st;
-        Command out{};
-        REQUIRE(fsmh_sim::fsm_lc_evasive_command(setup, in, st, out));
-        const Command expected = fsmh::fsm_lc::step(setup, in, reference);
-        CHECK(same_read_fields(out, expected));
-        CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
+        const Command out = check_against_step(setup, in, st, fsmh_sim::fsm_lc_evasive_command, fsmh::fsm_lc::step);
         CHECK(same_bits(out.ay_mps2, expected_ay));
         CHECK(out.phase == fsmh::Phase::evasive);
         CHECK(st.stage_ticks == 13);
@@ -382,12 +391,7 @@ TEST_CASE("the fast path's completion commands by hand: mid-completion from a gi
         st.escape_sign = 1;
         st.decel_mps2 = fsmh::R(3.0);
         st.fsm_like = 1U;
-        fsmh::fsm_h::State reference = st;
-        Command out{};
-        REQUIRE(fsmh_sim::fsm_h_evasive_command(setup, in, st, out));
-        const Command expected = fsmh::fsm_h::step(setup, in, reference);
-        CHECK(same_read_fields(out, expected));
-        CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
+        const Command out = check_against_step(setup, in, st, fsmh_sim::fsm_h_evasive_command, fsmh::fsm_h::step);
         CHECK(same_bits(st.decel_mps2, fsmh::R(0.0)));
         CHECK(st.fsm_like == 0U);
         CHECK(same_bits(out.ay_mps2, expected_ay));
@@ -416,13 +420,7 @@ TEST_CASE("the fast path's FSM-LC steering command by hand: under way, and at th
     const auto compare = [&](const Perception& in, const char* what) {
         INFO(what);
         fsmh::fsm_lc::State st = moving;
-        fsmh::fsm_lc::State reference = moving;
-        Command out{};
-        REQUIRE(fsmh_sim::fsm_lc_evasive_command(setup, in, st, out));
-        const Command expected = fsmh::fsm_lc::step(setup, in, reference);
-        CHECK(same_read_fields(out, expected));
-        CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
-        return out;
+        return check_against_step(setup, in, st, fsmh_sim::fsm_lc_evasive_command, fsmh::fsm_lc::step);
     };
     Perception close = fsmh_test::cut_in_perception(25.0, 15.0, 6.0 + 4.3, 2.0, -1.0);
     const Command c1 = compare(close, "under way, a close cut-in");
@@ -455,12 +453,7 @@ TEST_CASE("the fast path's FSM-H lane-check command by hand: eq. 7 while it chec
     const auto compare = [&](const Perception& in, const char* what) {
         INFO(what);
         fsmh::fsm_h::State st = checking;
-        fsmh::fsm_h::State reference = checking;
-        Command out{};
-        REQUIRE(fsmh_sim::fsm_h_braking_command(setup, in, st, out));
-        const Command expected = fsmh::fsm_h::step(setup, in, reference);
-        CHECK(same_read_fields(out, expected));
-        CHECK(std::memcmp(&st, &reference, sizeof st) == 0);
+        const Command out = check_against_step(setup, in, st, fsmh_sim::fsm_h_braking_command, fsmh::fsm_h::step);
         CHECK(out.phase == fsmh::Phase::lane_check);
         CHECK(st.stage_ticks == 2);
         return out;
