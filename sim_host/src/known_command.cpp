@@ -95,7 +95,7 @@ bool steering_tick(const fsmh::Setup& setup, const fsmh::Perception& in, Lateral
     const bool completing = (state.steering == kSteerCompleting);
     if ((setup.valid == 0U) || (p.lat_completion_latched == 0U) || (p.lat_jerk_limited != 0U) ||
         (state.stage != kStageReacting) || (!completing && (state.steering != kSteerMoving)) ||
-        !one_object_in_range(in)) {
+        (state.escape_sign == 0) || !one_object_in_range(in)) {
         return false;
     }
     // controllers.cpp view_for_side for the latched side.
@@ -188,7 +188,7 @@ bool fsm_h_evasive_command(const fsmh::Setup& setup, const fsmh::Perception& in,
                            fsmh::Command& out) noexcept {
     // fsm_h::step: PFS by longitudinal_metrics (one object: its formula where the gate is open, else
     // 0), eq. 7's braking not applied while steering (fsm_h_reacting: decel 0, no FSM-like braking).
-    // The PFS is computed before the lateral part may refuse: nothing is written until it accepts.
+    // The lateral part works on a copy of the state: a refusal changes nothing.
     const fsmh::Object& o = in.objects[0];
     const fsmh::Params& p = setup.params;
     fsmh::fsm_h::State next = state;

@@ -353,6 +353,17 @@ TEST_CASE("the fast path's FSM-LC and FSM-H completion commands equal their step
         const Tally t = run(prepared(jerk), 11U, ticks, clean);
         CHECK(t.mismatches == 0U);
         CHECK(t.known == 0U);
+        // Without the latched completion the manoeuvre is the controller's; FSM-H's lane check and
+        // reaction stage are still computed (their "something left to clear" needs no latch then).
+        fsmh::Params unlatched = sets[0].params;
+        unlatched.lat_completion_latched = 0U;
+        for (std::uint64_t seed = 21U; seed <= 22U; ++seed) {
+            const Tally u = run(prepared(unlatched), seed, ticks, clean);
+            INFO(fsmh::model_name(model) << ", completion not latched, seed " << seed << ": " << u.known << " known");
+            CHECK(u.mismatches == 0U);
+            CHECK(u.known_evasive == (lc ? 0U : u.known_evasive));
+            CHECK((u.known_braking > 0U) == !lc);
+        }
     }
 }
 
@@ -467,10 +478,33 @@ TEST_CASE("the fast path's FSM-H lane-check command by hand: eq. 7 while it chec
     const Command far = compare(fsmh_test::cut_in_perception(25.0, 30.0, 300.0, 0.0, 0.0), "far");
     CHECK(same_bits(far.why.pfs.value, fsmh::R(0.0)));
     CHECK(same_bits(far.ax_mps2, -fsmh::R(0.0)));
-    // Its last tick (stage_ticks at lane_check_ticks) turns into the reaction stage: the controller decides.
+    // The tick at which it turns into the reaction stage (stage_ticks at lane_check_ticks): the controller decides.
     fsmh::fsm_h::State last = checking;
     last.stage_ticks = setup.lane_check_ticks;
     Command out{};
     CHECK_FALSE(fsmh_sim::fsm_h_braking_command(setup, fsmh_test::cut_in_perception(25.0, 20.0, 12.3, 0.0, 0.0), last,
                                                 out));
+}
+
+TEST_CASE("the fast path's FSM-H reaction command by hand: a manoeuvre starts wherever eq. 6 asks for one "
+          "unless the latched completion says nothing is left to clear",
+          "[known]") {
+    // The ego 0.05 mm short of the clearance, laterally still, a slower car 2 m ahead in its lane:
+    // CFS-LC is positive, so eq. 6's demand is. With the latched completion a remaining distance
+    // below lat_stop_speed dt (0.1 mm) counts as nothing left to clear: it brakes; without, it steers.
+    for (const bool latched : {true, false}) {
+        INFO((latched ? "latched" : "not latched"));
+        fsmh::Params p = fsmh::params_paper();
+        p.lat_completion_latched = latched ? 1U : 0U;
+        p.lat_jerk_limited = 0U;
+        const fsmh::Setup setup = prepared(p);
+        Perception in = fsmh_test::cut_in_perception(20.0, 15.0, 2.0 + 4.3, 0.0, 0.0);
+        in.ego_lat_pos_m = p.lat_clearance_m - fsmh::R(5e-5);
+        fsmh::fsm_h::State st{};
+        st.stage = 3U;  // reacting, no manoeuvre under way
+        st.escape_sign = 1;
+        const Command out = check_against_step(setup, in, st, fsmh_sim::fsm_h_braking_command, fsmh::fsm_h::step);
+        REQUIRE(out.why.cfs_lc.value > fsmh::R(0.0));
+        CHECK(out.phase == (latched ? fsmh::Phase::braking : fsmh::Phase::evasive));
+    }
 }

@@ -47,7 +47,8 @@ bool fsm_lc_evasive_command(const fsmh::Setup& setup, const fsmh::Perception& in
 bool fsm_h_evasive_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm_h::State& state,
                            fsmh::Command& out) noexcept;
 
-/// FSM-H's command in its lane check (stage 2, before its last tick) or in its reaction stage with no
+/// FSM-H's command in its lane check (stage 2, stage_ticks below lane_check_ticks: the tick at which
+/// it turns into the reaction stage is refused) or in its reaction stage with no
 /// manoeuvre under way and no FSM-like braking (step lateral command), computed as fsm_h::step
 /// computes it: one object and every input in range, the escape side's lane free (the one object is
 /// the lateral threat, which does not block its own escape side), PFS (pfs_metric) and the positive
