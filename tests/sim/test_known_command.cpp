@@ -1,10 +1,11 @@
-// fsmh tests — the fast path's own computation of the FSM's braking commands
-// (sim_host/include/fsmh_sim/known_command.hpp) against fsm::step, bit for bit, over long random
+// fsmh tests — the fast path's own computation of controller commands
+// (sim_host/include/fsmh_sim/known_command.hpp: the FSM's braking, FSM-LC's and FSM-H's steering,
+// FSM-H's lane check and reaction stage) against the models' step(), bit for bit, over long random
 // closed-loop input streams (issue 15: a sweep-oriented step must return the same ax, ay, phase and
-// fault bits). Two FSM states are fed the same stream: one only by fsm::step, the other by
-// fsm_braking_command wherever it answers and by fsm::step elsewhere. At every tick the commands'
-// ax, ay, phase, faults and the two metrics the sweep reads (why.pfs.value, why.cfs.value) must
-// have the same bits, and the states the same bytes; where both were stepped, the whole commands.
+// fault bits), and on hand-set states. Two states of a model are fed the same stream: one only by
+// its step(), the other by the fast path's function wherever it answers and by step() elsewhere. At
+// every tick the Command fields the sweep reads (same_read_fields) must have the same bits and the
+// states the same bytes; where both were stepped, the whole commands.
 #include <catch2/catch.hpp>
 
 #include <cstring>

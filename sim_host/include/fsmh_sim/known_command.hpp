@@ -1,6 +1,7 @@
 // fsmh-sim — controller commands the sweep's fast path computes itself, from the library's own
 // metric functions, where the controller's logic for the tick is a few lines
-// (docs/reference-simulation.md "The fast path", "FSM's braking", "FSM-LC's and FSM-H's steering").
+// (docs/reference-simulation.md "The fast path": "FSM's braking", "FSM-LC's and FSM-H's steering",
+// "FSM-H's lane check and reaction stage").
 #pragma once
 
 #include "fsmh/controllers.hpp"
