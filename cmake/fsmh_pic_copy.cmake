@@ -4,8 +4,8 @@
 # visibility, for the artefacts that are shared objects: the C ABI's libfsmh_c.so (c_api/) and the
 # Python module (python/). Same sources, include folders, definitions and options as the original
 # (read from its target properties, so the copy follows the original's source list), compiled a
-# second time. The original stays as it is: lib/'s instruction and stack budgets and the fsmh-sim
-# timings measure the code the project ships, not PIC code.
+# second time. The original stays as it is: lib/'s instruction and stack budgets measure the code an
+# ECU links, not PIC code. (sim_host's archive needs no copy: it is PIC itself, see its CMakeLists.)
 function(fsmh_pic_copy name original kind)
   get_target_property(sources ${original} SOURCES)
   get_target_property(source_dir ${original} SOURCE_DIR)

@@ -22,11 +22,12 @@ set(FSMH_PYTHON_MISSING "" CACHE INTERNAL "")
 message(STATUS "FSMH_PYTHON: module for ${Python_EXECUTABLE} ${Python_VERSION}, pybind11 ${pybind11_VERSION}")
 
 include(${PROJECT_SOURCE_DIR}/cmake/fsmh_pic_copy.cmake)
-# PIC copies of lib/ and sim_host/ for the shared module (the originals stay non-PIC).
+# A PIC copy of lib/ for the shared module (lib's archive stays non-PIC: its budgets measure the code
+# an ECU links). sim_host's archive is itself PIC with hidden visibility (sim_host/CMakeLists.txt), so
+# the module links that very archive instead of compiling the simulator a second time.
 if(NOT TARGET fsmh_lib_pic)
   fsmh_pic_copy(fsmh_lib_pic fsmh_lib OBJECT)
 endif()
-fsmh_pic_copy(fsmh_sim_pic fsmh_sim STATIC)
 find_package(Threads REQUIRED)
 
 set(FSMH_PY_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fsmh)
@@ -38,8 +39,11 @@ pybind11_add_module(fsmh_python_core MODULE
 set_target_properties(fsmh_python_core PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${FSMH_PY_PACKAGE_DIR})
 target_compile_definitions(fsmh_python_core PRIVATE FSMH_VERSION_STRING="${PROJECT_VERSION}")
 target_include_directories(fsmh_python_core PRIVATE $<TARGET_PROPERTY:fsmh_sim,INCLUDE_DIRECTORIES>)
-# lib's objects first, so that every lib symbol the simulator's archive needs is already defined.
-target_link_libraries(fsmh_python_core PRIVATE fsmh_lib_pic fsmh_sim_pic Threads::Threads fsmh_warnings)
+# lib's objects first, so that every lib symbol the simulator's archive needs is already defined. The
+# archive is named by its file, not as the target fsmh_sim: the target would bring lib's non-PIC
+# archive along as a usage requirement.
+add_dependencies(fsmh_python_core fsmh_sim)
+target_link_libraries(fsmh_python_core PRIVATE fsmh_lib_pic $<TARGET_FILE:fsmh_sim> Threads::Threads fsmh_warnings)
 
 # The pure-Python part of the package, next to the extension.
 file(GLOB FSMH_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fsmh/*.py)
