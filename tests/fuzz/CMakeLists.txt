@@ -10,9 +10,13 @@
 # Time budget (CI has 2 cores): FSMH_FUZZ_SECONDS for each of the step/prepare/
 # wire targets (one ctest test each, so ctest -j2 runs them in pairs), and
 # FSMH_FUZZ_DECODE_SECONDS for each decode target (one test running them one at
-# a time, beside the other tests). With the defaults (release 15 s and 4 s:
-# 3 x 15 s + 12 x 4 s of fuzzing, about 95 s of one core; float32 8 s and 2 s,
-# about 50 s), plus 10-80 s to build the targets.
+# a time, beside the other tests). With the defaults (release 15 s and 1 s:
+# 3 x 15 s + 14 x 1 s of fuzzing, about 60 s of one core with the targets'
+# start-up; float32 8 s and 1 s, about 40 s), plus 10-80 s to build the targets.
+# A decode target gets 1 s: its coverage is whole after the committed seeds
+# (in 4 s, 1.8-3.1 million executions per target added no unit to the corpus,
+# 17 Dec 2026), so longer runs spent CI time finding nothing new; a long
+# campaign (scripts/fuzz-long.sh) is where new decode inputs would come from.
 #
 # Not registered in the sanitizer build: the targets carry their own ASan +
 # UBSan build (with clang); the release and float32 presets run them (both
@@ -27,11 +31,10 @@ endif()
 # decoding does not depend on the scalar much; step() does, and gets 8 s).
 if(FSMH_SCALAR_FLOAT)
   set(_fsmh_fuzz_s 8)
-  set(_fsmh_fuzz_decode_s 2)
 else()
   set(_fsmh_fuzz_s 15)
-  set(_fsmh_fuzz_decode_s 4)
 endif()
+set(_fsmh_fuzz_decode_s 1)
 set(FSMH_FUZZ_SECONDS ${_fsmh_fuzz_s} CACHE STRING "Seconds of fuzzing for each of the step/prepare/wire targets")
 set(FSMH_FUZZ_DECODE_SECONDS ${_fsmh_fuzz_decode_s} CACHE STRING "Seconds of fuzzing for each decode target")
 find_program(FSMH_PYTHON3 NAMES python3 REQUIRED)
@@ -68,12 +71,12 @@ fsmh_fuzz_test("step() of every controller with arbitrary perception bytes" "fuz
 fsmh_fuzz_test("prepare() with arbitrary parameters, then step()" "fuzz_prepare" ${FSMH_FUZZ_SECONDS} 1)
 if(TARGET fsmh_can)
   fsmh_fuzz_test("step() behind the CAN codec with arbitrary perception bytes" "fuzz_wire" ${FSMH_FUZZ_SECONDS} 1)
-  # One target at a time (PROCESSORS 1): 12 x FSMH_FUZZ_DECODE_SECONDS on one core beside the other
+  # One target at a time (PROCESSORS 1): 14 x FSMH_FUZZ_DECODE_SECONDS on one core beside the other
   # tests, rather than half of that on both cores: a two-core test waits until both are free, and
   # ran alone near the end of the release ctest.
   fsmh_fuzz_test("every decode() of the codec, one target per message" "fuzz_decode_.*"
                  ${FSMH_FUZZ_DECODE_SECONDS} 1)
-  set_tests_properties("fuzz: every decode() of the codec, one target per message" PROPERTIES COST 60)
+  set_tests_properties("fuzz: every decode() of the codec, one target per message" PROPERTIES COST 32)
 else()
   message(STATUS "tests/fuzz: no fsmh_can target: the codec's decode targets are not registered")
 endif()
