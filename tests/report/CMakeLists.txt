@@ -10,5 +10,5 @@ foreach(mode figures errors no-crash scenarios combined scenario-errors occupied
 endforeach()
 # COST: ctest starts the costliest tests first (a fresh build has no timings of its own); combined is
 # the release ctest's longest test after the UML chain (52 s idle), figures and occupied 15 s.
-set_tests_properties("report: combined" PROPERTIES COST 52)
+set_tests_properties("report: combined" PROPERTIES COST 40)
 set_tests_properties("report: figures" "report: occupied" PROPERTIES COST 15)

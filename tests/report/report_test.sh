@@ -265,13 +265,18 @@ combined)
     [ ! -e "$d/report" ] || fail "the combined report wrote into the sweep directory $d"
   done
   no_leftovers "$work/out"
-  # A second run replaces the combined report.
+  # A second run replaces the combined report: over two of the sweeps (the five took 19 s of drawing
+  # above; replacing is the same whatever the sweeps), so the five sweeps' folders must be gone.
   echo stale >"$work/out/report/stale.txt"
-  "$py" "$installed" "${sweeps[@]}" --combined "$work/out/report" --quiet >"$work/out.txt" 2>"$work/err.txt" ||
+  again=("$work/out/cut-in-jrc-low" "$work/out/car-following-jrc")
+  "$py" "$installed" "${again[@]}" --combined "$work/out/report" --quiet >"$work/out.txt" 2>"$work/err.txt" ||
     fail "second combined report failed: $(cat "$work/err.txt")"
   [ ! -s "$work/err.txt" ] && [ ! -s "$work/out.txt" ] || fail "--quiet run printed something"
   [ ! -e "$work/out/report/stale.txt" ] || fail "the old combined report was not replaced"
-  $check combined "$work/out/report" "${sweeps[@]}" || exit 1
+  for gone in cut-in-jrc-high cut-out-jrc cut-in-occupied-occupied; do
+    [ ! -e "$work/out/report/$gone" ] || fail "the replaced combined report still holds $gone"
+  done
+  $check combined "$work/out/report" "${again[@]}" || exit 1
   no_leftovers "$work/out"
   echo "combined: the table equals every cases.csv, every figure present, the report replaced on the second run"
   ;;
