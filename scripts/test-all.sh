@@ -19,8 +19,17 @@ for preset in release float32 debug; do
     cmake --preset clang >/dev/null
     cmake --build --preset clang -j "$jobs"
   fi
-  echo "=== preset $preset: ctest"
-  if ! ctest --preset "$preset" -j "$jobs"; then
+  # ctest slots: one more than the cores in release and float32, whose vcan and timing tests mostly
+  # wait (UML round trips, sleeps, a real-time run), so that a waiting test does not hold a core's
+  # slot (measured: release 350 -> 304 s, float32 111 -> 97 s; `vcan: equivalence` still runs alone,
+  # RUN_SERIAL). The debug preset's tests are all CPU-bound under ASan: its cores, no more (120 s,
+  # 130 s with one slot more).
+  slots=$jobs
+  if [ "$preset" != debug ]; then
+    slots=$((jobs + 1))
+  fi
+  echo "=== preset $preset: ctest -j $slots"
+  if ! ctest --preset "$preset" -j "$slots"; then
     status=1
   fi
 done
