@@ -16,6 +16,7 @@ add_library(fsmh_sim STATIC
   src/grids.cpp
   src/sweep.cpp
   src/outputs.cpp
+  src/outputs_csv.cpp
   src/outputs_occupied.cpp
   src/trace.cpp
   src/bus_transport.cpp
