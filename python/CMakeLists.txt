@@ -39,9 +39,9 @@ pybind11_add_module(fsmh_python_core MODULE
 set_target_properties(fsmh_python_core PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${FSMH_PY_PACKAGE_DIR})
 target_compile_definitions(fsmh_python_core PRIVATE FSMH_VERSION_STRING="${PROJECT_VERSION}")
 target_include_directories(fsmh_python_core PRIVATE $<TARGET_PROPERTY:fsmh_sim,INCLUDE_DIRECTORIES>)
-# lib's objects first, so that every lib symbol the simulator's archive needs is already defined. The
-# archive is named by its file, not as the target fsmh_sim: the target would bring lib's non-PIC
-# archive along as a usage requirement.
+# lib's PIC objects (an OBJECT library: linked whole) define every lib symbol the simulator's archive
+# needs. The archive is named by its file, not as the target fsmh_sim: the target would bring lib's
+# non-PIC archive along as a usage requirement.
 add_dependencies(fsmh_python_core fsmh_sim)
 target_link_libraries(fsmh_python_core PRIVATE fsmh_lib_pic $<TARGET_FILE:fsmh_sim> Threads::Threads fsmh_warnings)
 

@@ -19,11 +19,12 @@ for preset in release float32 debug; do
     cmake --preset clang >/dev/null
     cmake --build --preset clang -j "$jobs"
   fi
-  # ctest slots: one more than the cores in release and float32, whose vcan and timing tests mostly
-  # wait (UML round trips, sleeps, a real-time run), so that a waiting test does not hold a core's
-  # slot (measured: release 350 -> 304 s, float32 111 -> 97 s; `vcan: equivalence` still runs alone,
-  # RUN_SERIAL). The debug preset's tests are all CPU-bound under ASan: its cores, no more (120 s,
-  # 130 s with one slot more).
+  # ctest slots: one more than the cores in release and float32, where tests that mostly wait (the vcan
+  # tests in release: UML round trips and timeouts; the timing smoke's real-time runs and the MPI and
+  # other process-spawning script tests in both) would otherwise hold a core's slot (measured: release
+  # 350 -> 304 s, float32 111 -> 97 s; `vcan: equivalence` still runs alone, RUN_SERIAL). The debug
+  # preset keeps its cores' count: under ASan its tests are nearly all CPU-bound, and one slot more
+  # measured slower there (120 s, 130 s).
   slots=$jobs
   if [ "$preset" != debug ]; then
     slots=$((jobs + 1))

@@ -29,7 +29,7 @@ target_include_directories(fsmh_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fsmh_sim PUBLIC fsmh::lib fsmh::can fsmh::ecu_core fsmh_port_os Threads::Threads PRIVATE fsmh_warnings)
 # Position-independent with hidden symbols, so that the Python module (python/) links this very archive
 # rather than compiling the simulator again: fsmh-sim is a PIE anyway, and with hidden visibility the
-# code is the same as PIE code (sweep instruction counts equal to within 0.001 %).
+# code is PIE code in all but a handful of instructions (sweep instruction counts within 0.0012 %).
 set_target_properties(fsmh_sim PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
                                           VISIBILITY_INLINES_HIDDEN ON)
 

@@ -1,6 +1,9 @@
-// fsmh-sim — cases.csv (its cells, rows and streaming) and the atomic file writes (see outputs.hpp).
+// fsmh-sim — the number formatting of the outputs (format_double, append_double: also used by
+// outputs.cpp and outputs_occupied.cpp), cases.csv (its cells, rows and streaming) and the atomic
+// file writes (see outputs.hpp).
 #include <unistd.h>
 
+#include <algorithm>
 #include <cassert>
 #include <charconv>
 #include <cmath>

@@ -11,8 +11,9 @@
 # wire targets (one ctest test each, so ctest -j2 runs them in pairs), and
 # FSMH_FUZZ_DECODE_SECONDS for each decode target (one test running them one at
 # a time, beside the other tests). With the defaults (release 15 s and 1 s:
-# 3 x 15 s + 14 x 1 s of fuzzing, about 60 s of one core with the targets'
-# start-up; float32 8 s and 1 s, about 40 s), plus 10-80 s to build the targets.
+# 3 x 15 s + 14 x 1 s of fuzzing, about 80 s of one core with the targets'
+# start-up, ~1.3 s each; float32 8 s and 1 s, about 57 s), plus 10-80 s to
+# build the targets.
 # A decode target gets 1 s: its coverage is whole after the committed seeds
 # (in 4 s, 1.8-3.1 million executions per target added no unit to the corpus,
 # 17 Dec 2026), so longer runs spent CI time finding nothing new; a long
@@ -27,8 +28,8 @@ if(FSMH_SANITIZE)
   return()
 endif()
 
-# The float32 preset fuzzes the same targets for half the time (the codec's
-# decoding does not depend on the scalar much; step() does, and gets 8 s).
+# The float32 preset fuzzes step/prepare/wire for about half the time (8 s);
+# the decode targets get their 1 s in both presets.
 if(FSMH_SCALAR_FLOAT)
   set(_fsmh_fuzz_s 8)
 else()

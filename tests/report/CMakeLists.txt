@@ -8,7 +8,7 @@ foreach(mode figures errors no-crash scenarios combined scenario-errors occupied
                    $<TARGET_FILE_DIR:fsmh-sim>/fsmh-report ${CMAKE_CURRENT_BINARY_DIR}/report_${mode})
   set_tests_properties("report: ${mode}" PROPERTIES LABELS "report")
 endforeach()
-# COST: ctest starts the costliest tests first (a fresh build has no timings of its own); combined is
-# the release ctest's longest test after the UML chain (52 s idle), figures and occupied 15 s.
-set_tests_properties("report: combined" PROPERTIES COST 40)
+# COST: ctest starts the costliest tests first (a fresh build has no timings of its own): combined
+# 24 s idle (40 s in CI beside the other tests), figures and occupied 15 s.
+set_tests_properties("report: combined" PROPERTIES COST 24)
 set_tests_properties("report: figures" "report: occupied" PROPERTIES COST 15)

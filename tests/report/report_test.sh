@@ -266,7 +266,7 @@ combined)
   done
   no_leftovers "$work/out"
   # A second run replaces the combined report: over two of the sweeps (the five took 19 s of drawing
-  # above; replacing is the same whatever the sweeps), so the five sweeps' folders must be gone.
+  # above; replacing is the same whatever the sweeps), so the other three sweeps' folders must be gone.
   echo stale >"$work/out/report/stale.txt"
   again=("$work/out/cut-in-jrc-low" "$work/out/car-following-jrc")
   "$py" "$installed" "${again[@]}" --combined "$work/out/report" --quiet >"$work/out.txt" 2>"$work/err.txt" ||

@@ -20,7 +20,7 @@ LINESTYLE = {"fsm": "-", "fsm-lc": "-", "fsm-h": "-", "cc-driver": "--", "rss": 
 MARKER = {"fsm": "o", "fsm-lc": "s", "fsm-h": "D", "cc-driver": "^", "rss": "v", "reg157": "P"}
 CUTIN_COLOR = "#b2182b"
 
-# The outcome columns every scenario's cases.csv has (fsmh-sim's outputs.cpp, README "fsmh-sim").
+# The outcome columns every scenario's cases.csv has (fsmh-sim's outputs_csv.cpp, README "fsmh-sim").
 COMMON_COLUMNS = ["model", "crash", "crash_type", "crash_step", "impact_speed_ego", "impact_speed_rel", "react_step",
                   "max_pfs", "max_cfs", "min_ttc", "steered", "pfs_only", "switch_step", "switch_ttc",
                   "cfs_lc_steered", "case_id"]
