@@ -8,25 +8,26 @@
 #pragma once
 
 #include "fsmh/params.hpp"
+#include "fsmh/scalar.hpp"
 #include "fsmh/types.hpp"
 
 namespace fsmh {
 
 /// Fuzzy mapping [paper]: 0 if d > S; 1 if d < U; else (d - S)/(U - S).
 /// If S <= U the band is empty and the value is crisp: 1 if d < S else 0 [decision].
-Metric fuzzy_metric(real_t dist_m, real_t safe_m, real_t unsafe_m) noexcept;
+inline Metric fuzzy_metric(real_t dist_m, real_t safe_m, real_t unsafe_m) noexcept;
 
 /// PFS, proactive (eq. 1) in the JRC arrangement: d' = gap - pfs_gap_margin,
 /// S = u_e tau + u_e^2/(2 b_comf) - u_L^2/(2 b_lead_max) + d_margin,
 /// U = u_e tau + u_e^2/(2 b_max) - u_L^2/(2 b_lead_max).
-Metric pfs_metric(const Params& p, real_t ego_speed_mps, real_t lead_speed_mps, real_t gap_m) noexcept;
+inline Metric pfs_metric(const Params& p, real_t ego_speed_mps, real_t lead_speed_mps, real_t gap_m) noexcept;
 
 /// CFS, reactive (eq. 2) as JRC computes it. 0 if u_e <= u_L. With
 /// a_f = max(a_e, -b_comf), u1 = u_e + tau a_f: if u1 < u_L crisp (1 if
 /// d < du^2/|2 a_e|); else S = (u_e + a_f tau/2 - u_L) tau + (u1 - u_L)^2/(2 b_comf),
 /// U the same with b_max.
-Metric cfs_metric(const Params& p, real_t ego_speed_mps, real_t lead_speed_mps, real_t ego_accel_mps2,
-                  real_t gap_m) noexcept;
+inline Metric cfs_metric(const Params& p, real_t ego_speed_mps, real_t lead_speed_mps, real_t ego_accel_mps2,
+                         real_t gap_m) noexcept;
 
 /// PFS-LC (eq. 4): S = max(u_e (tau + T_LC(a_y_comf)) - u_L^2/(2 b_lead_max) + d_margin, u_e/2),
 /// U = max(u_e (tau + T_LC(a_y_evasive)) - u_L^2/(2 b_lead_max), u_e/2), on the plain gap.
@@ -63,7 +64,7 @@ struct PairGeometry {
 };
 
 /// The geometry of the ego (its speeds and lateral motion from the perception) and one object.
-PairGeometry pair_geometry(const Params& p, const Perception& in, const Object& object) noexcept;
+inline PairGeometry pair_geometry(const Params& p, const Perception& in, const Object& object) noexcept;
 
 /// Escape feasibility [decision, docs/models.md "Escape feasibility"]: whether object `o`
 /// occupies, or will occupy within the manoeuvre's time, the escape corridor of `side`
@@ -89,6 +90,132 @@ bool threat_at_escape_target(const Params& p, const Perception& in, const Object
 /// nothing closes or the gap closes later than the ego passes
 /// (lat_gap/closing > gross_length/du + gate_time_margin); else `ramp`
 /// meaning "evaluate the metrics".
-Branch threat_gate(const Params& p, const PairGeometry& g, real_t ego_speed_mps, real_t lead_speed_mps) noexcept;
+inline Branch threat_gate(const Params& p, const PairGeometry& g, real_t ego_speed_mps,
+                          real_t lead_speed_mps) noexcept;
+
+// ---------------------------------------------------------------- inline definitions --
+// fuzzy_metric, pfs_metric, cfs_metric, pair_geometry and threat_gate, which every step evaluates for
+// every object, are defined here so that the controllers and the simulator's fast path inline them:
+// a call returned the whole Metric through memory where the caller reads its value only (the FSM's
+// braking tick in the sweep spent about a third of its instructions in the four calls). Same
+// expressions in the same order as when they were defined in metrics.cpp: the same bits.
+
+namespace detail {
+
+inline Metric make_metric(real_t value, real_t dist, real_t safe, real_t unsafe, Branch branch) noexcept {
+    Metric m{};
+    m.value = value;
+    m.dist_m = dist;
+    m.safe_dist_m = safe;
+    m.unsafe_dist_m = unsafe;
+    m.branch = branch;
+    return m;
+}
+
+inline Metric zero_metric(Branch branch, real_t dist) noexcept {
+    return make_metric(R(0.0), dist, R(0.0), R(0.0), branch);
+}
+
+}  // namespace detail
+
+inline Metric fuzzy_metric(real_t dist_m, real_t safe_m, real_t unsafe_m) noexcept {
+    if (!(safe_m > unsafe_m)) {
+        // Empty band [decision]: crisp at the safe distance.
+        return detail::make_metric((dist_m < safe_m) ? R(1.0) : R(0.0), dist_m, safe_m, unsafe_m, Branch::crisp);
+    }
+    if (dist_m > safe_m) {
+        return detail::make_metric(R(0.0), dist_m, safe_m, unsafe_m, Branch::safe);
+    }
+    if (dist_m < unsafe_m) {
+        return detail::make_metric(R(1.0), dist_m, safe_m, unsafe_m, Branch::unsafe);
+    }
+    // A distance that overflowed to infinity (an extreme but valid parameter set,
+    // found by fuzzing) makes the ramp inf/inf: take its limit, 1.
+    const real_t ramp = (dist_m - safe_m) / (unsafe_m - safe_m);
+    return detail::make_metric(std::isnan(ramp) ? R(1.0) : ramp, dist_m, safe_m, unsafe_m, Branch::ramp);
+}
+
+inline Metric pfs_metric(const Params& p, real_t ego_speed_mps, real_t lead_speed_mps, real_t gap_m) noexcept {
+    const real_t u_e = ego_speed_mps;
+    const real_t u_l = lead_speed_mps;
+    const real_t tau = p.tau_s;
+    const real_t lead_stop_m = u_l * u_l / (R(2.0) * p.b_lead_max_mps2);
+    // JRC: d_safe = u_e*tau + u_e^2/8 - u_c^2/14 + 2 on d' = d - 2 (eq. 1 with the
+    // reference's margins: 4 m on the safe side, 2 m on the unsafe side).
+    const real_t safe = u_e * tau + u_e * u_e / (R(2.0) * p.b_comf_mps2) - lead_stop_m + p.d_margin_m;
+    const real_t unsafe = u_e * tau + u_e * u_e / (R(2.0) * p.b_max_mps2) - lead_stop_m;
+    return fuzzy_metric(gap_m - p.pfs_gap_margin_m, safe, unsafe);
+}
+
+inline Metric cfs_metric(const Params& p, real_t ego_speed_mps, real_t lead_speed_mps, real_t ego_accel_mps2,
+                         real_t gap_m) noexcept {
+    const real_t u_e = ego_speed_mps;
+    const real_t u_l = lead_speed_mps;
+    const real_t tau = p.tau_s;
+    if (u_e <= u_l) {
+        return detail::zero_metric(Branch::not_closing, gap_m);
+    }
+    const real_t a_f = max_r(ego_accel_mps2, -p.b_comf_mps2);
+    const real_t u1 = u_e + tau * a_f;
+    if (u1 < u_l) {
+        // The ego, decelerating, would fall below the lead's speed within tau:
+        // crisp on the stopping-to-match distance du^2/|2a| (raw a, JRC).
+        // Here a_f < 0 strictly, so |2a| > 0.
+        const real_t du = u_e - u_l;
+        const real_t match_m = du * du / abs_r(R(2.0) * ego_accel_mps2);
+        return detail::make_metric((gap_m < match_m) ? R(1.0) : R(0.0), gap_m, match_m, match_m, Branch::crisp);
+    }
+    const real_t closing_m = (u_e + a_f * tau / R(2.0) - u_l) * tau;
+    const real_t du1 = u_e + a_f * tau - u_l;
+    const real_t safe = closing_m + du1 * du1 / (R(2.0) * p.b_comf_mps2);
+    const real_t unsafe = closing_m + du1 * du1 / (R(2.0) * p.b_max_mps2);
+    return fuzzy_metric(gap_m, safe, unsafe);
+}
+
+inline PairGeometry pair_geometry(const Params& p, const Perception& in, const Object& object) noexcept {
+    PairGeometry g{};
+    const real_t half_len_e = p.ego_length_m / R(2.0);
+    const real_t half_len_t = object.length_m / R(2.0);
+    const real_t half_w_e = p.ego_width_m / R(2.0);
+    const real_t half_w_t = object.width_m / R(2.0);
+    const real_t abs_dx = abs_r(object.rel_x_m);
+    const real_t abs_dy = abs_r(object.rel_y_m);
+    // JRC: d = (|dx| - 2.15) - 2.15, gross length |dx| + 2.15 + 2.15, g_y = (|dy| - 0.95) - 0.95.
+    g.gap_m = (abs_dx - half_len_e) - half_len_t;
+    g.gross_length_m = (abs_dx + half_len_e) + half_len_t;
+    g.lat_gap_m = (abs_dy - half_w_e) - half_w_t;
+    // Lateral approach speed for the gate (docs/models.md "Threat gating" [decision]):
+    // by default the target's speed towards the ego plus the ego's speed away
+    // from it, so that an escape under way keeps the threat evaluated instead of
+    // releasing the gate mid-manoeuvre; optionally the physical closing rate
+    // -d|dy|/dt = -sign(dy) (v_target - v_ego). With a laterally still ego (FSM,
+    // JRC) both are the JRC s = -(target lateral speed).
+    const real_t ego_term = (p.lat_gate_relative != 0U) ? -in.ego_lat_speed_mps : in.ego_lat_speed_mps;
+    const real_t lat_speed_sum = object.lat_speed_mps + ego_term;
+    g.lat_closing_mps = (object.rel_y_m < R(0.0)) ? lat_speed_sum : -lat_speed_sum;
+    g.target_behind = (object.rel_x_m < R(0.0)) ? 1U : 0U;
+    g.overlap = ((g.gap_m < R(0.0)) && (g.lat_gap_m < R(0.0))) ? 1U : 0U;
+    return g;
+}
+
+inline Branch threat_gate(const Params& p, const PairGeometry& g, real_t ego_speed_mps,
+                          real_t lead_speed_mps) noexcept {
+    if (g.target_behind != 0U) {
+        return Branch::gate_ahead;
+    }
+    if (g.lat_gap_m > R(0.0)) {
+        const real_t closing = g.lat_closing_mps;
+        if (closing <= R(0.0)) {
+            return Branch::gate_lateral;
+        }
+        const real_t du = ego_speed_mps - lead_speed_mps;
+        // JRC: plain division; du < 0 gives a negative pass time, du = 0 an infinite one.
+        const real_t pass_time_s = ((du > R(0.0)) || (du < R(0.0))) ? (g.gross_length_m / du) : kInf;
+        if (g.lat_gap_m / closing > pass_time_s + p.gate_time_margin_s) {
+            return Branch::gate_lateral;
+        }
+    }
+    return Branch::ramp;
+}
 
 }  // namespace fsmh
