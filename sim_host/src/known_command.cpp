@@ -14,11 +14,10 @@ using Ranges = fsmh::InputRanges;
 
 bool within(real_t v, real_t lo, real_t hi) { return (v >= lo) && (v <= hi); }
 
-/// The library's input check (lib/src/step_common.hpp check_perception, with the range table of
-/// types.hpp) passes, and the perception holds exactly one object, in slot 0. NaN fails every
-/// comparison, so a non-finite value is never accepted.
-bool one_object_in_range(const fsmh::Perception& in) {
-    if ((in.left_lane_free > 1U) || (in.right_lane_free > 1U) || (in.objects[0].valid != 1U)) {
+}  // namespace
+
+bool only_slot_zero(const fsmh::Perception& in) noexcept {
+    if ((in.left_lane_free > 1U) || (in.right_lane_free > 1U)) {
         return false;
     }
     for (std::size_t k = 1U; k < fsmh::kMaxObjects; ++k) {
@@ -26,8 +25,17 @@ bool one_object_in_range(const fsmh::Perception& in) {
             return false;
         }
     }
+    return true;
+}
+
+namespace {
+
+/// The values of the one object and of the ego pass the library's input check (lib/src/step_common.hpp
+/// check_perception, with the range table of types.hpp) and slot 0 holds an object. NaN fails every
+/// comparison, so a non-finite value is never accepted.
+bool slot_zero_in_range(const fsmh::Perception& in) {
     const fsmh::Object& o = in.objects[0];
-    return within(in.ego_speed_mps, R(0.0), Ranges::ego_speed_max_mps) &&
+    return (o.valid == 1U) && within(in.ego_speed_mps, R(0.0), Ranges::ego_speed_max_mps) &&
            within(in.ego_accel_mps2, -Ranges::ego_accel_abs_max_mps2, Ranges::ego_accel_abs_max_mps2) &&
            within(in.ego_lat_pos_m, -Ranges::ego_lat_pos_abs_max_m, Ranges::ego_lat_pos_abs_max_m) &&
            within(in.ego_lat_speed_mps, -Ranges::lat_speed_abs_max_mps, Ranges::lat_speed_abs_max_mps) &&
@@ -38,6 +46,9 @@ bool one_object_in_range(const fsmh::Perception& in) {
            (o.length_m > R(0.0)) && !(o.length_m > Ranges::length_max_m) && (o.width_m > R(0.0)) &&
            !(o.width_m > Ranges::width_max_m);
 }
+
+/// The library's input check passes and the perception holds exactly one object, in slot 0.
+bool one_object_in_range(const fsmh::Perception& in) { return only_slot_zero(in) && slot_zero_in_range(in); }
 
 // controllers.cpp's values of the lateral models' stage and manoeuvre (fsm_lc::State, fsm_h::State).
 constexpr std::uint8_t kStageLaneCheck = 2U;   // FSM-H brakes while it checks the lane
@@ -119,7 +130,12 @@ fsmh::Metric positive_cfs_lc(const fsmh::Setup& setup, const fsmh::Perception& i
 
 bool fsm_braking_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm::State& state,
                          fsmh::Command& out) noexcept {
-    if ((setup.valid == 0U) || (state.unsafe_ticks < setup.tau_ticks) || !one_object_in_range(in)) {
+    return only_slot_zero(in) && fsm_braking_command_slot_zero(setup, in, state, out);
+}
+
+bool fsm_braking_command_slot_zero(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm::State& state,
+                                   fsmh::Command& out) noexcept {
+    if ((setup.valid == 0U) || (state.unsafe_ticks < setup.tau_ticks) || !slot_zero_in_range(in)) {
         return false;
     }
     const fsmh::Params& p = setup.params;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "fsmh_sim/geometry.hpp"
+#include "fsmh_sim/known_command.hpp"
 #include "fsmh_sim/overrides.hpp"
 #include "fsmh_sim/scenario.hpp"
 
@@ -232,31 +233,14 @@ void CaseRunner::make_perception(std::size_t target) {
 }
 
 void CaseRunner::fill_perception(std::size_t i, std::size_t target, fsmh::Perception& in) const {
-    const std::size_t prev = (i == 0) ? (w_.n_samples - 1) : (i - 1);  // Python v[-1] at i = 0
-    const Track& e = w_.ego;
-    in.ego_speed_mps = static_cast<fsmh::real_t>(e.vx[i]);
-    in.ego_accel_mps2 = static_cast<fsmh::real_t>((e.vx[i] - e.vx[prev]) * rate_);
-    in.ego_lat_pos_m = static_cast<fsmh::real_t>(e.y[i]);
-    in.ego_lat_speed_mps = static_cast<fsmh::real_t>(e.vy[i]);
     // Slot 0: the vehicle reacted to; with traffic, every other vehicle after it in vehicle order.
-    // Sensor model: a vehicle beyond the sensor's range is not reported. The default range
-    // (500 m) exceeds every distance at which a metric can be non-zero in these scenarios,
-    // so `ideal` still matches the reference.
-    const auto perceive = [&](const Track& o, fsmh::Object& obj) {
-        obj.valid = (std::fabs(o.x[i] - e.x[i]) <= config_.sensor_range_m) ? 1U : 0U;
-        obj.rel_x_m = static_cast<fsmh::real_t>(o.x[i] - e.x[i]);
-        obj.rel_y_m = static_cast<fsmh::real_t>(o.y[i] - e.y[i]);
-        obj.speed_mps = static_cast<fsmh::real_t>(o.vx[i]);
-        obj.lat_speed_mps = static_cast<fsmh::real_t>(o.vy[i]);
-        obj.length_m = static_cast<fsmh::real_t>(o.length_m);
-        obj.width_m = static_cast<fsmh::real_t>(o.width_m);
-    };
     if (!traffic_) {
-        perceive(w_.others[target], in.objects[0]);  // the vehicle reacted to, alone
-    } else {
-        for (std::size_t slot = 0; slot < w_.n_others; ++slot) {
-            perceive(w_.others[(slot == 0U) ? target : ((slot <= target) ? slot - 1U : slot)], in.objects[slot]);
-        }
+        fill_perception_alone(i, target, in);  // the vehicle reacted to, alone
+        return;
+    }
+    fill_ego(i, in);
+    for (std::size_t slot = 0; slot < w_.n_others; ++slot) {
+        perceive(w_.others[(slot == 0U) ? target : ((slot <= target) ? slot - 1U : slot)], i, in.objects[slot]);
     }
     in.left_lane_free = 1U;  // the lanes' occupancy comes from the object list (docs/models.md "Escape feasibility")
     in.right_lane_free = 1U;
@@ -287,7 +271,48 @@ void CaseRunner::record(std::size_t i, std::int32_t target, bool called, const f
     trace_->push_back(row);
 }
 
-void CaseRunner::apply(const fsmh::Command& cmd) {
+inline void CaseRunner::accumulate_ttc(std::size_t k) {
+    // min_ttc over all samples in index order (docs/reference-simulation.md "Outputs per case"):
+    // np.nanmin of the per-sample TTC.
+    const Track& e = w_.ego;
+    const Track& o = w_.others[0];
+    ttc_next_ = k + 1U;
+    if (!std::isnan(r_.min_ttc)) {
+        // The sample's TTC is at least its longitudinal part, max(lon, lat) >= lon: when that part
+        // alone is not below the minimum, the sample cannot lower it and its divisions are skipped.
+        // Same rules as ttc_sample(): 4 where du < 0, 10 where h < -2L, 0 where -2L < h <= 0,
+        // else min(h/du, 4), which is exactly 4 when h >= 4 du (with margin for the product's rounding).
+        const double length = e.length_m;
+        const double h = (o.x[k] - e.x[k]) - (length + length) / 2.0;
+        const double du = e.vx[k] - o.vx[k];
+        double lon_lower = -1.0;  // unknown
+        if (h < -2.0 * length) {
+            lon_lower = 10.0;
+        } else if (h <= 0.0) {
+            lon_lower = 0.0;
+        } else if (!(du > 0.0) || h >= 4.0 * du * (1.0 + 1e-12)) {
+            lon_lower = 4.0;
+        } else {
+            // needs the division
+        }
+        if (lon_lower >= r_.min_ttc) {
+            return;
+        }
+    }
+    const double t = ttc_sample(o.x[k], e.x[k], o.y[k], e.y[k], e.vx[k], o.vx[k], o.vy[k], e.length_m, e.width_m);
+    if (!std::isnan(t) && (std::isnan(r_.min_ttc) || t < r_.min_ttc)) {
+        r_.min_ttc = t;
+    }
+}
+
+void CaseRunner::apply(const fsmh::Command& cmd) { apply_tick<CommandShape::any>(cmd); }
+
+template <CaseRunner::CommandShape kShape>
+void CaseRunner::apply_tick(const fsmh::Command& cmd) {
+    // kShape fsm_braking (run_fsm_braking): the command is fsm_braking_command()'s (phase braking or
+    // nominal, a_y 0, no fault, no CFS-LC, no rule flag) in a cut-in without traffic or trace, whose
+    // ego has never steered; the parts of the tick that such a command cannot reach are left out.
+    constexpr bool kAny = (kShape == CommandShape::any);
     if (done_) {
         return;
     }
@@ -311,10 +336,10 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
         r.max_cfs = std::max(r.max_cfs, static_cast<double>((cmd.why.*cfs_metric_).value));
     }
     r.min_brake_ax = std::min(r.min_brake_ax, static_cast<double>(cmd.ax_mps2));
-    if (cmd.phase == fsmh::Phase::evasive && cmd.why.cfs_lc.value > fsmh::R(0.0)) {
+    if (kAny && cmd.phase == fsmh::Phase::evasive && cmd.why.cfs_lc.value > fsmh::R(0.0)) {
         r.cfs_lc_steered = true;
     }
-    if (cmd.phase == fsmh::Phase::evasive && !r.steered) {
+    if (kAny && cmd.phase == fsmh::Phase::evasive && !r.steered) {
         r.steered = true;
         r.switch_step = idx;
         const double gap = (std::fabs(o.x[i] - e.x[i]) - e.length_m / 2.0) - o.length_m / 2.0;
@@ -324,12 +349,13 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
 
     // Lateral chatter (issue 13): sign changes of the commanded a_y within one manoeuvre.
     const double vy_now = e.vy[i];
-    const bool lateral_rest = (std::fabs(vy_now) <= lat_stop_speed_mps_) || ((i > 0) && (vy_now * e.vy[i - 1] < 0.0));
-    if ((cmd.phase != fsmh::Phase::evasive) || lateral_rest) {
+    if (!kAny || (cmd.phase != fsmh::Phase::evasive) || (std::fabs(vy_now) <= lat_stop_speed_mps_) ||
+        ((i > 0) && (vy_now * e.vy[i - 1] < 0.0))) {
+        // no manoeuvre, or one at lateral rest: the count starts again
         manoeuvre_ay_sign_ = 0;
         manoeuvre_ay_changes_ = 0;
     }
-    if (cmd.phase == fsmh::Phase::evasive) {
+    if (kAny && cmd.phase == fsmh::Phase::evasive) {
         const std::int32_t sign = (cmd.ay_mps2 > fsmh::R(0.0)) ? 1 : ((cmd.ay_mps2 < fsmh::R(0.0)) ? -1 : 0);
         if ((sign != 0) && (manoeuvre_ay_sign_ != 0) && (sign != manoeuvre_ay_sign_)) {
             ++manoeuvre_ay_changes_;
@@ -337,7 +363,7 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
         }
         manoeuvre_ay_sign_ = (sign != 0) ? sign : manoeuvre_ay_sign_;
     }
-    if (r.steered && (cmd.phase != fsmh::Phase::evasive) && (std::fabs(vy_now) > lat_stop_speed_mps_)) {
+    if (kAny && r.steered && (cmd.phase != fsmh::Phase::evasive) && (std::fabs(vy_now) > lat_stop_speed_mps_)) {
         r.lat_drift = true;
     }
 
@@ -377,7 +403,7 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     const bool overlap = footprints_overlap(e.x[i] - o.x[i], e.y[i] - o.y[i], e.length_m, e.width_m, o.length_m,
                                             o.width_m);
     std::int32_t hit = (overlap && !traffic_) ? target_ : -1;
-    if (traffic_ && !r.crash) {
+    if (kAny && traffic_ && !r.crash) {
         for (std::size_t k = 0; k < w_.n_others && hit < 0; ++k) {
             const Track& other = w_.others[k];
             if (footprints_overlap(e.x[i] - other.x[i], e.y[i] - other.y[i], e.length_m, e.width_m, other.length_m,
@@ -398,7 +424,7 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     if (r.has_min_ttc) {
         accumulate_ttc(i);  // sample i is final: the ego's was written at i-1, the others' are open loop
     }
-    if (trace_ != nullptr) {
+    if (kAny && trace_ != nullptr) {
         record(i, target_, true, cmd, overlap);
     }
     has_last_ = true;
@@ -409,46 +435,41 @@ void CaseRunner::apply(const fsmh::Command& cmd) {
     last_lat_remaining_m_ = static_cast<double>(cmd.why.lat_remaining_m);
     ++calls_;
     r.end_step = idx;
-    if (!rules_->after_tick(i, target_, w_, cmd, r)) {
-        done_ = true;
-        return;
-    }
-    ++i_;
-    run_to_next_call();
-}
-
-void CaseRunner::accumulate_ttc(std::size_t k) {
-    // min_ttc over all samples in index order (docs/reference-simulation.md "Outputs per case"):
-    // np.nanmin of the per-sample TTC.
-    const Track& e = w_.ego;
-    const Track& o = w_.others[0];
-    ttc_next_ = k + 1U;
-    if (!std::isnan(r_.min_ttc)) {
-        // The sample's TTC is at least its longitudinal part, max(lon, lat) >= lon: when that part
-        // alone is not below the minimum, the sample cannot lower it and its divisions are skipped.
-        // Same rules as ttc_sample(): 4 where du < 0, 10 where h < -2L, 0 where -2L < h <= 0,
-        // else min(h/du, 4), which is exactly 4 when h >= 4 du (with margin for the product's rounding).
-        const double length = e.length_m;
-        const double h = (o.x[k] - e.x[k]) - (length + length) / 2.0;
-        const double du = e.vx[k] - o.vx[k];
-        double lon_lower = -1.0;  // unknown
-        if (h < -2.0 * length) {
-            lon_lower = 10.0;
-        } else if (h <= 0.0) {
-            lon_lower = 0.0;
-        } else if (!(du > 0.0) || h >= 4.0 * du * (1.0 + 1e-12)) {
-            lon_lower = 4.0;
-        } else {
-            // needs the division
-        }
-        if (lon_lower >= r_.min_ttc) {
+    if constexpr (kAny) {
+        if (!rules_->after_tick(i, target_, w_, cmd, r)) {
+            done_ = true;
             return;
         }
+        ++i_;
+        run_to_next_call();
+    } else {
+        // The cut-in's after_tick ends a case on a rule flag only (none here), and its before_tick
+        // calls the controller at every index with the car as target: run_to_next_call() in short.
+        ++i_;
+        if (i_ < w_.n_loop) {
+            w_.ensure(i_ + 2U);
+            fill_perception_alone(i_, 0U, in_);  // make_perception(0) without traffic
+        } else {
+            done_ = true;
+        }
     }
-    const double t = ttc_sample(o.x[k], e.x[k], o.y[k], e.y[k], e.vx[k], o.vx[k], o.vy[k], e.length_m, e.width_m);
-    if (!std::isnan(t) && (std::isnan(r_.min_ttc) || t < r_.min_ttc)) {
-        r_.min_ttc = t;
+}
+
+std::int32_t CaseRunner::run_fsm_braking(const fsmh::Setup& setup, fsmh::fsm::State& state, fsmh::Command& known,
+                                         std::int32_t tick_end) {
+    // What apply_tick<fsm_braking> assumes: the FSM in a cut-in without traffic or trace, the car
+    // the target, the ego never steered; and what fsm_braking_command_slot_zero() assumes of the
+    // perception (only_slot_zero), which fill_perception() keeps as it is without traffic.
+    if (done_ || (config_.model != fsmh::Model::fsm) || (config_.scenario != ScenarioKind::cut_in) || traffic_ ||
+        (trace_ != nullptr) || (target_ != 0) || r_.steered || !only_slot_zero(in_)) {
+        return 0;
     }
+    std::int32_t ran = 0;
+    while (!done_ && (calls_ < tick_end) && fsm_braking_command_slot_zero(setup, in_, state, known)) {
+        apply_tick<CommandShape::fsm_braking>(known);
+        ++ran;
+    }
+    return ran;
 }
 
 CaseResult CaseRunner::finish() {

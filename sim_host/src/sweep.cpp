@@ -28,10 +28,21 @@ namespace {
 /// Jobs a fast-path worker takes at a time: 16 cases are 40-80 us of work, few enough that the
 /// last chunks still share the threads evenly, many enough that claiming them is rare.
 constexpr std::size_t kFastChunk = 16U;
-// Control calls between two tries of CaseRunner::outcome_settled(): a try costs about half a tick.
-// Every 2nd, 3rd, 4th, 5th call: 498, 495, 499, 507 M instructions (callgrind) for the three fuzzy
-// models of `sweep --grid paper --every 20`.
-constexpr std::int32_t kProofPeriod = 3;
+// Control calls between two tries of CaseRunner::outcome_settled(), per model: a try costs about half
+// a tick, and a settled case runs at most the period - 1 more calls. Callgrind, `sweep --grid paper
+// --every 20 --models M`, M instructions for the periods 2, 3, 4, 5, 6: FSM 117.4, 112.6, 109.4, 108.8,
+// 108.8 (its braking ticks are cheap next to a try); FSM-LC 156.6, 157.0, 158.4, 160.8; FSM-H 127.4,
+// 125.9, 127.0, 129.5.
+std::int32_t proof_period(fsmh::Model model) {
+    switch (model) {
+        case fsmh::Model::fsm:
+            return 5;
+        case fsmh::Model::fsm_lc:
+            return 2;
+        default:
+            return 3;
+    }
+}
 
 }  // namespace
 
@@ -190,17 +201,18 @@ SweepResult run_sweep(const SweepRequest& request) {
                 continue;
             }
             (void)runner.skip_quiet_prefix();
-            // The proof is tried every kProofPeriod control calls (a reaction's wait runs several
-            // in one iteration): a settled case runs at most kProofPeriod - 1 more.
+            // The proof is tried every `period` control calls (a reaction's wait runs several in one
+            // iteration): a settled case runs at most period - 1 more.
             bool rerun = false;
-            std::int32_t next_proof = runner.tick() + kProofPeriod;
+            const std::int32_t period = proof_period(config.model);
+            std::int32_t next_proof = runner.tick() + period;
             const bool fsm = (config.model == fsmh::Model::fsm);
             const bool fsm_lc = (config.model == fsmh::Model::fsm_lc);
             const bool fsm_h = (config.model == fsmh::Model::fsm_h);
             while (!runner.done()) {
-                if (fsm && fsm_braking_command(setup, runner.perception(), state.fsm, known)) {
-                    // Past its reaction time the FSM's command is computed here (known_command.hpp).
-                    runner.apply(known);
+                if (fsm && (runner.run_fsm_braking(setup, state.fsm, known, next_proof) > 0)) {
+                    // Past its reaction time the FSM's command is computed here (known_command.hpp),
+                    // up to the next proof's tick.
                 } else if (fsm_lc && fsm_lc_evasive_command(setup, runner.perception(), state.fsm_lc, known_lc)) {
                     runner.apply(known_lc);  // FSM-LC steering (known_command.hpp)
                 } else if (fsm_h && (fsm_h_evasive_command(setup, runner.perception(), state.fsm_h, known_h) ||
@@ -217,7 +229,7 @@ SweepResult run_sweep(const SweepRequest& request) {
                     }
                 }
                 if (runner.tick() >= next_proof) {
-                    next_proof = runner.tick() + kProofPeriod;
+                    next_proof = runner.tick() + period;
                     if (runner.outcome_settled()) {
                         runner.settle();
                     }

@@ -292,7 +292,16 @@ TEST_CASE("the fast path's FSM braking command refuses what the controller must 
         state = past_tau;
         CHECK_FALSE(fsm_braking_command(setup, bad[k], state, out));
         CHECK(std::memcmp(&state, &past_tau, sizeof state) == 0);
+        // The two halves (run_fsm_braking checks the first once per run): the lane flag and the
+        // second object are only_slot_zero()'s refusals, every other input the second half's.
+        const bool object_list_bad = (k == 5U) || (k == 6U);
+        CHECK(fsmh_sim::only_slot_zero(bad[k]) == !object_list_bad);
+        if (!object_list_bad) {
+            CHECK_FALSE(fsmh_sim::fsm_braking_command_slot_zero(setup, bad[k], state, out));
+            CHECK(std::memcmp(&state, &past_tau, sizeof state) == 0);
+        }
     }
+    CHECK(fsmh_sim::only_slot_zero(in));
     fsmh::Setup invalid = setup;
     invalid.valid = 0U;
     state = past_tau;

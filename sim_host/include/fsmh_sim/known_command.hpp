@@ -22,6 +22,18 @@ namespace fsmh_sim {
 bool fsm_braking_command(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm::State& state,
                          fsmh::Command& out) noexcept;
 
+/// The object-list part of the fast path's input check: both lane flags 0 or 1 (the library's check)
+/// and every slot but slot 0 empty. fsm_braking_command() is only_slot_zero() and then
+/// fsm_braking_command_slot_zero(); a run of braking ticks (CaseRunner::run_fsm_braking) checks
+/// only_slot_zero() once, since the runner's perception of a case without traffic writes slot 0
+/// and the lane flags (1) and nothing else.
+bool only_slot_zero(const fsmh::Perception& in) noexcept;
+
+/// fsm_braking_command() for a perception that only_slot_zero() accepted: the rest of its check
+/// (slot 0 valid, every input in range) and its command.
+bool fsm_braking_command_slot_zero(const fsmh::Setup& setup, const fsmh::Perception& in, fsmh::fsm::State& state,
+                                   fsmh::Command& out) noexcept;
+
 /// FSM-LC's command for perception `in` while its manoeuvre is under way (stage reacting, state.steering
 /// moving or completing) with the step lateral command and the latched completion (lat_jerk_limited 0,
 /// lat_completion_latched 1), computed as fsm_lc::step computes it but without the rest of its

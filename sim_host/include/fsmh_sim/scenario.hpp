@@ -11,6 +11,7 @@
 // (double or float) is what the controller sees.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -156,6 +157,13 @@ public:
     /// ego keeps its speed. Those samples' TTC is bounded from below and computed in finish() only
     /// if the bound does not already exceed the case's minimum. Returns the indices skipped.
     std::size_t skip_quiet_prefix();
+    /// The fast path's FSM past its reaction time (cut-in, no sensor): run the pending control calls
+    /// with fsm_braking_command_slot_zero()'s command (known_command.hpp) for as long as it gives one
+    /// and the wire tick is below `tick_end`, in a tick body without the parts such a command cannot
+    /// reach (apply_tick). `known` is the sweep's Command for it (fields other than the command's
+    /// zero). Returns the calls run; 0 where the case is not one it covers. Outputs as apply().
+    std::int32_t run_fsm_braking(const fsmh::Setup& setup, fsmh::fsm::State& state, fsmh::Command& known,
+                                 std::int32_t tick_end);
     /// What run_reaction_wait() did.
     enum class TauRun : std::uint8_t {
         none = 0,   ///< nothing: not right after a fuzzy model's trigger, or nothing to gain
@@ -215,11 +223,44 @@ public:
     const World& world() const { return w_; }
 
 private:
+    /// What apply_tick() may assume of its command: anything (apply()), or run_fsm_braking()'s.
+    enum class CommandShape : std::uint8_t { any, fsm_braking };
+    template <CommandShape kShape>
+    void apply_tick(const fsmh::Command& cmd);
     void accumulate_ttc(std::size_t k);
     void run_to_next_call();
     void make_perception(std::size_t target);
     /// The perception of loop index i (make_perception() writes that of i_ into in_).
     void fill_perception(std::size_t i, std::size_t target, fsmh::Perception& in) const;
+    /// fill_perception() without traffic (the target alone, in slot 0), inline for the braking run.
+    void fill_perception_alone(std::size_t i, std::size_t target, fsmh::Perception& in) const {
+        fill_ego(i, in);
+        perceive(w_.others[target], i, in.objects[0]);
+        in.left_lane_free = 1U;  // the lanes' occupancy comes from the object list (docs/models.md "Escape feasibility")
+        in.right_lane_free = 1U;
+    }
+    /// The ego's part of the perception of loop index i.
+    void fill_ego(std::size_t i, fsmh::Perception& in) const {
+        const std::size_t prev = (i == 0) ? (w_.n_samples - 1) : (i - 1);  // Python v[-1] at i = 0
+        const Track& e = w_.ego;
+        in.ego_speed_mps = static_cast<fsmh::real_t>(e.vx[i]);
+        in.ego_accel_mps2 = static_cast<fsmh::real_t>((e.vx[i] - e.vx[prev]) * rate_);
+        in.ego_lat_pos_m = static_cast<fsmh::real_t>(e.y[i]);
+        in.ego_lat_speed_mps = static_cast<fsmh::real_t>(e.vy[i]);
+    }
+    /// Vehicle o as the ego's sensor reports it at loop index i. Sensor model: a vehicle beyond the
+    /// sensor's range is not reported. The default range (500 m) exceeds every distance at which a
+    /// metric can be non-zero in these scenarios, so `ideal` still matches the reference.
+    void perceive(const Track& o, std::size_t i, fsmh::Object& obj) const {
+        const Track& e = w_.ego;
+        obj.valid = (std::fabs(o.x[i] - e.x[i]) <= config_.sensor_range_m) ? 1U : 0U;
+        obj.rel_x_m = static_cast<fsmh::real_t>(o.x[i] - e.x[i]);
+        obj.rel_y_m = static_cast<fsmh::real_t>(o.y[i] - e.y[i]);
+        obj.speed_mps = static_cast<fsmh::real_t>(o.vx[i]);
+        obj.lat_speed_mps = static_cast<fsmh::real_t>(o.vy[i]);
+        obj.length_m = static_cast<fsmh::real_t>(o.length_m);
+        obj.width_m = static_cast<fsmh::real_t>(o.width_m);
+    }
     /// After FSM-H's wait: its lane check's ticks of known command, run without the controller.
     void run_lane_check_braking(const fsmh::Setup& setup, fsmh::AnyState& state);
     /// FSM-H's lane-check tick k has PFS 1 and CFS-LC <= max_cfs, no input fault (by margins).
