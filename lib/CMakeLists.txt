@@ -10,5 +10,8 @@ add_library(fsmh_lib STATIC
 add_library(fsmh::lib ALIAS fsmh_lib)
 target_include_directories(fsmh_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(fsmh_lib PRIVATE -fno-exceptions -fno-rtti -fno-threadsafe-statics)
+# metrics.hpp's inline metric functions compile in the including file: every user of the library gets
+# the options its bits depend on (docs/design.md "Determinism"; the top level sets them for everything).
+target_compile_options(fsmh_lib PUBLIC -ffp-contract=off -fno-fast-math)
 target_link_libraries(fsmh_lib PRIVATE fsmh_warnings)
 set_target_properties(fsmh_lib PROPERTIES OUTPUT_NAME fsmh)

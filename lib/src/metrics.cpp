@@ -1,9 +1,7 @@
 // fsmh — fuzzy safety metrics (formulas and sources in metrics.hpp): the lateral ones and the
 // escape checks; fuzzy_metric, pfs_metric, cfs_metric, pair_geometry and threat_gate are defined
-// inline in metrics.hpp.
-//
-// Operation order follows docs/reference-simulation.md literally where the public reference
-// defines the metric (PFS, CFS), so that results agree bit for bit.
+// inline in metrics.hpp (which follows the public reference's operation order for PFS and CFS,
+// docs/reference-simulation.md, so that results agree bit for bit).
 #include "fsmh/metrics.hpp"
 
 #include "fsmh/kinematics.hpp"
@@ -62,8 +60,6 @@ Metric cfs_lc_completion_metric(const Params& p, real_t lat_remaining_m, real_t 
     return m;
 }
 
-
-
 bool object_in_escape_corridor(const Params& p, const Perception& in, const Object& o, std::int8_t side) noexcept {
     const real_t sign = (side > 0) ? R(1.0) : R(-1.0);
     const real_t y_ego = in.ego_lat_pos_m;
@@ -106,7 +102,5 @@ bool threat_at_escape_target(const Params& p, const Perception& in, const Object
     const real_t half_w_o = threat.width_m / R(2.0);
     return ((min_r(y_o0, y_o1) - half_w_o) < band_hi) && ((max_r(y_o0, y_o1) + half_w_o) > band_lo);
 }
-
-
 
 }  // namespace fsmh

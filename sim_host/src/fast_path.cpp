@@ -245,7 +245,7 @@ bool CaseRunner::outcome_settled() const {
 }
 
 namespace {
-/// fuzzy_metric (metrics.cpp) in double: the value of a distance against a safe and an unsafe one.
+/// fuzzy_metric (metrics.hpp) in double: the value of a distance against a safe and an unsafe one.
 double fuzzy_value(double dist_m, double safe_m, double unsafe_m) {
     if (!(safe_m > unsafe_m)) {
         return (dist_m < safe_m) ? 1.0 : 0.0;

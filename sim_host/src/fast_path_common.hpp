@@ -11,7 +11,7 @@ namespace fsmh_sim::fast_path {
 
 inline bool is_zero(double v) { return std::fpclassify(v) == FP_ZERO; }
 
-/// PFS's safe distance S (metrics.cpp pfs_metric: eq. 1 with the JRC margins), in double, for an
+/// PFS's safe distance S (metrics.hpp pfs_metric: eq. 1 with the JRC margins), in double, for an
 /// ego at v behind a lead at u: the fast path's bounds on PFS are all taken on it.
 inline double pfs_safe_distance_m(const fsmh::Params& p, double v, double u) {
     const double lead_stop_m = u * u / (2.0 * static_cast<double>(p.b_lead_max_mps2));
@@ -31,7 +31,7 @@ inline bool inside_range(double value, fsmh::real_t limit) {
     return std::fabs(value) <= static_cast<double>(limit) * (1.0 - 1e-6);
 }
 
-/// The JRC threat gate's quantities (metrics.cpp pair_geometry, threat_gate) for the cut-in car at
+/// The JRC threat gate's quantities (metrics.hpp pair_geometry, threat_gate) for the cut-in car at
 /// sample k of a laterally still ego, in double from the world's values; the callers put their own
 /// margins on them (threat_gate_closed, threat_gate_open).
 struct GateTerms {

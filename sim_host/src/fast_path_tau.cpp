@@ -259,7 +259,7 @@ bool CaseRunner::lane_check_tick_known(const fsmh::Setup& setup, std::size_t k) 
     const double u = o.vx[k];
     const double gap_m = (dx - static_cast<double>(p.ego_length_m) / 2.0) - o.length_m / 2.0;  // dx > 0 (gate open)
     const double tau = static_cast<double>(p.tau_s);
-    // PFS (metrics.cpp pfs_metric): 1 on the unsafe branch (d' < U) and on the empty band's crisp one
+    // PFS (metrics.hpp pfs_metric): 1 on the unsafe branch (d' < U) and on the empty band's crisp one
     // (d' < S): d' below both by a margin far above the rounding of either computation.
     const double safe_m = fast_path::pfs_safe_distance_m(p, v, u);
     const double unsafe_m = fast_path::pfs_unsafe_distance_m(p, v, u);

@@ -459,10 +459,19 @@ std::int32_t CaseRunner::run_fsm_braking(const fsmh::Setup& setup, fsmh::fsm::St
                                          std::int32_t tick_end) {
     // What apply_tick<fsm_braking> assumes: the FSM in a cut-in without traffic or trace, the car
     // the target, the ego never steered; and what fsm_braking_command_slot_zero() assumes of the
-    // perception (only_slot_zero), which fill_perception() keeps as it is without traffic.
-    if (done_ || (config_.model != fsmh::Model::fsm) || (config_.scenario != ScenarioKind::cut_in) || traffic_ ||
-        (trace_ != nullptr) || (target_ != 0) || r_.steered || !only_slot_zero(in_)) {
+    // perception (only_slot_zero), which of the object list fill_perception() writes only slot 0 and
+    // the lane flags of without traffic. Elsewhere (the other scenarios, a trace): one tick through
+    // apply(), with the whole check.
+    if (done_ || (config_.model != fsmh::Model::fsm)) {
         return 0;
+    }
+    if ((config_.scenario != ScenarioKind::cut_in) || traffic_ || (trace_ != nullptr) || (target_ != 0) ||
+        r_.steered || !only_slot_zero(in_)) {
+        if (!fsm_braking_command(setup, in_, state, known)) {
+            return 0;
+        }
+        apply(known);
+        return 1;
     }
     std::int32_t ran = 0;
     while (!done_ && (calls_ < tick_end) && fsm_braking_command_slot_zero(setup, in_, state, known)) {

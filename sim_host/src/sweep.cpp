@@ -30,9 +30,9 @@ namespace {
 constexpr std::size_t kFastChunk = 16U;
 // Control calls between two tries of CaseRunner::outcome_settled(), per model: a try costs about half
 // a tick, and a settled case runs at most the period - 1 more calls. Callgrind, `sweep --grid paper
-// --every 20 --models M`, M instructions for the periods 2, 3, 4, 5, 6: FSM 117.4, 112.6, 109.4, 108.8,
-// 108.8 (its braking ticks are cheap next to a try); FSM-LC 156.6, 157.0, 158.4, 160.8; FSM-H 127.4,
-// 125.9, 127.0, 129.5.
+// --every 20 --models M`, M instructions: FSM for the periods 2, 3, 4, 5, 6 117.4, 112.6, 109.4, 108.8,
+// 108.8 (its braking ticks are cheap next to a try); for 2, 3, 4, 5 FSM-LC 156.6, 157.0, 158.4, 160.8
+// and FSM-H 127.4, 125.9, 127.0, 129.5.
 std::int32_t proof_period(fsmh::Model model) {
     switch (model) {
         case fsmh::Model::fsm:

@@ -95,10 +95,10 @@ inline Branch threat_gate(const Params& p, const PairGeometry& g, real_t ego_spe
 
 // ---------------------------------------------------------------- inline definitions --
 // fuzzy_metric, pfs_metric, cfs_metric, pair_geometry and threat_gate, which every step evaluates for
-// every object, are defined here so that the controllers and the simulator's fast path inline them:
-// a call returned the whole Metric through memory where the caller reads its value only (the FSM's
-// braking tick in the sweep spent about a third of its instructions in the four calls). Same
-// expressions in the same order as when they were defined in metrics.cpp: the same bits.
+// every object, are defined here so that their callers can inline them: a call returned the whole
+// Metric through memory where most callers read its value only. Same expressions in the same order
+// as when they were defined in metrics.cpp: the same bits (the contraction and fast-math options that
+// determinism needs travel with the target, lib/CMakeLists.txt).
 
 namespace detail {
 

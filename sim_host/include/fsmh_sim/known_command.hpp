@@ -25,8 +25,8 @@ bool fsm_braking_command(const fsmh::Setup& setup, const fsmh::Perception& in, f
 /// The object-list part of the fast path's input check: both lane flags 0 or 1 (the library's check)
 /// and every slot but slot 0 empty. fsm_braking_command() is only_slot_zero() and then
 /// fsm_braking_command_slot_zero(); a run of braking ticks (CaseRunner::run_fsm_braking) checks
-/// only_slot_zero() once, since the runner's perception of a case without traffic writes slot 0
-/// and the lane flags (1) and nothing else.
+/// only_slot_zero() once, since of the object list the runner's perception of a case without
+/// traffic writes only slot 0 and the lane flags (1).
 bool only_slot_zero(const fsmh::Perception& in) noexcept;
 
 /// fsm_braking_command() for a perception that only_slot_zero() accepted: the rest of its check

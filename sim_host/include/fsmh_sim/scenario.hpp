@@ -157,11 +157,13 @@ public:
     /// ego keeps its speed. Those samples' TTC is bounded from below and computed in finish() only
     /// if the bound does not already exceed the case's minimum. Returns the indices skipped.
     std::size_t skip_quiet_prefix();
-    /// The fast path's FSM past its reaction time (cut-in, no sensor): run the pending control calls
-    /// with fsm_braking_command_slot_zero()'s command (known_command.hpp) for as long as it gives one
-    /// and the wire tick is below `tick_end`, in a tick body without the parts such a command cannot
-    /// reach (apply_tick). `known` is the sweep's Command for it (fields other than the command's
-    /// zero). Returns the calls run; 0 where the case is not one it covers. Outputs as apply().
+    /// The fast path's FSM past its reaction time (no sensor): in a cut-in without traffic, run the
+    /// pending control calls with fsm_braking_command_slot_zero()'s command (known_command.hpp) for as
+    /// long as it gives one and the wire tick is below `tick_end`, in a tick body without the parts
+    /// such a command cannot reach (apply_tick); elsewhere one call with fsm_braking_command()'s
+    /// command through apply(). `known` is the sweep's Command for it (fields other than the
+    /// command's zero). Returns the calls run: 0 where the first is refused (the controller steps
+    /// it) or the model is not the FSM. Outputs as apply().
     std::int32_t run_fsm_braking(const fsmh::Setup& setup, fsmh::fsm::State& state, fsmh::Command& known,
                                  std::int32_t tick_end);
     /// What run_reaction_wait() did.
@@ -223,11 +225,13 @@ public:
     const World& world() const { return w_; }
 
 private:
-    /// What apply_tick() may assume of its command: anything (apply()), or run_fsm_braking()'s.
+    /// What apply_tick() may assume of its command: anything (apply()), or run_fsm_braking()'s (defined
+    /// in runner.cpp, its only user).
     enum class CommandShape : std::uint8_t { any, fsm_braking };
     template <CommandShape kShape>
     void apply_tick(const fsmh::Command& cmd);
-    void accumulate_ttc(std::size_t k);
+    /// Defined, inline, and used in runner.cpp only (as apply_tick()).
+    inline void accumulate_ttc(std::size_t k);
     void run_to_next_call();
     void make_perception(std::size_t target);
     /// The perception of loop index i (make_perception() writes that of i_ into in_).
