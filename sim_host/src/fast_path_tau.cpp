@@ -167,7 +167,7 @@ CaseRunner::TauRun CaseRunner::run_reaction_wait(const fsmh::Setup& setup, fsmh:
         }
         rel_x_min_m = std::min(rel_x_min_m, rel_x_m);
         wait_command.phase = phase_of(ran);
-        apply(wait_command);
+        apply_no_steer(wait_command);
         ++ran;
     }
     if (ran == 0U) {
@@ -312,7 +312,7 @@ void CaseRunner::run_lane_check_braking(const fsmh::Setup& setup, fsmh::AnyState
     braking.why.pfs.value = fsmh::R(1.0);
     std::int32_t ran = 0;
     while ((ran < setup.lane_check_ticks) && !done_ && lane_check_tick_known(setup, i_)) {
-        apply(braking);
+        apply_no_steer(braking);
         ++ran;
     }
     if (ran == 0) {

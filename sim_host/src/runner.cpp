@@ -309,9 +309,10 @@ void CaseRunner::apply(const fsmh::Command& cmd) { apply_tick<CommandShape::any>
 
 template <CaseRunner::CommandShape kShape>
 void CaseRunner::apply_tick(const fsmh::Command& cmd) {
-    // kShape fsm_braking (run_fsm_braking): the command is fsm_braking_command()'s (phase braking or
-    // nominal, a_y 0, no fault, no CFS-LC, no rule flag) in a cut-in without traffic or trace, whose
-    // ego has never steered; the parts of the tick that such a command cannot reach are left out.
+    // kShape cut_in_no_steer (apply_no_steer): a command that is not evasive and carries no rule flag
+    // (the FSM's computed braking, a reaction's waiting command, FSM-H's computed lane-check braking)
+    // in a cut-in without traffic or trace, the car the target; the parts of the tick that such a
+    // command cannot reach are left out.
     constexpr bool kAny = (kShape == CommandShape::any);
     if (done_) {
         return;
@@ -363,7 +364,7 @@ void CaseRunner::apply_tick(const fsmh::Command& cmd) {
         }
         manoeuvre_ay_sign_ = (sign != 0) ? sign : manoeuvre_ay_sign_;
     }
-    if (kAny && r.steered && (cmd.phase != fsmh::Phase::evasive) && (std::fabs(vy_now) > lat_stop_speed_mps_)) {
+    if (r.steered && (cmd.phase != fsmh::Phase::evasive) && (std::fabs(vy_now) > lat_stop_speed_mps_)) {
         r.lat_drift = true;
     }
 
@@ -455,18 +456,28 @@ void CaseRunner::apply_tick(const fsmh::Command& cmd) {
     }
 }
 
+bool CaseRunner::cut_in_alone() const {
+    return (config_.scenario == ScenarioKind::cut_in) && !traffic_ && (trace_ == nullptr) && (target_ == 0);
+}
+
+void CaseRunner::apply_no_steer(const fsmh::Command& cmd) {
+    if (cut_in_alone()) {
+        apply_tick<CommandShape::cut_in_no_steer>(cmd);
+    } else {
+        apply(cmd);
+    }
+}
+
 std::int32_t CaseRunner::run_fsm_braking(const fsmh::Setup& setup, fsmh::fsm::State& state, fsmh::Command& known,
                                          std::int32_t tick_end) {
-    // What apply_tick<fsm_braking> assumes: the FSM in a cut-in without traffic or trace, the car
-    // the target, the ego never steered; and what fsm_braking_command_slot_zero() assumes of the
-    // perception (only_slot_zero), which of the object list fill_perception() writes only slot 0 and
-    // the lane flags of without traffic. Elsewhere (the other scenarios, a trace): one tick through
-    // apply(), with the whole check.
+    // What apply_tick<cut_in_no_steer> assumes (cut_in_alone); and what
+    // fsm_braking_command_slot_zero() assumes of the perception (only_slot_zero), which of the object
+    // list fill_perception() writes only slot 0 and the lane flags of without traffic. Elsewhere (the
+    // other scenarios, a trace): one tick through apply(), with the whole check.
     if (done_ || (config_.model != fsmh::Model::fsm)) {
         return 0;
     }
-    if ((config_.scenario != ScenarioKind::cut_in) || traffic_ || (trace_ != nullptr) || (target_ != 0) ||
-        r_.steered || !only_slot_zero(in_)) {
+    if (!cut_in_alone() || !only_slot_zero(in_)) {
         if (!fsm_braking_command(setup, in_, state, known)) {
             return 0;
         }
@@ -475,7 +486,7 @@ std::int32_t CaseRunner::run_fsm_braking(const fsmh::Setup& setup, fsmh::fsm::St
     }
     std::int32_t ran = 0;
     while (!done_ && (calls_ < tick_end) && fsm_braking_command_slot_zero(setup, in_, state, known)) {
-        apply_tick<CommandShape::fsm_braking>(known);
+        apply_tick<CommandShape::cut_in_no_steer>(known);
         ++ran;
     }
     return ran;

@@ -160,7 +160,7 @@ public:
     /// The fast path's FSM past its reaction time (no sensor): in a cut-in without traffic, run the
     /// pending control calls with fsm_braking_command_slot_zero()'s command (known_command.hpp) for as
     /// long as it gives one and the wire tick is below `tick_end`, in a tick body without the parts
-    /// such a command cannot reach (apply_tick); elsewhere one call with fsm_braking_command()'s
+    /// such a command cannot reach (apply_tick<cut_in_no_steer>); elsewhere one call with fsm_braking_command()'s
     /// command through apply(). `known` is the sweep's Command for it (fields other than the
     /// command's zero). Returns the calls run: 0 where the first is refused (the controller steps
     /// it) or the model is not the FSM. Outputs as apply().
@@ -225,11 +225,16 @@ public:
     const World& world() const { return w_; }
 
 private:
-    /// What apply_tick() may assume of its command: anything (apply()), or run_fsm_braking()'s (defined
-    /// in runner.cpp, its only user).
-    enum class CommandShape : std::uint8_t { any, fsm_braking };
+    /// What apply_tick() may assume of its command: anything (apply()), or that it is not evasive and
+    /// carries no rule flag, in a case that cut_in_alone() accepts (defined in runner.cpp, its only user).
+    enum class CommandShape : std::uint8_t { any, cut_in_no_steer };
     template <CommandShape kShape>
     void apply_tick(const fsmh::Command& cmd);
+    /// A cut-in without traffic or trace, the car the target: the cases apply_tick<cut_in_no_steer> serves.
+    bool cut_in_alone() const;
+    /// apply() for a command that is not evasive and carries no rule flag (the fast path's waiting
+    /// and computed braking commands): through apply_tick<cut_in_no_steer> where cut_in_alone().
+    void apply_no_steer(const fsmh::Command& cmd);
     /// Defined, inline, and used in runner.cpp only (as apply_tick()).
     inline void accumulate_ttc(std::size_t k);
     void run_to_next_call();
