@@ -234,16 +234,12 @@ void CaseRunner::make_perception(std::size_t target) {
 
 void CaseRunner::fill_perception(std::size_t i, std::size_t target, fsmh::Perception& in) const {
     // Slot 0: the vehicle reacted to; with traffic, every other vehicle after it in vehicle order.
-    if (!traffic_) {
-        fill_perception_alone(i, target, in);  // the vehicle reacted to, alone
-        return;
+    fill_perception_alone(i, target, in);
+    if (traffic_) {
+        for (std::size_t slot = 1U; slot < w_.n_others; ++slot) {
+            perceive(w_.others[(slot <= target) ? slot - 1U : slot], i, in.objects[slot]);
+        }
     }
-    fill_ego(i, in);
-    for (std::size_t slot = 0; slot < w_.n_others; ++slot) {
-        perceive(w_.others[(slot == 0U) ? target : ((slot <= target) ? slot - 1U : slot)], i, in.objects[slot]);
-    }
-    in.left_lane_free = 1U;  // the lanes' occupancy comes from the object list (docs/models.md "Escape feasibility")
-    in.right_lane_free = 1U;
 }
 
 void CaseRunner::record(std::size_t i, std::int32_t target, bool called, const fsmh::Command& cmd, bool overlap) {

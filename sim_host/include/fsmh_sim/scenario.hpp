@@ -241,7 +241,8 @@ private:
     void make_perception(std::size_t target);
     /// The perception of loop index i (make_perception() writes that of i_ into in_).
     void fill_perception(std::size_t i, std::size_t target, fsmh::Perception& in) const;
-    /// fill_perception() without traffic (the target alone, in slot 0), inline for the braking run.
+    /// fill_perception() without traffic (the target alone, in slot 0; with traffic its first part),
+    /// inline for the braking run.
     void fill_perception_alone(std::size_t i, std::size_t target, fsmh::Perception& in) const {
         fill_ego(i, in);
         perceive(w_.others[target], i, in.objects[0]);
