@@ -8,6 +8,7 @@
 #include "fsmh_sim/known_command.hpp"
 #include "fsmh_sim/overrides.hpp"
 #include "fsmh_sim/scenario.hpp"
+#include "scenario_cut_in_world.hpp"
 
 namespace fsmh_sim {
 
@@ -308,8 +309,11 @@ void CaseRunner::apply_tick(const fsmh::Command& cmd) {
     // kShape cut_in_no_steer (apply_no_steer): a command that is not evasive and carries no rule flag
     // (the FSM's computed braking, a reaction's waiting command, FSM-H's computed lane-check braking)
     // in a cut-in without traffic or trace, the car the target; the parts of the tick that such a
-    // command cannot reach are left out.
+    // command cannot reach are left out. kShape cut_in_alone (apply_fast): any command in such a
+    // case; only the traffic, the trace and the scenario's virtual hooks are left out (the cut-in's
+    // hooks written out: after_tick is cut_in_after_tick, before_tick picks the car at every index).
     constexpr bool kAny = (kShape == CommandShape::any);
+    constexpr bool kAnyCommand = (kShape != CommandShape::cut_in_no_steer);
     if (done_) {
         return;
     }
@@ -333,10 +337,10 @@ void CaseRunner::apply_tick(const fsmh::Command& cmd) {
         r.max_cfs = std::max(r.max_cfs, static_cast<double>((cmd.why.*cfs_metric_).value));
     }
     r.min_brake_ax = std::min(r.min_brake_ax, static_cast<double>(cmd.ax_mps2));
-    if (kAny && cmd.phase == fsmh::Phase::evasive && cmd.why.cfs_lc.value > fsmh::R(0.0)) {
+    if (kAnyCommand && cmd.phase == fsmh::Phase::evasive && cmd.why.cfs_lc.value > fsmh::R(0.0)) {
         r.cfs_lc_steered = true;
     }
-    if (kAny && cmd.phase == fsmh::Phase::evasive && !r.steered) {
+    if (kAnyCommand && cmd.phase == fsmh::Phase::evasive && !r.steered) {
         r.steered = true;
         r.switch_step = idx;
         const double gap = (std::fabs(o.x[i] - e.x[i]) - e.length_m / 2.0) - o.length_m / 2.0;
@@ -346,13 +350,13 @@ void CaseRunner::apply_tick(const fsmh::Command& cmd) {
 
     // Lateral chatter (issue 13): sign changes of the commanded a_y within one manoeuvre.
     const double vy_now = e.vy[i];
-    if (!kAny || (cmd.phase != fsmh::Phase::evasive) || (std::fabs(vy_now) <= lat_stop_speed_mps_) ||
+    if (!kAnyCommand || (cmd.phase != fsmh::Phase::evasive) || (std::fabs(vy_now) <= lat_stop_speed_mps_) ||
         ((i > 0) && (vy_now * e.vy[i - 1] < 0.0))) {
         // no manoeuvre, or one at lateral rest: the count starts again
         manoeuvre_ay_sign_ = 0;
         manoeuvre_ay_changes_ = 0;
     }
-    if (kAny && cmd.phase == fsmh::Phase::evasive) {
+    if (kAnyCommand && cmd.phase == fsmh::Phase::evasive) {
         const std::int32_t sign = (cmd.ay_mps2 > fsmh::R(0.0)) ? 1 : ((cmd.ay_mps2 < fsmh::R(0.0)) ? -1 : 0);
         if ((sign != 0) && (manoeuvre_ay_sign_ != 0) && (sign != manoeuvre_ay_sign_)) {
             ++manoeuvre_ay_changes_;
@@ -440,8 +444,15 @@ void CaseRunner::apply_tick(const fsmh::Command& cmd) {
         ++i_;
         run_to_next_call();
     } else {
-        // The cut-in's after_tick ends a case on a rule flag only (none here), and its before_tick
-        // calls the controller at every index with the car as target: run_to_next_call() in short.
+        // The cut-in's after_tick ends a case on a rule flag only (cut_in_no_steer: none), and its
+        // before_tick calls the controller at every index with the car as target: run_to_next_call()
+        // in short.
+        if constexpr (kAnyCommand) {
+            if (!cut_in_after_tick(i, target_, cmd, r)) {
+                done_ = true;
+                return;
+            }
+        }
         ++i_;
         if (i_ < w_.n_loop) {
             w_.ensure(i_ + 2U);
@@ -454,6 +465,14 @@ void CaseRunner::apply_tick(const fsmh::Command& cmd) {
 
 bool CaseRunner::cut_in_alone() const {
     return (config_.scenario == ScenarioKind::cut_in) && !traffic_ && (trace_ == nullptr) && (target_ == 0);
+}
+
+void CaseRunner::apply_fast(const fsmh::Command& cmd) {
+    if (cut_in_alone()) {
+        apply_tick<CommandShape::cut_in_alone>(cmd);
+    } else {
+        apply(cmd);
+    }
 }
 
 void CaseRunner::apply_no_steer(const fsmh::Command& cmd) {

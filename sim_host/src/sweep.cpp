@@ -214,13 +214,13 @@ SweepResult run_sweep(const SweepRequest& request) {
                     // Past its reaction time the FSM's command is computed here (known_command.hpp),
                     // up to the next proof's tick.
                 } else if (fsm_lc && fsm_lc_evasive_command(setup, runner.perception(), state.fsm_lc, known_lc)) {
-                    runner.apply(known_lc);  // FSM-LC steering (known_command.hpp)
+                    runner.apply_fast(known_lc);  // FSM-LC steering (known_command.hpp)
                 } else if (fsm_h && (fsm_h_evasive_command(setup, runner.perception(), state.fsm_h, known_h) ||
                                      fsm_h_braking_command(setup, runner.perception(), state.fsm_h, known_h))) {
-                    runner.apply(known_h);  // FSM-H steering, or checking the lane or braking
+                    runner.apply_fast(known_h);  // FSM-H steering, or checking the lane or braking
                 } else {
                     const fsmh::Command command = fsmh::step(setup, runner.perception(), state);
-                    runner.apply(command);
+                    runner.apply_fast(command);
                     // A wait starts only at a trigger, whose command is perceiving for every fuzzy model.
                     if ((command.phase == fsmh::Phase::perceiving) &&
                         (runner.run_reaction_wait(setup, state, command) == CaseRunner::TauRun::rerun)) {

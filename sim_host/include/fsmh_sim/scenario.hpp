@@ -129,6 +129,10 @@ public:
     const fsmh::Perception& perception() const { return in_; }
     /// Apply the reference's command for the pending call and run on to the next call (or the end).
     void apply(const fsmh::Command& cmd);
+    /// apply() for the fast path's commands (any command): in a case cut_in_alone() accepts, without
+    /// the scenario's per-index hooks, the traffic and the trace, which such a case does not have
+    /// (apply_tick<cut_in_alone>); elsewhere apply() itself.
+    void apply_fast(const fsmh::Command& cmd);
     /// Outcome (computes min_ttc over all samples where the scenario has it); call once done().
     CaseResult finish();
     /// True when no future command can differ from nominal zero and no future
@@ -225,12 +229,14 @@ public:
     const World& world() const { return w_; }
 
 private:
-    /// What apply_tick() may assume of its command: anything (apply()), or that it is not evasive and
-    /// carries no rule flag, in a case that cut_in_alone() accepts (defined in runner.cpp, its only user).
-    enum class CommandShape : std::uint8_t { any, cut_in_no_steer };
+    /// What apply_tick() may assume of its command and case: anything (apply()); any command in a
+    /// case that cut_in_alone() accepts (apply_fast()); or, in such a case, a command that is not
+    /// evasive and carries no rule flag (apply_no_steer()). Defined in runner.cpp, its only user.
+    enum class CommandShape : std::uint8_t { any, cut_in_no_steer, cut_in_alone };
     template <CommandShape kShape>
     void apply_tick(const fsmh::Command& cmd);
-    /// A cut-in without traffic or trace, the car the target: the cases apply_tick<cut_in_no_steer> serves.
+    /// A cut-in without traffic or trace, the car the target: the cases apply_tick<cut_in_no_steer> and
+    /// apply_tick<cut_in_alone> serve.
     bool cut_in_alone() const;
     /// apply() for a command that is not evasive and carries no rule flag (the fast path's waiting
     /// and computed braking commands): through apply_tick<cut_in_no_steer> where cut_in_alone().
