@@ -16,10 +16,18 @@
 # public reference's ~1.2 ms per case to the one-thread figure; then the peak
 # RSS of the three-model sweep on two threads (getrusage of the child).
 #
+# With FSMH_BENCH_BASELINE=PATH (an fsmh-sim built from another commit), a last table times that
+# program and this build alternately, FSMH_BENCH_REPEAT runs each, on the same sweeps (each model on
+# one thread, the three together on one and on two threads), and prints both medians and their
+# ratio: on a machine whose speed drifts from minute to minute (a shared VM), the ratio to a fixed
+# old build is the figure that carries over to another machine, e.g. to a figure measured there with
+# that old build (README "Results: the paper sweep").
+#
 # usage: scripts/bench.sh [Catch2 options for bench_step...]
 #   e.g. scripts/bench.sh --benchmark-samples 200
 # Environment: FSMH_BENCH_PRESET (default: release) selects the CMake preset;
-# FSMH_BENCH_REPEAT (default: 3) the runs per sweep row (the median is kept).
+# FSMH_BENCH_REPEAT (default: 3) the runs per sweep row (the median is kept);
+# FSMH_BENCH_BASELINE (default: none) the old fsmh-sim to compare with.
 #
 # The full Catch2 output goes to <build dir>/bench_step.log; the table printed
 # after it holds the median over the samples of ns per step. The sweeps write
@@ -31,8 +39,13 @@ preset=${FSMH_BENCH_PRESET:-release}
 repeat=${FSMH_BENCH_REPEAT:-3}
 build_dir=build/$preset
 py=/usr/bin/python3
+baseline=${FSMH_BENCH_BASELINE:-}
 if ! [[ "$repeat" =~ ^[1-9][0-9]*$ ]]; then
     echo "bench.sh: FSMH_BENCH_REPEAT must be a whole number >= 1, not '$repeat'" >&2
+    exit 2
+fi
+if [[ -n "$baseline" && ! -x "$baseline" ]]; then
+    echo "bench.sh: FSMH_BENCH_BASELINE '$baseline' is not an executable fsmh-sim" >&2
     exit 2
 fi
 
@@ -74,12 +87,13 @@ fi
 work=$(mktemp -d "${TMPDIR:-/tmp}/fsmh-bench.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 
-# run_sweep OUT THREADS MODELS: one sweep of the paper grid; prints "wall_s max_rss_kib cases".
-# Wall time and peak RSS of the child come from Python's clock and getrusage (no extra package).
+# run_sweep OUT THREADS MODELS [SIM]: one sweep of the paper grid by SIM (default: this build's);
+# prints "wall_s max_rss_kib cases". Wall time and peak RSS of the child come from Python's clock and
+# getrusage (no extra package).
 run_sweep() {
-    local out=$1 threads=$2 models=$3
+    local out=$1 threads=$2 models=$3 program=${4:-$sim}
     rm -rf "$out"
-    "$py" - "$out" "$sim" sweep --grid paper --models "$models" --threads "$threads" --quiet --out "$out" <<'PY'
+    "$py" - "$out" "$program" sweep --grid paper --models "$models" --threads "$threads" --quiet --out "$out" <<'PY'
 import json, resource, subprocess, sys, time
 out, cmd = sys.argv[1], sys.argv[2:]
 t0 = time.perf_counter()
@@ -141,3 +155,29 @@ done
 printf 'all 3: the %d case-runs (cases x 3 models) in %.2f s wall on 1 thread, %.2f s on 2 threads; peak RSS on 2 threads %d MiB (getrusage ru_maxrss, the largest of the %d runs)\n' \
     "$runs" "$all_wall1" "$all_wall2" "$((all_rss / 1024))" "$repeat"
 echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg) (the machine is shared: figures under load are upper bounds)"
+
+# ---- against a baseline build (FSMH_BENCH_BASELINE) -------------------------
+if [[ -n "$baseline" ]]; then
+    echo
+    echo "Against $baseline: the same sweeps, the baseline and this build in turns, median of $repeat runs each"
+    printf '%-7s %3s %14s %14s %8s\n' "model" "T" "baseline ms" "this ms" "ratio"
+    printf '%-7s %3s %14s %14s %8s\n' "-------" "---" "--------------" "--------------" "--------"
+    for row in "fsm 1" "fsm-lc 1" "fsm-h 1" "fsm,fsm-lc,fsm-h 1" "fsm,fsm-lc,fsm-h 2"; do
+        read -r models threads <<<"$row"
+        pairs=$work/pairs
+        : >"$pairs"
+        for ((k = 0; k < repeat; ++k)); do
+            old_run=$(run_sweep "$work/b" "$threads" "$models" "$baseline")
+            new_run=$(run_sweep "$work/s" "$threads" "$models")
+            echo "${old_run%% *} ${new_run%% *}" >>"$pairs"
+        done
+        label=$models
+        [[ $models == *,* ]] && label="all 3"
+        # Medians of each column (the runs of one round are neighbours in time, the medians taken apart).
+        old_med=$(cut -d' ' -f1 "$pairs" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}')
+        new_med=$(cut -d' ' -f2 "$pairs" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}')
+        awk -v l="$label" -v t="$threads" -v a="$old_med" -v b="$new_med" \
+            'BEGIN {printf "%-7s %3d %14.0f %14.0f %7.2fx\n", l, t, 1000 * a, 1000 * b, a / b}'
+    done
+    echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
+fi
