@@ -218,6 +218,31 @@ fsmh::Command SimWire::command(std::size_t slot) const {
     return fsmh_can::command_from_messages(s.rx);
 }
 
+void SimWire::commands(std::size_t count, const std::uint8_t* active, fsmh::Command* out) const {
+    for (std::size_t k = 0; k < count; ++k) {
+        if (active[k] != 0U) {
+            out[k] = command(k);
+        }
+    }
+}
+
+namespace {
+/// A transport's finish(): closes its candump log if one is open. False when closing fails, with
+/// `error` set and said on stderr (the transports' destructors call this and cannot report it).
+bool close_log(fsmh_port::CandumpWriter& log, std::string& error) {
+    if (!log.is_open()) {
+        return true;
+    }
+    std::string err;
+    if (!log.close(err)) {
+        error = err;
+        std::fprintf(stderr, "fsmh-sim: %s\n", err.c_str());
+        return false;
+    }
+    return true;
+}
+}  // namespace
+
 // --------------------------------------------------------------- loopback --
 
 namespace {
@@ -264,17 +289,7 @@ LoopbackTransport::LoopbackTransport(const SimConfig& config, std::size_t slots,
 
 LoopbackTransport::~LoopbackTransport() { (void)finish(); }
 
-bool LoopbackTransport::finish() {
-    if (impl_ && impl_->log.is_open()) {
-        std::string err;
-        if (!impl_->log.close(err)) {
-            error_ = err;
-            std::fprintf(stderr, "fsmh-sim: %s\n", err.c_str());
-            return false;
-        }
-    }
-    return true;
-}
+bool LoopbackTransport::finish() { return !impl_ || close_log(impl_->log, error_); }
 
 std::size_t LoopbackTransport::slots() const { return impl_->slots; }
 
@@ -320,11 +335,7 @@ bool LoopbackTransport::exchange(std::size_t count, const std::uint8_t* active, 
         error_ = "loopback ECU did not answer every slot";
         return false;
     }
-    for (std::size_t k = 0; k < count; ++k) {
-        if (active[k] != 0U) {
-            out[k] = im.wire.command(k);
-        }
-    }
+    im.wire.commands(count, active, out);
     return true;
 }
 
@@ -360,17 +371,7 @@ SocketCanTransport::SocketCanTransport(const SimConfig& config, std::size_t slot
 
 SocketCanTransport::~SocketCanTransport() { (void)finish(); }
 
-bool SocketCanTransport::finish() {
-    if (impl_ && impl_->log.is_open()) {
-        std::string err;
-        if (!impl_->log.close(err)) {
-            error_ = err;
-            std::fprintf(stderr, "fsmh-sim: %s\n", err.c_str());
-            return false;
-        }
-    }
-    return true;
-}
+bool SocketCanTransport::finish() { return !impl_ || close_log(impl_->log, error_); }
 
 std::size_t SocketCanTransport::slots() const { return impl_->slots; }
 
@@ -396,13 +397,24 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
         }
         return deadline;
     };
+    // The exchange's failures, each one line in error_.
+    const auto bus_failed = [&](const char* doing) {
+        error_ = std::string(doing) + " on " + im.iface + ": " + std::strerror(im.bus.last_error());
+        return false;
+    };
+    const auto no_answer = [&]() {
+        char text[160];
+        (void)std::snprintf(text, sizeof(text), "no answer from fsmh-ecu on %s within 2 s (is it running with --lockstep?)",
+                            im.iface.c_str());
+        error_ = text;
+        return false;
+    };
     while (done < im.frames.size()) {
         std::size_t sent = 0U;
         const fsmh_port::BusStatus s = im.bus.send_batch(im.frames.data() + done, im.frames.size() - done, sent);
         done += sent;
         if (s == fsmh_port::BusStatus::error || (sent == 0U && fsmh_port::monotonic_ns() > deadline_ns())) {
-            error_ = "cannot send on " + im.iface + ": " + std::strerror(im.bus.last_error());
-            return false;
+            return bus_failed("cannot send");
         }
     }
     if (im.log.is_open()) {
@@ -411,7 +423,6 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
             (void)im.log.write(t_us, im.iface.c_str(), f);
         }
     }
-    const char* no_answer = "no answer from fsmh-ecu on %s within 2 s (is it running with --lockstep?)";
     bool waited = false;
     while (!im.wire.complete(count, active)) {
         if (!waited) {
@@ -421,14 +432,10 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
             const fsmh_port::BusStatus w =
                 (deadline == 0) ? im.bus.wait_for_ns(kAnswerTimeoutNs) : im.bus.wait_until(deadline);
             if (w == fsmh_port::BusStatus::error) {
-                error_ = "cannot receive on " + im.iface + ": " + std::strerror(im.bus.last_error());
-                return false;
+                return bus_failed("cannot receive");
             }
             if (w == fsmh_port::BusStatus::timeout) {
-                char text[160];
-                (void)std::snprintf(text, sizeof(text), no_answer, im.iface.c_str());
-                error_ = text;
-                return false;
+                return no_answer();
             }
         }
         fsmh_port::TimedFrame tf{};
@@ -443,22 +450,14 @@ bool SocketCanTransport::exchange(std::size_t count, const std::uint8_t* active,
             continue;
         }
         if (s == fsmh_port::BusStatus::error) {
-            error_ = "cannot receive on " + im.iface + ": " + std::strerror(im.bus.last_error());
-            return false;
+            return bus_failed("cannot receive");
         }
         if (fsmh_port::monotonic_ns() > deadline_ns() ||
             im.bus.wait_until(deadline_ns()) == fsmh_port::BusStatus::error) {
-            char text[160];
-            (void)std::snprintf(text, sizeof(text), no_answer, im.iface.c_str());
-            error_ = text;
-            return false;
+            return no_answer();
         }
     }
-    for (std::size_t k = 0; k < count; ++k) {
-        if (active[k] != 0U) {
-            out[k] = im.wire.command(k);
-        }
-    }
+    im.wire.commands(count, active, out);
     return true;
 }
 

@@ -29,7 +29,7 @@ if(NOT FSMH_VCAN_TESTS)
   return()
 endif()
 set(FSMH_WITH_VCAN ${PROJECT_SOURCE_DIR}/scripts/with-vcan)
-foreach(t equivalence replay bad_frames realtime)
+foreach(t equivalence replay bad_frames realtime no_ecu)
   add_test(NAME "vcan: ${t}"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:fsmh-sim> $<TARGET_FILE:fsmh-ecu>
                    ${FSMH_WITH_VCAN} ${CMAKE_CURRENT_BINARY_DIR}/${t} $<TARGET_FILE:fsmh-replay>)
@@ -49,6 +49,7 @@ set_tests_properties("vcan: equivalence" PROPERTIES COST 70)
 set_tests_properties("vcan: replay" PROPERTIES COST 21)
 set_tests_properties("vcan: bad_frames" PROPERTIES COST 15)
 set_tests_properties("vcan: realtime" PROPERTIES COST 15)
+# no_ecu: the SocketCAN transport's "no answer" and "no such interface" ends (one User-Mode Linux, ~5 s).
 
 # The bench-client test (issue 14): python-can + canmatrix against the DBC alone,
 # separately started fsmh-ecu processes on vcan0 (label vcan: release preset only).

@@ -55,6 +55,8 @@ public:
     /// All active slots have their command for this tick.
     bool complete(std::size_t count, const std::uint8_t* active) const;
     fsmh::Command command(std::size_t slot) const;
+    /// The commands of the active slots into out[k] (once complete()); the others' are left as they are.
+    void commands(std::size_t count, const std::uint8_t* active, fsmh::Command* out) const;
 
 private:
     struct TxState {
