@@ -18,8 +18,8 @@
 #
 # With FSMH_BENCH_BASELINE=PATH (an fsmh-sim built from another commit), a last table times that
 # program and this build alternately, FSMH_BENCH_REPEAT runs each, on the same sweeps (each model on
-# one thread, the three together on one and on two threads), and prints both medians and their
-# ratio: on a machine whose speed drifts from minute to minute (a shared VM), the ratio to a fixed
+# one thread, the three together on one and on two threads; which of the two runs first alternates),
+# and prints both medians and their ratio: on a machine whose speed drifts from minute to minute (a shared VM), the ratio to a fixed
 # old build is the figure that carries over to another machine, e.g. to a figure measured there with
 # that old build (README "Results: the paper sweep").
 #
@@ -34,18 +34,22 @@
 # into a temporary directory, removed at the end.
 set -euo pipefail
 
+# The baseline's path is taken from the caller's directory (resolved before the cd below).
+baseline=${FSMH_BENCH_BASELINE:-}
+if [[ -n "$baseline" ]]; then
+    if [[ ! -f "$baseline" || ! -x "$baseline" ]]; then
+        echo "bench.sh: FSMH_BENCH_BASELINE '$baseline' is not an executable fsmh-sim" >&2
+        exit 2
+    fi
+    baseline=$(realpath -e -- "$baseline")
+fi
 cd "$(dirname "$0")/.."
 preset=${FSMH_BENCH_PRESET:-release}
 repeat=${FSMH_BENCH_REPEAT:-3}
 build_dir=build/$preset
 py=/usr/bin/python3
-baseline=${FSMH_BENCH_BASELINE:-}
 if ! [[ "$repeat" =~ ^[1-9][0-9]*$ ]]; then
     echo "bench.sh: FSMH_BENCH_REPEAT must be a whole number >= 1, not '$repeat'" >&2
-    exit 2
-fi
-if [[ -n "$baseline" && ! -x "$baseline" ]]; then
-    echo "bench.sh: FSMH_BENCH_BASELINE '$baseline' is not an executable fsmh-sim" >&2
     exit 2
 fi
 
@@ -167,8 +171,14 @@ if [[ -n "$baseline" ]]; then
         pairs=$work/pairs
         : >"$pairs"
         for ((k = 0; k < repeat; ++k)); do
-            old_run=$(run_sweep "$work/b" "$threads" "$models" "$baseline")
-            new_run=$(run_sweep "$work/s" "$threads" "$models")
+            # Which runs first alternates from round to round (no fixed order within a round).
+            if ((k % 2 == 0)); then
+                old_run=$(run_sweep "$work/b" "$threads" "$models" "$baseline")
+                new_run=$(run_sweep "$work/s" "$threads" "$models")
+            else
+                new_run=$(run_sweep "$work/s" "$threads" "$models")
+                old_run=$(run_sweep "$work/b" "$threads" "$models" "$baseline")
+            fi
             echo "${old_run%% *} ${new_run%% *}" >>"$pairs"
         done
         label=$models

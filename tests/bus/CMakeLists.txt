@@ -49,7 +49,8 @@ set_tests_properties("vcan: equivalence" PROPERTIES COST 70)
 set_tests_properties("vcan: replay" PROPERTIES COST 21)
 set_tests_properties("vcan: bad_frames" PROPERTIES COST 15)
 set_tests_properties("vcan: realtime" PROPERTIES COST 15)
-# no_ecu: the SocketCAN transport's "no answer" and "no such interface" ends (one User-Mode Linux, ~5 s).
+# no_ecu: the SocketCAN transport's "no answer" and "no such interface" ends (one User-Mode Linux).
+set_tests_properties("vcan: no_ecu" PROPERTIES COST 5)
 
 # The bench-client test (issue 14): python-can + canmatrix against the DBC alone,
 # separately started fsmh-ecu processes on vcan0 (label vcan: release preset only).
