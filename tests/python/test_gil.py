@@ -3,8 +3,9 @@ meanwhile. With a long switch interval the thread that calls fsmh is not preempt
 so the main thread gets the interpreter during the C++ part only if that part releases it. Held,
 the main thread gets a few iterations at most, at the hand-overs before and after the call
 (measured: 2 with the release removed from sweep); released, one every half millisecond of
-the call's C++ work (measured: about 3,300 for this sweep, 320 for this case). The threshold
-of 50 is between the two, independent of how fast the machine is within a factor of ten."""
+the call's C++ work (measured: about 3,300 for this sweep, 320 for one case, on an idle machine;
+a busy one stretches the sleeps). The threshold of 50 is between the two, independent of how
+fast the machine is within a factor of ten."""
 
 import sys
 import threading
@@ -50,8 +51,11 @@ def test_sweep_releases_the_gil():
 
 
 def test_case_releases_the_gil():
-    n = iterations_while_running(lambda: fsmh.case(ego_kmh=60, cutin_kmh=10, long_dist=100, lat_vel=0.3,
-                                                   model="fsm-h", dt=0.001))
+    # Six cases in a row: one alone gave 320 iterations idle but 48 in a float32 ctest on two busy
+    # cores (17 Dec 2026: the main thread's 0.5 ms sleeps overshoot under load). Held, the GIL still
+    # gives a few iterations per call at most (the hand-overs), about 12-18 for the six.
+    n = iterations_while_running(lambda: [fsmh.case(ego_kmh=60, cutin_kmh=10, long_dist=100, lat_vel=0.3,
+                                                    model="fsm-h", dt=0.001) for _ in range(6)])
     assert n > 50, n
 
 
