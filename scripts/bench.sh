@@ -19,9 +19,9 @@
 # With FSMH_BENCH_BASELINE=PATH (an fsmh-sim built from another commit), a last table times that
 # program and this build alternately, FSMH_BENCH_REPEAT runs each, on the same sweeps (each model on
 # one thread, the three together on one and on two threads; which of the two runs first alternates),
-# and prints both medians and their ratio: on a machine whose speed drifts from minute to minute (a shared VM), the ratio to a fixed
-# old build is the figure that carries over to another machine, e.g. to a figure measured there with
-# that old build (README "Results: the paper sweep").
+# and prints both medians and their ratio: on a machine whose speed drifts from minute to minute (a
+# shared VM), the ratio to a fixed old build is the figure that carries over to another machine, e.g.
+# to a figure measured there with that old build (README "Results: the paper sweep").
 #
 # usage: scripts/bench.sh [Catch2 options for bench_step...]
 #   e.g. scripts/bench.sh --benchmark-samples 200
@@ -161,6 +161,10 @@ printf 'all 3: the %d case-runs (cases x 3 models) in %.2f s wall on 1 thread, %
 echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg) (the machine is shared: figures under load are upper bounds)"
 
 # ---- against a baseline build (FSMH_BENCH_BASELINE) -------------------------
+# median: the median of the numbers on stdin, one per line (the mean of the middle two for an even count).
+median() {
+    sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'
+}
 if [[ -n "$baseline" ]]; then
     echo
     echo "Against $baseline: the same sweeps, the baseline and this build in turns, median of $repeat runs each"
@@ -184,8 +188,8 @@ if [[ -n "$baseline" ]]; then
         label=$models
         [[ $models == *,* ]] && label="all 3"
         # Medians of each column (the runs of one round are neighbours in time, the medians taken apart).
-        old_med=$(cut -d' ' -f1 "$pairs" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}')
-        new_med=$(cut -d' ' -f2 "$pairs" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}')
+        old_med=$(cut -d' ' -f1 "$pairs" | median)
+        new_med=$(cut -d' ' -f2 "$pairs" | median)
         awk -v l="$label" -v t="$threads" -v a="$old_med" -v b="$new_med" \
             'BEGIN {printf "%-7s %3d %14.0f %14.0f %7.2fx\n", l, t, 1000 * a, 1000 * b, a / b}'
     done

@@ -467,21 +467,18 @@ bool CaseRunner::cut_in_alone() const {
     return (config_.scenario == ScenarioKind::cut_in) && !traffic_ && (trace_ == nullptr) && (target_ == 0);
 }
 
-void CaseRunner::apply_fast(const fsmh::Command& cmd) {
+template <CaseRunner::CommandShape kShape>
+void CaseRunner::apply_where_alone(const fsmh::Command& cmd) {
     if (cut_in_alone()) {
-        apply_tick<CommandShape::cut_in_alone>(cmd);
+        apply_tick<kShape>(cmd);
     } else {
         apply(cmd);
     }
 }
 
-void CaseRunner::apply_no_steer(const fsmh::Command& cmd) {
-    if (cut_in_alone()) {
-        apply_tick<CommandShape::cut_in_no_steer>(cmd);
-    } else {
-        apply(cmd);
-    }
-}
+void CaseRunner::apply_fast(const fsmh::Command& cmd) { apply_where_alone<CommandShape::cut_in_alone>(cmd); }
+
+void CaseRunner::apply_no_steer(const fsmh::Command& cmd) { apply_where_alone<CommandShape::cut_in_no_steer>(cmd); }
 
 std::int32_t CaseRunner::run_fsm_braking(const fsmh::Setup& setup, fsmh::fsm::State& state, fsmh::Command& known,
                                          std::int32_t tick_end) {

@@ -241,6 +241,9 @@ private:
     /// apply() for a command that is not evasive and carries no rule flag (the fast path's waiting
     /// and computed braking commands): through apply_tick<cut_in_no_steer> where cut_in_alone().
     void apply_no_steer(const fsmh::Command& cmd);
+    /// apply_tick<kShape> where cut_in_alone(), else apply(): apply_fast() and apply_no_steer().
+    template <CommandShape kShape>
+    void apply_where_alone(const fsmh::Command& cmd);
     /// Defined, inline, and used in runner.cpp only (as apply_tick()).
     inline void accumulate_ttc(std::size_t k);
     void run_to_next_call();
