@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <mutex>
 #include <thread>
@@ -257,14 +258,22 @@ SweepResult run_sweep(const SweepRequest& request) {
         }
     }
     std::thread progress_thread;
-    std::atomic<bool> finished{false};
+    // The progress line's thread waits on `finished` rather than sleeping: woken when the sweep ends,
+    // it does not hold the command up for the rest of a 200 ms sleep (the sweep of the paper grid's
+    // three models on 2 threads, without --quiet, waited 0-200 ms idle for it at its end).
+    bool finished = false;
+    std::mutex finished_mutex;
+    std::condition_variable finished_changed;
     if (request.progress) {
         progress_thread = std::thread([&]() {
             bool printed = false;
-            while (!finished.load()) {
-                std::this_thread::sleep_for(std::chrono::milliseconds(200));
+            std::unique_lock<std::mutex> lock(finished_mutex);
+            for (;;) {
+                if (finished_changed.wait_for(lock, std::chrono::milliseconds(200), [&]() { return finished; })) {
+                    break;
+                }
                 const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-                if (elapsed < 2.0 || finished.load()) {
+                if (elapsed < 2.0) {
                     continue;
                 }
                 const std::size_t d = done.load();
@@ -286,7 +295,11 @@ SweepResult run_sweep(const SweepRequest& request) {
     for (auto& t : pool) {
         t.join();
     }
-    finished.store(true);
+    {
+        std::lock_guard<std::mutex> lock(finished_mutex);
+        finished = true;
+    }
+    finished_changed.notify_all();
     if (progress_thread.joinable()) {
         progress_thread.join();
     }
