@@ -60,14 +60,14 @@ void fill_cut_in_samples(World& w, std::size_t from, std::size_t to) {
     std::fill(e.vy.begin() + first, e.vy.begin() + last, 0.0);
     std::fill(e.y.begin() + first, e.y.begin() + last, 0.0);
     std::fill(w.ego_ay.begin() + first, w.ego_ay.begin() + last, 0.0);
-    const double* off_cx = f.car_x_offsets->data();
-    const double* off_ex = f.ego_x_offsets->data();
+    const double* off_cx = f.car_x_offsets;
+    const double* off_ex = f.ego_x_offsets;
     for (std::size_t k = from; k < to; ++k) {
         c.x[k] = off_cx[k] + f.car_x0_m;
         e.x[k] = off_ex[k] + 0.0;
     }
     const std::size_t n_pre = w.n_preroll;
-    const std::vector<double>& off_cy_pre = *f.car_y_preroll_offsets;
+    const double* off_cy_pre = f.car_y_preroll_offsets;
     std::size_t k = from;
     for (; k < to && k < n_pre; ++k) {
         c.vy[k] = static_cast<double>(k) * (-f.ramp_step_mps);
@@ -142,9 +142,9 @@ void build_cut_in_world(const CaseSpec& spec, const SimConfig& config, World& w)
     f.lateral_samples = m_lat;
     f.rate_hz = rate;
     f.car_lat_running = 0.0;
-    f.car_x_offsets = &w.memo.constant_speed(u_c, n_pre, n, rate);
-    f.car_y_preroll_offsets = &w.memo.lateral_preroll(n_pre, ramp_step, rate);
-    f.ego_x_offsets = &w.memo.constant_speed(u_e, n_pre, n, rate);
+    f.car_x_offsets = w.memo.constant_speed(u_c, n_pre, n, rate);
+    f.car_y_preroll_offsets = w.memo.lateral_preroll(n_pre, ramp_step, rate);
+    f.ego_x_offsets = w.memo.constant_speed(u_e, n_pre, n, rate);
     w.filled = 0U;
     // The last sample now (the loop reads the ego's speed there at index 0, Python's v[-1], and the
     // braking tail the car's final lateral position), by the same fill: from the running sum of the

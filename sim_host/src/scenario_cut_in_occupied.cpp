@@ -88,7 +88,7 @@ public:
             t.vy.assign(n, 0.0);
             t.y.assign(n, (k == 0U) ? -kLaneWidth_m : kLaneWidth_m);
             t.x.resize(n);
-            const std::vector<double>& offsets = w.memo.constant_speed(speed, w.n_preroll, n, rate);
+            const double* const offsets = w.memo.constant_speed(speed, w.n_preroll, n, rate);
             for (std::size_t s = 0; s < n; ++s) {
                 t.x[s] = offsets[s] + spec.occupant_dx_m;
             }

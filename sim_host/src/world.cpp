@@ -20,42 +20,77 @@ std::uint64_t bits_of(double v) {
 }
 }  // namespace
 
-const std::vector<double>& PositionMemo::constant_speed(double speed, std::size_t n_pre, std::size_t n, double rate) {
-    const Key key{bits_of(speed), n_pre, n, bits_of(rate)};
-    if ((last_speed_ != nullptr) && (key == last_speed_key_)) {
-        return *last_speed_;
+PositionMemo::SpeedTable& PositionMemo::speed_table(const Key& key) {
+    for (std::size_t r = 0; r < recent_speed_.size(); ++r) {
+        if ((recent_speed_[r] != nullptr) && (recent_speed_key_[r] == key)) {
+            return *recent_speed_[r];
+        }
     }
-    auto it = speed_.find(key);
-    if (it == speed_.end()) {
-        std::vector<double> v(n, speed);
-        std::vector<double> offsets;
-        preroll_positions(v, n_pre, 0.0, rate, offsets);
-        // preroll_positions with p0 = 0 gives 0 + back_k and running/rate + 0: the offsets themselves.
-        it = speed_.emplace(key, std::move(offsets)).first;
-    }
-    last_speed_key_ = key;
-    last_speed_ = &it->second;
-    return it->second;
+    SpeedTable& table = speed_[key];
+    recent_speed_key_[1] = recent_speed_key_[0];
+    recent_speed_[1] = recent_speed_[0];
+    recent_speed_key_[0] = key;
+    recent_speed_[0] = &table;
+    return table;
 }
 
-const std::vector<double>& PositionMemo::lateral_preroll(std::size_t n_pre, double step, double rate) {
-    const Key key{bits_of(step), n_pre, 0U, bits_of(rate)};
-    if ((last_lateral_ != nullptr) && (key == last_lateral_key_)) {
-        return *last_lateral_;
+const double* PositionMemo::constant_speed(double speed, std::size_t n_pre, std::size_t n, double rate) {
+    SpeedTable& table = speed_table(Key{bits_of(speed), bits_of(rate)});
+    const std::size_t main = (n > n_pre) ? n - n_pre : 0U;  // samples n_pre .. n - 1
+    if ((n_pre > table.pre) || (main > table.value.size() - table.pre)) {
+        // Build a longer table (twice the pre-roll and the main part at least, so that a grid's
+        // growing pre-rolls rebuild it a few times, not once per case), and keep the old one:
+        // cases already built point into it.
+        const std::size_t pre = std::max(n_pre, 2U * table.pre);
+        const std::size_t main_len = std::max(main, (table.value.size() > table.pre) ? table.value.size() - table.pre : 0U);
+        std::vector<double> value(pre + main_len, 0.0);
+        // preroll_positions() with v[k] = speed and p0 = 0.0, written at index pre + (k - n_pre):
+        // the backward sum first, 0.0 + back (as p0 + back), then the running sum, running / rate + 0.0.
+        double back = 0.0;
+        for (std::size_t i = pre; i-- > 0;) {
+            back += -speed / rate;
+            value[i] = 0.0 + back;
+        }
+        if (main_len > 0U) {
+            value[pre] = 0.0;
+        }
+        double running = 0.0;
+        for (std::size_t i = pre + 1U; i < pre + main_len; ++i) {
+            running += speed;
+            value[i] = running / rate + 0.0;
+        }
+        if (!table.value.empty()) {
+            outgrown_.push_back(std::move(table.value));
+        }
+        table.value = std::move(value);
+        table.pre = pre;
     }
-    auto it = lateral_.find(key);
-    if (it == lateral_.end()) {
-        std::vector<double> offsets(n_pre, 0.0);
+    return table.value.data() + (table.pre - n_pre);
+}
+
+const double* PositionMemo::lateral_preroll(std::size_t n_pre, double step, double rate) {
+    const Key key{bits_of(step), bits_of(rate)};
+    if ((last_lateral_ == nullptr) || !(key == last_lateral_key_)) {
+        last_lateral_ = &lateral_[key];
+        last_lateral_key_ = key;
+    }
+    LateralTables& tables = *last_lateral_;
+    if (n_pre >= tables.by_pre.size()) {
+        // Moving the vectors keeps their buffers: pointers handed out stay valid.
+        tables.by_pre.resize(n_pre + 1U);
+        tables.built.resize(n_pre + 1U, 0U);
+    }
+    std::vector<double>& offsets = tables.by_pre[n_pre];
+    if (tables.built[n_pre] == 0U) {
+        offsets.assign(n_pre, 0.0);
         double back = 0.0;
         for (std::size_t k = n_pre; k-- > 0;) {
             back += -(static_cast<double>(k) * (-step)) / rate;
             offsets[k] = back;
         }
-        it = lateral_.emplace(key, std::move(offsets)).first;
+        tables.built[n_pre] = 1U;
     }
-    last_lateral_key_ = key;
-    last_lateral_ = &it->second;
-    return it->second;
+    return offsets.data();
 }
 
 void World::fill_to(std::size_t end) {

@@ -30,21 +30,42 @@ constexpr std::size_t kMaxOtherVehicles = 3U;
 /// offsets[k] + p0, bit for bit (the same operations, with the addition of p0 last, which is
 /// commutative). Many cases share a speed and a pre-roll length; their running sums are computed
 /// once per worker. Host only.
+///
+/// At a constant speed the offset of sample n_pre + j depends on j alone (the pre-roll's backward
+/// sum adds -v / rate once per sample away from n_pre, the main part's running sum v once per
+/// sample after it), so one table per (speed, rate) serves every pre-roll length: the offsets of
+/// a case are a window into it. A grid's cases vary the cut-in's lateral speed (so the pre-roll
+/// length) innermost and the speeds in outer loops; keyed by (speed, rate) alone, the two lookups
+/// of a case almost always hit the last two tables.
 class PositionMemo {
 public:
-    const std::vector<double>& constant_speed(double speed, std::size_t n_pre, std::size_t n, double rate);
-    /// The cut-in's pre-roll lateral speeds k * (-step) for k < n_pre, summed backwards (offsets of p0).
-    const std::vector<double>& lateral_preroll(std::size_t n_pre, double step, double rate);
+    /// offsets[k] of preroll_positions(n copies of speed, n_pre, 0.0, rate) for k < n; valid
+    /// while the memo lives (a table outgrown by a later case is kept, not freed).
+    const double* constant_speed(double speed, std::size_t n_pre, std::size_t n, double rate);
+    /// The cut-in's pre-roll lateral speeds k * (-step) for k < n_pre, summed backwards (offsets of p0);
+    /// n_pre values, valid while the memo lives.
+    const double* lateral_preroll(std::size_t n_pre, double step, double rate);
 
 private:
-    using Key = std::tuple<std::uint64_t, std::size_t, std::size_t, std::uint64_t>;
-    std::map<Key, std::vector<double>> speed_;
-    std::map<Key, std::vector<double>> lateral_;
-    // The last entry of each (a grid's cases come in runs that share it; map nodes never move).
-    Key last_speed_key_{};
-    const std::vector<double>* last_speed_ = nullptr;
+    using Key = std::tuple<std::uint64_t, std::uint64_t>;  // bit patterns: (speed or step, rate)
+    struct SpeedTable {
+        std::size_t pre = 0U;       ///< samples before the one of offset 0 (the longest pre-roll so far)
+        std::vector<double> value;  ///< value[pre + j]: the offset of sample n_pre + j
+    };
+    struct LateralTables {
+        std::vector<std::vector<double>> by_pre;  ///< by_pre[n_pre]: the n_pre offsets
+        std::vector<std::uint8_t> built;          ///< by_pre[n_pre] is made
+    };
+    SpeedTable& speed_table(const Key& key);
+    std::map<Key, SpeedTable> speed_;
+    std::map<Key, LateralTables> lateral_;
+    std::vector<std::vector<double>> outgrown_;  ///< tables replaced by longer ones (pointers into them live on)
+    // The last two speed tables (a cut-in case asks for the car's speed and the ego's; map nodes never
+    // move) and the last lateral one.
+    std::array<Key, 2> recent_speed_key_{};
+    std::array<SpeedTable*, 2> recent_speed_{};
     Key last_lateral_key_{};
-    const std::vector<double>* last_lateral_ = nullptr;
+    LateralTables* last_lateral_ = nullptr;
 };
 
 struct World;
@@ -65,9 +86,9 @@ struct DeferredFill {
     double rate_hz = 0.0;
     double lateral_samples = 0.0;  ///< m_lat: the car moves laterally for this many main samples
     double car_lat_running = 0.0;  ///< the running sum of the car's main-part lateral speed so far
-    const std::vector<double>* car_x_offsets = nullptr;
-    const std::vector<double>* car_y_preroll_offsets = nullptr;
-    const std::vector<double>* ego_x_offsets = nullptr;
+    const double* car_x_offsets = nullptr;          ///< PositionMemo::constant_speed, n_samples values
+    const double* car_y_preroll_offsets = nullptr;  ///< PositionMemo::lateral_preroll, n_preroll values
+    const double* ego_x_offsets = nullptr;          ///< PositionMemo::constant_speed, n_samples values
 };
 
 struct World {
