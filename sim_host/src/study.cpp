@@ -275,21 +275,10 @@ std::vector<double> setting_values(const Study& study, std::size_t s) {
 
 namespace {
 
-/// The request of setting s; `error` names a sensor value out of its limits.
-/// The request of setting s. `with_cases` false leaves out the case list (a copy of megabytes
-/// for a paper-grid sweep) where only the configuration is looked at.
-bool build_setting(const Study& study, std::size_t s, SweepRequest& out, std::string& error, bool with_cases = true) {
-    if (with_cases) {
-        // The copy of the case list lands in storage reserved on large pages (vector's copy
-        // assignment reuses a capacity that fits): a paper grid's is 7.3 MB.
-        reserve_large(out.cases, study.request.cases.size());
-        out = study.request;
-    } else {
-        out.models = study.request.models;
-        out.base = study.request.base;
-        out.sensor = study.request.sensor;
-        out.fast = study.request.fast;
-    }
+/// The request of setting s; `error` names a sensor value out of its limits. The request is a copy
+/// of the study's, whose case list it shares (case_list.hpp: no megabytes copied per setting).
+bool build_setting(const Study& study, std::size_t s, SweepRequest& out, std::string& error) {
+    out = study.request;
     const std::vector<double> values = setting_values(study, s);
     for (std::size_t k = 0; k < study.axes.size(); ++k) {
         const VaryAxis& a = study.axes[k];
@@ -349,7 +338,7 @@ std::string check_study(const Study& study) {
         const std::string where = study.axes.empty()
                                       ? std::string()
                                       : "setting " + std::to_string(s) + " (" + setting_label(study, s) + "): ";
-        if (!build_setting(study, s, req, error, false)) {
+        if (!build_setting(study, s, req, error)) {
             return where + error;
         }
         const std::string bad = check_params(req.base, req.models.data(), req.models.size());
@@ -363,7 +352,7 @@ std::string check_study(const Study& study) {
 const char* study_path(const Study& study, std::size_t s) {
     SweepRequest req;
     std::string ignored;
-    (void)build_setting(study, s, req, ignored, false);
+    (void)build_setting(study, s, req, ignored);
     return req.fast ? "fast" : "tick by tick";
 }
 

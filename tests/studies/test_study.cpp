@@ -117,6 +117,42 @@ TEST_CASE("study: settings are the full factorial, the last --vary fastest", "[s
     CHECK(fsmh_sim::check_study(s).empty());
 }
 
+TEST_CASE("study: every setting's request shares the study's case list; a change to one copies it first",
+          "[study]") {
+    // case_list.hpp: a setting's request is a copy of the study's, and copying a 7.3 MB case list
+    // per setting (the sweep is the one-setting study) was measurable; the copies share one vector.
+    Study s;
+    s.kind = fsmh_sim::StudyKind::sensitivity;
+    s.request = reduced(1000);
+    s.axes = {axis("tau=0.5,1")};
+    const std::vector<fsmh_sim::CaseSpec> before = s.request.cases.vector();
+    REQUIRE(before.size() == 76U);  // 75,600 / 1000, rounded up
+    SweepRequest r0 = fsmh_sim::setting_request(s, 0);
+    const SweepRequest r1 = fsmh_sim::setting_request(s, 1);
+    CHECK(r0.cases.shares_with(s.request.cases));
+    CHECK(r1.cases.shares_with(s.request.cases));
+    CHECK(&r0.cases[0] == &s.request.cases[0]);
+    // Copy on write: appending to one request's list leaves the study's and the other setting's alone.
+    fsmh_sim::CaseSpec extra = before[0];
+    extra.ego_kmh = 12.5;
+    r0.cases.push_back(extra);
+    CHECK_FALSE(r0.cases.shares_with(s.request.cases));
+    CHECK(r0.cases.size() == before.size() + 1U);
+    CHECK(r0.cases[before.size()].ego_kmh == Approx(12.5).margin(0.0));
+    CHECK(s.request.cases.size() == before.size());
+    CHECK(r1.cases.size() == before.size());
+    CHECK(r1.cases.shares_with(s.request.cases));
+    for (std::size_t k = 0; k < before.size(); ++k) {
+        CHECK(s.request.cases[k].ego_kmh == Approx(before[k].ego_kmh).margin(0.0));
+        CHECK(r0.cases[k].lat_vel_mps == Approx(before[k].lat_vel_mps).margin(0.0));
+    }
+    // An empty list reads as an empty vector.
+    const fsmh_sim::CaseList none;
+    CHECK(none.empty());
+    CHECK(none.size() == 0U);
+    CHECK(none.begin() == none.end());
+}
+
 TEST_CASE("study: every setting is checked with prepare(), one line names the field and its value", "[study]") {
     Study s;
     s.kind = fsmh_sim::StudyKind::sensitivity;

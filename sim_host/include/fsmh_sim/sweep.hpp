@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fsmh_sim/case_list.hpp"
 #include "fsmh_sim/grids.hpp"
 #include "fsmh_sim/scenario.hpp"
 #include "fsmh_sim/sensor.hpp"
@@ -30,7 +31,7 @@ struct Partition {
 std::size_t partition_jobs(std::size_t total, Partition partition);
 
 struct SweepRequest {
-    std::vector<CaseSpec> cases;
+    CaseList cases;  ///< shared by the copies of a request (case_list.hpp)
     std::vector<fsmh::Model> models;
     SimConfig base;               ///< model field ignored; one run per model
     std::int32_t threads = 1;
