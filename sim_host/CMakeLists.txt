@@ -17,6 +17,7 @@ add_library(fsmh_sim STATIC
   src/sweep.cpp
   src/outputs.cpp
   src/outputs_csv.cpp
+  src/cases_stream.cpp
   src/outputs_occupied.cpp
   src/trace.cpp
   src/bus_transport.cpp

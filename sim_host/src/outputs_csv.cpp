@@ -12,11 +12,13 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <thread>
 
 #include "fsmh_sim/outputs.hpp"
 #include "fsmh_sim/scenario.hpp"
+#include "cases_csv_pieces.hpp"
 #include "run_parallel.hpp"
 
 namespace fsmh_sim {
@@ -159,38 +161,6 @@ bool is_lateral(fsmh::Model m) { return (m == fsmh::Model::fsm_lc) || (m == fsmh
 
 namespace {
 
-/// The header line of cases.csv.
-std::string cases_csv_header(const SweepRequest& request, const ScenarioRules& rules) {
-    const ScenarioKind scenario = request.base.scenario;
-    std::string out = "model";
-    for (const CaseColumn& c : rules.columns()) {
-        out += ',';
-        out += c.name;
-    }
-    out +=
-        ",crash,crash_type,crash_step,impact_speed_ego,impact_speed_rel,react_step,max_pfs,max_cfs,min_ttc,steered,"
-        "pfs_only,switch_step,switch_ttc,cfs_lc_steered";
-    if (scenario == ScenarioKind::cut_out) {
-        out += ",crash_with,crash_front,crash_front_step,initial_distance,first_control_step,end_step,jrc_pfs,jrc_cfs";
-    } else if (scenario == ScenarioKind::car_following) {
-        out += ",crash_with,initial_distance,speed_difference,end_step";
-    } else if (scenario == ScenarioKind::cut_in_occupied) {
-        out += ",crash_with";
-    } else {
-        // the cut-in's columns are the original ones: its only other vehicle is the cut-in
-    }
-    out += ",case_id\n";
-    return out;
-}
-
-/// A block of consecutive cases: their own columns, formatted once for all models.
-struct CaseBlock {
-    std::size_t first = 0U;
-    std::size_t end = 0U;
-    std::string cells;               ///< ",ego_kmh,..." of every case of the block, one after the other
-    std::vector<std::size_t> cell_end;  ///< where case first + j's cells end in `cells`
-};
-
 /// One row of cases.csv: model m, case c (whose own columns are `cells`).
 void append_case_row(std::string& out, const SweepRequest& request, const SweepResult& result,
                      const ScenarioRules& rules, std::size_t m, std::size_t c, const char* cells,
@@ -223,30 +193,77 @@ void append_case_row(std::string& out, const SweepRequest& request, const SweepR
 
 }  // namespace
 
+namespace csv_pieces {
+
+/// The header line of cases.csv.
+std::string cases_csv_header(const SweepRequest& request, const ScenarioRules& rules) {
+    const ScenarioKind scenario = request.base.scenario;
+    std::string out = "model";
+    for (const CaseColumn& c : rules.columns()) {
+        out += ',';
+        out += c.name;
+    }
+    out +=
+        ",crash,crash_type,crash_step,impact_speed_ego,impact_speed_rel,react_step,max_pfs,max_cfs,min_ttc,steered,"
+        "pfs_only,switch_step,switch_ttc,cfs_lc_steered";
+    if (scenario == ScenarioKind::cut_out) {
+        out += ",crash_with,crash_front,crash_front_step,initial_distance,first_control_step,end_step,jrc_pfs,jrc_cfs";
+    } else if (scenario == ScenarioKind::car_following) {
+        out += ",crash_with,initial_distance,speed_difference,end_step";
+    } else if (scenario == ScenarioKind::cut_in_occupied) {
+        out += ",crash_with";
+    } else {
+        // the cut-in's columns are the original ones: its only other vehicle is the cut-in
+    }
+    out += ",case_id\n";
+    return out;
+}
+
+
+
+
+std::size_t block_count(const SweepRequest& request) {
+    return (request.cases.size() + kBlockCases - 1U) / kBlockCases;
+}
+
+/// Block b's cases and their own columns.
+void format_case_block(const SweepRequest& request, const ScenarioRules& rules, std::size_t b, CaseBlock& block) {
+    block.first = b * kBlockCases;
+    block.end = std::min(request.cases.size(), block.first + kBlockCases);
+    block.cell_end.resize(block.end - block.first);
+    block.cells.clear();
+    block.cells.reserve((block.end - block.first) * rules.columns().size() * 20U);  // ~18 characters a cell
+    for (std::size_t c = block.first; c < block.end; ++c) {
+        for (const CaseColumn& col : rules.columns()) {
+            block.cells += ',';
+            append_double(block.cells, request.cases[c].*(col.field));
+        }
+        block.cell_end[c - block.first] = block.cells.size();
+    }
+}
+
+/// Model m's rows for the cases of `block`, in place of what `out` held.
+void format_piece(std::string& out, const SweepRequest& request, const SweepResult& result,
+                  const ScenarioRules& rules, std::size_t m, const CaseBlock& block) {
+    out.clear();
+    out.reserve((block.end - block.first) * 160U);
+    for (std::size_t c = block.first; c < block.end; ++c) {
+        const std::size_t j = c - block.first;
+        const std::size_t begin = (j == 0U) ? 0U : block.cell_end[j - 1U];
+        append_case_row(out, request, result, rules, m, c, block.cells.data() + begin, block.cell_end[j] - begin);
+    }
+}
+
+}  // namespace csv_pieces
+
 void stream_cases_csv(const SweepRequest& request, const SweepResult& result, std::int32_t threads,
                       const std::function<void(const std::string&)>& sink) {
+    using namespace csv_pieces;
     const ScenarioRules& rules = scenario_rules(request.base.scenario);
-    const std::size_t n_cases = request.cases.size();
     const std::size_t n_models = request.models.size();
-    // Blocks of 4096 cases: each case's own columns are formatted once per block (shared by the
-    // models' rows), then every (model, block) piece of rows on the threads.
-    constexpr std::size_t kBlockCases = 4096U;
-    const std::size_t n_blocks = (n_cases + kBlockCases - 1U) / kBlockCases;
+    const std::size_t n_blocks = block_count(request);
     std::vector<CaseBlock> blocks(n_blocks);
-    run_parallel(n_blocks, threads, [&](std::size_t b) {
-        CaseBlock& block = blocks[b];
-        block.first = b * kBlockCases;
-        block.end = std::min(n_cases, block.first + kBlockCases);
-        block.cell_end.resize(block.end - block.first);
-        block.cells.reserve((block.end - block.first) * rules.columns().size() * 20U);  // ~18 characters a cell
-        for (std::size_t c = block.first; c < block.end; ++c) {
-            for (const CaseColumn& col : rules.columns()) {
-                block.cells += ',';
-                append_double(block.cells, request.cases[c].*(col.field));
-            }
-            block.cell_end[c - block.first] = block.cells.size();
-        }
-    });
+    run_parallel(n_blocks, threads, [&](std::size_t b) { format_case_block(request, rules, b, blocks[b]); });
     sink(cases_csv_header(request, rules));
     // The pieces go to the sink in file order while the threads format the next ones, in a window
     // of a few reused buffers: the text of the whole file (34 MB for the paper grid's three models)
@@ -262,16 +279,7 @@ void stream_cases_csv(const SweepRequest& request, const SweepResult& result, st
     std::size_t next = 0U;     // the next piece to format
     std::size_t written = 0U;  // pieces handed to the sink
     auto format = [&](std::size_t k) {
-        const std::size_t m = k / n_blocks;
-        const CaseBlock& block = blocks[k % n_blocks];
-        std::string& out = buffers[k % window];
-        out.clear();
-        out.reserve((block.end - block.first) * 160U);
-        for (std::size_t c = block.first; c < block.end; ++c) {
-            const std::size_t j = c - block.first;
-            const std::size_t begin = (j == 0U) ? 0U : block.cell_end[j - 1U];
-            append_case_row(out, request, result, rules, m, c, block.cells.data() + begin, block.cell_end[j] - begin);
-        }
+        format_piece(buffers[k % window], request, result, rules, k / n_blocks, blocks[k % n_blocks]);
     };
     auto formatter = [&]() {
         std::unique_lock<std::mutex> lock(mutex);

@@ -438,7 +438,10 @@ bool run_study(const Study& study, ResultExchange& exchange, StudyWriter* writer
     for (std::size_t s = 0; s < settings; ++s) {
         SweepRequest req = setting_request(study, s);
         req.partition = exchange.partition();
-        SweepResult result = run_sweep(req);
+        // A sweep in one process writes cases.csv while it runs (StudyWriter::rows_observer).
+        RowsObserver* const rows =
+            ((writer != nullptr) && (req.partition.count <= 1U)) ? writer->rows_observer(req) : nullptr;
+        SweepResult result = run_sweep(req, rows);
         if (!result.error.empty()) {
             error = result.error;
             return false;

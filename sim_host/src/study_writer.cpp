@@ -102,6 +102,18 @@ StudyWriter::~StudyWriter() {
     }
 }
 
+RowsObserver* StudyWriter::rows_observer(const SweepRequest& request) {
+    if (study_.kind != StudyKind::sweep) {
+        return nullptr;
+    }
+    cases_stream_ = std::make_unique<CasesCsvStream>(out_dir_ + "/cases.csv", request);
+    std::string ignored;  // finish() falls back to writing the file whole, which says what is wrong
+    if (!cases_stream_->open(ignored)) {
+        cases_stream_.reset();
+    }
+    return cases_stream_.get();
+}
+
 bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, std::string& error) {
     if (study_.kind == StudyKind::sweep) {
         // Taken over, not copied, when the caller hands them on (run_study): a paper-grid sweep's
@@ -174,8 +186,10 @@ bool StudyWriter::finish(std::string& error) {
         // The models' statistics once, for the report and summary.json.
         const std::vector<ModelStats> stats = sweep_stats(sweep_request_, sweep_result_, sweep_request_.threads);
         report_ = report_text(sweep_request_, sweep_result_, study_.meta, stats);
-        return write_cases_csv_atomic(out_dir_ + "/cases.csv", sweep_request_, sweep_result_, sweep_request_.threads,
-                                      error) &&
+        const bool cases_written = cases_stream_ ? cases_stream_->finish(sweep_result_, error)
+                                                 : write_cases_csv_atomic(out_dir_ + "/cases.csv", sweep_request_,
+                                                                          sweep_result_, sweep_request_.threads, error);
+        return cases_written &&
                write_file_atomic(out_dir_ + "/summary.json",
                                  summary_json(sweep_request_, sweep_result_, study_.meta, stats), error) &&
                write_file_atomic(out_dir_ + "/report.txt", report_, error);

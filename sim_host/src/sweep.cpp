@@ -47,7 +47,7 @@ std::int32_t proof_period(fsmh::Model model) {
 
 }  // namespace
 
-SweepResult run_sweep(const SweepRequest& request) {
+SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
     SweepResult out;
     const std::size_t n_cases = request.cases.size();
     const std::size_t n_models = request.models.size();
@@ -70,6 +70,18 @@ SweepResult run_sweep(const SweepRequest& request) {
     std::atomic<bool> failed{false};
     std::mutex error_mutex;
     const auto t0 = std::chrono::steady_clock::now();
+    // With an observer (the fast path over the whole job list): a flag per chunk of kFastChunk jobs,
+    // set (release) once its rows are written, from which the calling thread reads how far the
+    // finished prefix reaches (acquire) while the workers run.
+    const bool observed = (rows != nullptr) && request.fast && (request.partition.count <= 1U);
+    const std::size_t n_chunks = (total + kFastChunk - 1U) / kFastChunk;
+    std::unique_ptr<std::atomic<std::uint8_t>[]> chunk_done;
+    if (observed) {
+        chunk_done.reset(new std::atomic<std::uint8_t>[n_chunks]);
+        for (std::size_t k = 0; k < n_chunks; ++k) {
+            chunk_done[k].store(0U, std::memory_order_relaxed);
+        }
+    }
 
     // Each worker owns one transport and keeps its slots busy: a slot that
     // finishes its case takes the next (model, case) job. Results land at the
@@ -179,6 +191,9 @@ SweepResult run_sweep(const SweepRequest& request) {
         for (;; ++nth) {
             if (nth >= chunk_end) {
                 done.fetch_add(chunk_end - chunk_first);
+                if (observed && (chunk_end > chunk_first)) {
+                    chunk_done[chunk_first / kFastChunk].store(1U, std::memory_order_release);
+                }
                 nth = next.fetch_add(kFastChunk);
                 if (nth >= total) {
                     return;
@@ -250,7 +265,8 @@ SweepResult run_sweep(const SweepRequest& request) {
 
     const std::int32_t n_threads = std::max<std::int32_t>(1, request.threads);
     std::vector<std::thread> pool;
-    for (std::int32_t t = 1; t < n_threads; ++t) {
+    // Observed, every worker is a thread of the pool and the calling thread watches the chunks.
+    for (std::int32_t t = observed ? 0 : 1; t < n_threads; ++t) {
         if (request.fast) {
             pool.emplace_back(fast_worker);
         } else {
@@ -287,7 +303,23 @@ SweepResult run_sweep(const SweepRequest& request) {
             }
         });
     }
-    if (request.fast) {
+    if (observed) {
+        // Hand the observer each longer finished prefix. The workers run on their own, so the
+        // chunks are looked at every half millisecond (a chunk is 40-80 us of work; the observer
+        // writes blocks of thousands of rows) rather than woken per chunk.
+        std::size_t prefix = 0U;
+        while (prefix < n_chunks) {
+            const std::size_t before = prefix;
+            while ((prefix < n_chunks) && (chunk_done[prefix].load(std::memory_order_acquire) != 0U)) {
+                ++prefix;
+            }
+            if (prefix > before) {
+                rows->rows_done(out, std::min(total, prefix * kFastChunk));
+            } else {
+                std::this_thread::sleep_for(std::chrono::microseconds(500));
+            }
+        }
+    } else if (request.fast) {
         fast_worker();
     } else {
         worker();

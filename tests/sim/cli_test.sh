@@ -188,6 +188,25 @@ errors)
   # No output file may be left behind by a failed run.
   [ ! -e "$work/e/cases.csv" ] && [ ! -e "$work/e/summary.json" ] || fail "a failed run left output files"
   [ -z "$(ls -A "$work/e" 2>/dev/null)" ] || fail "a failed run left files: $(ls -A "$work/e")"
+  # A run killed while cases.csv is being written (it is written as the sweep runs: CasesCsvStream)
+  # leaves no file either: the file has no name until it is complete (O_TMPFILE). A long tick-by-tick
+  # sweep, killed once it is under way.
+  "$sim" sweep --grid paper --dt 0.01 --exhaustive --threads 1 --quiet --out "$work/k" >/dev/null 2>&1 &
+  pid=$!
+  sleep 1
+  kill -0 "$pid" 2>/dev/null || fail "the sweep to be killed ended within 1 s"
+  kill -KILL "$pid"; wait "$pid" 2>/dev/null
+  left=$(ls -A "$work/k" 2>/dev/null)
+  case "$left" in
+    "") ;;
+    "cases.csv.tmp.$pid")
+      # The named fallback is right only where the file system has no unnamed files.
+      if "$py" -c 'import os, sys; os.close(os.open(sys.argv[1], os.O_TMPFILE | os.O_WRONLY))' "$work" 2>/dev/null; then
+        fail "a killed run left $left although this file system has O_TMPFILE"
+      fi
+      echo "note: this file system has no O_TMPFILE: the stream's named temporary file stays" ;;
+    *) fail "a killed run left files: $left" ;;
+  esac
   "$sim" --help | grep -q 'sweep' || fail "--help"
   "$sim" sweep --help | grep -q -- '--cases FILE' || fail "sweep --help"
   "$sim" case --help | grep -q -- '--trace FILE' || fail "case --help"

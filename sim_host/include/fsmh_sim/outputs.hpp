@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,30 @@ bool write_file_atomic(const std::string& path, const std::string& text, std::st
 /// The same for cases.csv, formatted on up to `threads` threads as it is written (stream_cases_csv()).
 bool write_cases_csv_atomic(const std::string& path, const SweepRequest& request, const SweepResult& result,
                             std::int32_t threads, std::string& error);
+
+/// cases.csv written while its sweep runs: handed to run_sweep() as its RowsObserver, it writes each
+/// piece of the file (one model's rows for a block of cases, in file order) as soon as every job in
+/// it is done, into an unnamed file in `path`'s directory (O_TMPFILE; a named `path`.tmp.PID where
+/// the file system has none); finish() writes the rest, names the file `path`.tmp.PID and renames it
+/// to `path`. The bytes are cases_csv()'s. On a sweep of one thread the formatting then runs beside
+/// the sweep, on the calling thread, instead of after it. Destroyed unfinished (a failed run), it
+/// leaves no file; a killed run leaves none either (cases_stream.cpp).
+class CasesCsvStream final : public RowsObserver {
+public:
+    CasesCsvStream(std::string path, SweepRequest request);
+    ~CasesCsvStream() override;
+    CasesCsvStream(const CasesCsvStream&) = delete;
+    CasesCsvStream& operator=(const CasesCsvStream&) = delete;
+    /// Creates the temporary file and writes the header; false (and `error`) when it cannot.
+    bool open(std::string& error);
+    void rows_done(const SweepResult& partial, std::size_t jobs_done) override;
+    /// The pieces not written yet, from the finished `result`; then the rename.
+    bool finish(const SweepResult& result, std::string& error);
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
 
 /// Summary statistics used by the report (linear-interpolated quantiles, numpy's default).
 double quantile(std::vector<double> values, double q);

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,10 @@ public:
     ~StudyWriter();  ///< removes an unfinished settings staging directory
     StudyWriter(const StudyWriter&) = delete;
     StudyWriter& operator=(const StudyWriter&) = delete;
+    /// For a sweep: cases.csv written while the sweep runs (CasesCsvStream, handed to run_sweep());
+    /// nullptr for a sensitivity study, or when its file cannot be made (finish() then writes it
+    /// whole and reports why it cannot).
+    RowsObserver* rows_observer(const SweepRequest& request);
     bool add(std::size_t s, SweepRequest request, SweepResult result, std::string& error);
     bool finish(std::string& error);
     /// What the command prints: the sweep's report.txt, or the sensitivity table.
@@ -103,6 +108,7 @@ private:
     std::string report_;
     SweepRequest sweep_request_;
     SweepResult sweep_result_;
+    std::unique_ptr<CasesCsvStream> cases_stream_;  ///< the sweep's cases.csv, written as it runs
 };
 
 /// How each setting's partitions come together (see the top of this file).

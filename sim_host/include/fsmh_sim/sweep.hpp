@@ -57,7 +57,19 @@ struct SweepResult {
     std::string error;  ///< non-empty: a transport failed and the results are incomplete
 };
 
-SweepResult run_sweep(const SweepRequest& request);
+/// Told how far a sweep is, on the thread that called run_sweep(): every job below `jobs_done` (job
+/// j = m * cases + c, Partition) has its final row in `partial`; rows at and above it may still be
+/// being written and must not be read. Called only as the count grows, last with the total.
+class RowsObserver {
+public:
+    virtual ~RowsObserver() = default;
+    virtual void rows_done(const SweepResult& partial, std::size_t jobs_done) = 0;
+};
+
+/// With `rows`, a fast-path sweep of the whole job list (one partition) runs `threads` workers beside
+/// the calling thread, which hands `rows` the finished rows as they come (cases.csv is written while
+/// the sweep runs: CasesCsvStream); other sweeps ignore it. The results do not depend on it.
+SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows = nullptr);
 
 }  // namespace fsmh_sim
 
