@@ -11,7 +11,10 @@
 # together, each run FSMH_BENCH_REPEAT times on each (one and two threads in
 # turns, so that both medians come from the same minutes); per model the median wall time
 # of the whole command (start-up, sweep, writing cases.csv and summary.json)
-# divided by the paper grid's cases as summary.json counts them, the ns per
+# divided by the paper grid's cases as summary.json counts them, on one thread
+# also the median CPU time (user + system, every thread of the command: the
+# one-thread sweep formats cases.csv on its own thread beside the sweep's) per
+# case, the ns per
 # step from bench_step's medians for that controller, and the ratio of the
 # public reference's ~1.2 ms per case to the one-thread figure; then the peak
 # RSS of the three-model sweep on two threads (getrusage of the child).
@@ -88,12 +91,16 @@ if [[ "$count" -eq 0 ]]; then
 fi
 
 # ---- the sweep table ------------------------------------------------------
+# median: the median of the numbers on stdin, one per line (the mean of the middle two for an even count).
+median() {
+    sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'
+}
 work=$(mktemp -d "${TMPDIR:-/tmp}/fsmh-bench.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 
 # run_sweep OUT THREADS MODELS [SIM]: one sweep of the paper grid by SIM (default: this build's);
-# prints "wall_s max_rss_kib cases". Wall time and peak RSS of the child come from Python's clock and
-# getrusage (no extra package).
+# prints "wall_s max_rss_kib cases cpu_s". Wall time, peak RSS and CPU time (user + system, every thread
+# of the command) of the child come from Python's clock and getrusage (no extra package).
 run_sweep() {
     local out=$1 threads=$2 models=$3 program=${4:-$sim}
     rm -rf "$out"
@@ -106,13 +113,14 @@ wall = time.perf_counter() - t0
 if done.returncode != 0:
     sys.exit("bench.sh: %s failed (%d): %s" % (" ".join(cmd), done.returncode, done.stderr.strip()))
 cases = json.load(open(out + "/summary.json"))["cases"]
-print("%.6f %d %d" % (wall, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, cases))
+use = resource.getrusage(resource.RUSAGE_CHILDREN)
+print("%.6f %d %d %.6f" % (wall, use.ru_maxrss, cases, use.ru_utime + use.ru_stime))
 PY
 }
 
 # paired_sweeps MODELS: FSMH_BENCH_REPEAT rounds of one run on 1 thread then one on 2 threads, so that
 # both medians (and their ratio) come from the same minutes of a machine whose speed drifts; prints
-# "median_wall_1T_s median_wall_2T_s max_rss_2T_kib cases".
+# "median_wall_1T_s median_wall_2T_s max_rss_2T_kib cases median_cpu_1T_s".
 paired_sweeps() {
     local models=$1 k t rounds=$work/rounds
     : >"$rounds"
@@ -126,7 +134,9 @@ paired_sweeps() {
         END {m = (NR % 2) ? w[(NR + 1) / 2] : (w[NR / 2] + w[NR / 2 + 1]) / 2; printf "%.6f %d %d\n", m, rss, c}'
     read -r wall1 _ cases < <(grep '^1 ' "$rounds" | sort -n -k2 | awk "$median")
     read -r wall2 rss2 _ < <(grep '^2 ' "$rounds" | sort -n -k2 | awk "$median")
-    echo "$wall1 $wall2 $rss2 $cases"
+    # The median CPU time of the one-thread runs (its own sort: field 5).
+    read -r cpu1 < <(grep '^1 ' "$rounds" | awk '{print $5}' | median)
+    echo "$wall1 $wall2 $rss2 $cases $cpu1"
 }
 
 # ns per step of one controller from bench_step's medians, "nominal/braking/evasive".
@@ -139,19 +149,20 @@ echo
 echo "Sweeps: $sim sweep --grid paper --models M --threads T --quiet --out TMP"
 echo "  median of $repeat runs, 1 and 2 threads in turns; wall time of the whole command; $(nproc 2>/dev/null || echo '?') CPUs," \
      "$(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //'), load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
-printf '%-7s %6s %12s %12s %8s %22s %12s\n' "model" "cases" "us/case 1T" "us/case 2T" "2T/1T" "ns/step (nom/brk/eva)" "1.2 ms / 1T"
-printf '%-7s %6s %12s %12s %8s %22s %12s\n' "-------" "------" "------------" "------------" "--------" \
-    "----------------------" "------------"
+printf '%-7s %6s %12s %12s %12s %8s %22s %12s\n' "model" "cases" "us/case 1T" "cpu us 1T" "us/case 2T" "2T/1T" \
+    "ns/step (nom/brk/eva)" "1.2 ms / 1T"
+printf '%-7s %6s %12s %12s %12s %8s %22s %12s\n' "-------" "------" "------------" "------------" "------------" \
+    "--------" "----------------------" "------------"
 # The three fuzzy models together (fsmh-sim's own `--models all` would add the three rule models).
 for model in fsm fsm-lc fsm-h fsm,fsm-lc,fsm-h; do
-    read -r wall1 wall2 rss2 cases < <(paired_sweeps "$model")
+    read -r wall1 wall2 rss2 cases cpu1 < <(paired_sweeps "$model")
     case $model in
         *,*) runs=$((cases * 3)); label="all 3"; ns="-" ;;
         *) runs=$cases; label=$model; ns=$(step_ns "${model//-/_}") ;;
     esac
-    awk -v l="$label" -v c="$runs" -v w1="$wall1" -v w2="$wall2" -v ns="${ns:--}" 'BEGIN {
+    awk -v l="$label" -v c="$runs" -v w1="$wall1" -v w2="$wall2" -v p1="$cpu1" -v ns="${ns:--}" 'BEGIN {
         u1 = 1e6 * w1 / c; u2 = 1e6 * w2 / c
-        printf "%-7s %6d %12.2f %12.2f %7.2fx %22s %11.0fx\n", l, c, u1, u2, w1 / w2, ns, 1200 / u1 }'
+        printf "%-7s %6d %12.2f %12.2f %12.2f %7.2fx %22s %11.0fx\n", l, c, u1, 1e6 * p1 / c, u2, w1 / w2, ns, 1200 / u1 }'
     if [[ $model == *,* ]]; then
         all_wall1=$wall1 all_wall2=$wall2 all_rss=$rss2
     fi
@@ -161,10 +172,6 @@ printf 'all 3: the %d case-runs (cases x 3 models) in %.2f s wall on 1 thread, %
 echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg) (the machine is shared: figures under load are upper bounds)"
 
 # ---- against a baseline build (FSMH_BENCH_BASELINE) -------------------------
-# median: the median of the numbers on stdin, one per line (the mean of the middle two for an even count).
-median() {
-    sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'
-}
 if [[ -n "$baseline" ]]; then
     echo
     echo "Against $baseline: the same sweeps, the baseline and this build in turns, median of $repeat runs each"
