@@ -5,7 +5,8 @@
 // when complete (linkat(2) to PATH.tmp.PID, then rename(2) over PATH, as write_file_atomic()).
 // A run killed before that leaves nothing: the kernel frees an unnamed file with its last
 // descriptor. Where the file system has no unnamed files, a named PATH.tmp.PID is written instead,
-// and removed by the destructor of an unfinished stream.
+// and removed by the destructor of an unfinished stream (a killed run leaves that one behind). Where
+// the file cannot be linked (no /proc), finish() writes the file whole from the results.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -151,8 +152,10 @@ bool CasesCsvStream::finish(const SweepResult& result, std::string& error) {
         (void)std::remove(st.tmp.c_str());  // a stale one of an earlier run with this pid
         const std::string self = "/proc/self/fd/" + std::to_string(st.fd);
         if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, st.tmp.c_str(), AT_SYMLINK_FOLLOW) != 0) {
-            error = "cannot name '" + st.tmp + "': " + std::strerror(errno);
-            return false;
+            // No /proc (a chroot, a sandbox): the results are all here, so write the file whole.
+            (void)::close(st.fd);
+            st.fd = -1;
+            return write_cases_csv_atomic(st.path, st.request, result, st.request.threads, error);
         }
     }
     const int closed = ::close(st.fd);

@@ -103,7 +103,9 @@ StudyWriter::~StudyWriter() {
 }
 
 RowsObserver* StudyWriter::rows_observer(const SweepRequest& request) {
-    if (study_.kind != StudyKind::sweep) {
+    // Only where run_sweep() reports (the fast path over the whole job list): elsewhere finish()
+    // writes the file whole, formatted on the sweep's threads.
+    if ((study_.kind != StudyKind::sweep) || !request.fast || (request.partition.count > 1U)) {
         return nullptr;
     }
     cases_stream_ = std::make_unique<CasesCsvStream>(out_dir_ + "/cases.csv", request);

@@ -188,13 +188,26 @@ errors)
   # No output file may be left behind by a failed run.
   [ ! -e "$work/e/cases.csv" ] && [ ! -e "$work/e/summary.json" ] || fail "a failed run left output files"
   [ -z "$(ls -A "$work/e" 2>/dev/null)" ] || fail "a failed run left files: $(ls -A "$work/e")"
-  # A run killed while cases.csv is being written (it is written as the sweep runs: CasesCsvStream)
-  # leaves no file either: the file has no name until it is complete (O_TMPFILE). A long tick-by-tick
-  # sweep, killed once it is under way.
-  "$sim" sweep --grid paper --dt 0.01 --exhaustive --threads 1 --quiet --out "$work/k" >/dev/null 2>&1 &
+  # A run killed while cases.csv is being written (it is written as the fast path's sweep runs:
+  # CasesCsvStream) leaves no file either: the file has no name until it is complete (O_TMPFILE). The
+  # three models at 100 Hz on one thread, killed once rows are in the file (its descriptor's size).
+  mkdir -p "$work/k"; kdir=$(cd "$work/k" && pwd -P)
+  "$sim" sweep --grid paper --dt 0.01 --threads 1 --quiet --out "$work/k" >/dev/null 2>&1 &
   pid=$!
-  sleep 1
-  kill -0 "$pid" 2>/dev/null || fail "the sweep to be killed ended within 1 s"
+  streaming=0
+  for _ in $(seq 400); do
+    kill -0 "$pid" 2>/dev/null || break
+    for fd in /proc/"$pid"/fd/*; do
+      case "$(readlink "$fd" 2>/dev/null)" in
+        "$kdir/"*)
+          size=$(stat -L -c %s "$fd" 2>/dev/null || echo 0)
+          [ "$size" -gt 100000 ] && streaming=1 ;;
+      esac
+    done
+    [ "$streaming" -eq 1 ] && break
+    sleep 0.05
+  done
+  [ "$streaming" -eq 1 ] || { kill -KILL "$pid" 2>/dev/null; fail "no rows were being written to cases.csv during the sweep"; }
   kill -KILL "$pid"; wait "$pid" 2>/dev/null
   left=$(ls -A "$work/k" 2>/dev/null)
   case "$left" in

@@ -41,6 +41,7 @@ std::size_t first_difference(const double* got, const std::vector<double>& want)
 struct Ask {
     double speed;
     std::size_t n_pre;
+    std::size_t longer = 0U;  ///< samples past the horizon's (the table's main part must grow)
 };
 
 }  // namespace
@@ -52,7 +53,8 @@ TEST_CASE("position memo: constant-speed offsets equal preroll_positions bit for
     const std::vector<Ask> asks = {{25.0, 0U},      {100.0 / 3.6, 0U}, {25.0, 6U},   {100.0 / 3.6, 6U},
                                    {25.0, 3U},      {100.0 / 3.6, 3U}, {25.0, 40U},  {100.0 / 3.6, 40U},
                                    {25.0, 134U},    {100.0 / 3.6, 1U}, {0.0, 7U},    {0.0, 0U},
-                                   {1.0 / 3.0, 9U}, {25.0, 7U},        {25.0, 135U}, {100.0 / 3.6, 300U}};
+                                   {1.0 / 3.0, 9U}, {25.0, 7U},        {25.0, 135U}, {100.0 / 3.6, 300U},
+                                   {25.0, 3U, 40U}, {25.0, 135U, 2U},  {25.0, 5U}};
     for (const double rate : {10.0, 100.0}) {
         const std::size_t n_main = (rate < 50.0) ? 350U : 3500U;
         PositionMemo memo;
@@ -62,7 +64,7 @@ TEST_CASE("position memo: constant-speed offsets equal preroll_positions bit for
         };
         std::vector<Kept> kept;
         for (const Ask& a : asks) {
-            const std::size_t n = a.n_pre + 1U + n_main;
+            const std::size_t n = a.n_pre + 1U + n_main + a.longer;
             const double* got = memo.constant_speed(a.speed, a.n_pre, n, rate);
             const std::vector<double> want = reference_offsets(a.speed, a.n_pre, n, rate);
             INFO("rate " << rate << " Hz, speed " << a.speed << " m/s, pre-roll " << a.n_pre);

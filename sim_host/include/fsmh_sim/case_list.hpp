@@ -6,6 +6,7 @@
 // request ever sees another's edits. Host only.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <initializer_list>
 #include <memory>
@@ -56,6 +57,10 @@ private:
             cases_ = std::make_shared<std::vector<CaseSpec>>();
         } else if (cases_.use_count() > 1) {
             cases_ = std::make_shared<std::vector<CaseSpec>>(*cases_);
+        } else {
+            // The last other owner may have let go on another thread: its reads happen before our
+            // writes (use_count() itself is a relaxed load).
+            std::atomic_thread_fence(std::memory_order_acquire);
         }
         return *cases_;
     }

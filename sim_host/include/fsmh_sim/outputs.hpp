@@ -100,7 +100,8 @@ bool write_cases_csv_atomic(const std::string& path, const SweepRequest& request
 /// the file system has none); finish() writes the rest, names the file `path`.tmp.PID and renames it
 /// to `path`. The bytes are cases_csv()'s. On a sweep of one thread the formatting then runs beside
 /// the sweep, on the calling thread, instead of after it. Destroyed unfinished (a failed run), it
-/// leaves no file; a killed run leaves none either (cases_stream.cpp).
+/// leaves no file; a killed run leaves none either where the file system has unnamed files (ext4,
+/// xfs, btrfs, tmpfs), and its named temporary file elsewhere (cases_stream.cpp).
 class CasesCsvStream final : public RowsObserver {
 public:
     CasesCsvStream(std::string path, SweepRequest request);

@@ -86,9 +86,10 @@ public:
     ~StudyWriter();  ///< removes an unfinished settings staging directory
     StudyWriter(const StudyWriter&) = delete;
     StudyWriter& operator=(const StudyWriter&) = delete;
-    /// For a sweep: cases.csv written while the sweep runs (CasesCsvStream, handed to run_sweep());
-    /// nullptr for a sensitivity study, or when its file cannot be made (finish() then writes it
-    /// whole and reports why it cannot).
+    /// For a sweep on the fast path in one process: cases.csv written while the sweep runs
+    /// (CasesCsvStream, handed to run_sweep()); nullptr otherwise (a sensitivity study, the
+    /// tick-by-tick path, a partition), or when its file cannot be made: finish() then writes it
+    /// whole (and reports why it cannot).
     RowsObserver* rows_observer(const SweepRequest& request);
     bool add(std::size_t s, SweepRequest request, SweepResult result, std::string& error);
     bool finish(std::string& error);
