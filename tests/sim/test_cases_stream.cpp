@@ -1,6 +1,7 @@
-// fsmh-sim — cases.csv written while the sweep runs (outputs.hpp CasesCsvStream, sweep.hpp
-// RowsObserver): the same bytes as cases_csv() whatever the progress reports, rows handed on only
-// once final, and no file left behind by a stream that is not finished.
+// fsmh-sim — cases.csv in pieces (outputs.hpp stream_cases_csv) and written while the sweep runs
+// (CasesCsvStream, sweep.hpp RowsObserver): the same bytes as cases_csv() on any number of threads
+// and whatever the progress reports, rows handed on only once final, and no file left behind by a
+// stream that is not finished.
 #include <catch2/catch.hpp>
 
 #include <stdlib.h>  // mkdtemp
@@ -79,6 +80,34 @@ void synthetic(fsmh_sim::SweepRequest& request, fsmh_sim::SweepResult& result) {
 }
 
 }  // namespace
+
+TEST_CASE("cases.csv handed on in pieces: the same bytes on any number of threads, a piece per model and block",
+          "[sim]") {
+    // The formatting only reads the results (synthetic(): no sweep has to run, which cost 21 s in the
+    // debug preset).
+    fsmh_sim::SweepRequest request;
+    fsmh_sim::SweepResult result;
+    synthetic(request, result);
+    std::string one;
+    std::size_t pieces_one = 0U;
+    fsmh_sim::stream_cases_csv(request, result, 1, [&](const std::string& piece) {
+        one += piece;
+        ++pieces_one;
+    });
+    CHECK(pieces_one == 1U + 2U * 3U);  // the header, then 2 models x 3 blocks
+    CHECK(one == fsmh_sim::cases_csv(request, result));
+    std::size_t lines = 0U;
+    for (const char c : one) {
+        lines += (c == '\n') ? 1U : 0U;
+    }
+    CHECK(lines == 1U + 2U * request.cases.size());
+    for (const std::int32_t threads : {2, 3, 8}) {
+        std::string text;
+        fsmh_sim::stream_cases_csv(request, result, threads, [&](const std::string& piece) { text += piece; });
+        INFO(threads << " threads");
+        CHECK(text == one);
+    }
+}
 
 TEST_CASE("cases.csv stream: the bytes of cases_csv() whatever the progress reports", "[sim]") {
     fsmh_sim::SweepRequest request;

@@ -1,5 +1,5 @@
 // fsmh-sim — the sweep's large buffers: the result rows on 2 MiB-aligned mappings (large_pages.hpp)
-// and cases.csv formatted and handed on piece by piece (outputs.hpp stream_cases_csv).
+// and the cells of cases.csv (its pieces: test_cases_stream.cpp).
 #include <catch2/catch.hpp>
 
 #include <charconv>
@@ -91,44 +91,6 @@ TEST_CASE("large buffers: prefault_pages writes one zero per 4 KiB page of the r
     std::vector<unsigned char> one(16U, 0xABU);
     fsmh_sim::prefault_pages(one.data(), 0U, 2);
     CHECK(one[0] == 0xABU);
-}
-
-TEST_CASE("cases.csv handed on in pieces: the same bytes on any number of threads, a piece per model and block",
-          "[sim]") {
-    // The formatting only reads the results: default ones for 10,800 cases (three blocks of 4,096
-    // rows per model) with a few set apart, so that no sweep has to run (it cost 21 s in the debug preset).
-    fsmh_sim::SweepRequest request;
-    const std::vector<fsmh_sim::CaseSpec> paper = fsmh_sim::grid_paper(157);
-    for (std::size_t k = 0; k < paper.size(); k += 7U) {
-        request.cases.push_back(paper[k]);
-    }
-    request.models = {fsmh::Model::fsm, fsmh::Model::fsm_h};
-    fsmh_sim::SweepResult result;
-    result.results.assign(2U, fsmh_sim::CaseResults(request.cases.size()));
-    for (std::size_t c = 0; c < request.cases.size(); c += 101U) {
-        result.results[c % 2U][c].crash = true;
-        result.results[c % 2U][c].crash_step = static_cast<std::int32_t>(c % 300U);
-        result.results[c % 2U][c].min_ttc = 0.001 * static_cast<double>(c);
-    }
-    std::string one;
-    std::size_t pieces_one = 0U;
-    fsmh_sim::stream_cases_csv(request, result, 1, [&](const std::string& piece) {
-        one += piece;
-        ++pieces_one;
-    });
-    CHECK(pieces_one == 1U + 2U * 3U);  // the header, then 2 models x 3 blocks
-    CHECK(one == fsmh_sim::cases_csv(request, result));
-    std::size_t lines = 0U;
-    for (const char c : one) {
-        lines += (c == '\n') ? 1U : 0U;
-    }
-    CHECK(lines == 1U + 2U * request.cases.size());
-    for (const std::int32_t threads : {2, 3, 8}) {
-        std::string text;
-        fsmh_sim::stream_cases_csv(request, result, threads, [&](const std::string& piece) { text += piece; });
-        INFO(threads << " threads");
-        CHECK(text == one);
-    }
 }
 
 TEST_CASE("cases.csv cells: format_double is std::to_chars' shortest form, whole numbers included", "[sim]") {
