@@ -12,7 +12,6 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
-#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -218,9 +217,6 @@ std::string cases_csv_header(const SweepRequest& request, const ScenarioRules& r
     out += ",case_id\n";
     return out;
 }
-
-
-
 
 std::size_t block_count(const SweepRequest& request) {
     return (request.cases.size() + kBlockCases - 1U) / kBlockCases;

@@ -438,9 +438,8 @@ bool run_study(const Study& study, ResultExchange& exchange, StudyWriter* writer
     for (std::size_t s = 0; s < settings; ++s) {
         SweepRequest req = setting_request(study, s);
         req.partition = exchange.partition();
-        // A sweep in one process writes cases.csv while it runs (StudyWriter::rows_observer).
-        RowsObserver* const rows =
-            ((writer != nullptr) && (req.partition.count <= 1U)) ? writer->rows_observer(req) : nullptr;
+        // A sweep in one process writes cases.csv while it runs (StudyWriter::rows_observer says where).
+        RowsObserver* const rows = (writer != nullptr) ? writer->rows_observer(req) : nullptr;
         SweepResult result = run_sweep(req, rows);
         if (!result.error.empty()) {
             error = result.error;

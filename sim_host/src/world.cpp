@@ -42,23 +42,13 @@ const double* PositionMemo::constant_speed(double speed, std::size_t n_pre, std:
         // growing pre-rolls rebuild it a few times, not once per case), and keep the old one:
         // cases already built point into it.
         const std::size_t pre = std::max(n_pre, 2U * table.pre);
-        const std::size_t main_len = std::max(main, (table.value.size() > table.pre) ? table.value.size() - table.pre : 0U);
-        std::vector<double> value(pre + main_len, 0.0);
-        // preroll_positions() with v[k] = speed and p0 = 0.0, written at index pre + (k - n_pre):
-        // the backward sum first, 0.0 + back (as p0 + back), then the running sum, running / rate + 0.0.
-        double back = 0.0;
-        for (std::size_t i = pre; i-- > 0;) {
-            back += -speed / rate;
-            value[i] = 0.0 + back;
-        }
-        if (main_len > 0U) {
-            value[pre] = 0.0;
-        }
-        double running = 0.0;
-        for (std::size_t i = pre + 1U; i < pre + main_len; ++i) {
-            running += speed;
-            value[i] = running / rate + 0.0;
-        }
+        // At least one main sample: preroll_positions() writes the one of offset 0.
+        const std::size_t main_len =
+            std::max({main, std::size_t{1}, (table.value.size() > table.pre) ? table.value.size() - table.pre : 0U});
+        // The table is preroll_positions() itself for the longest pre-roll, p0 = 0.0: a shorter
+        // pre-roll's offsets are the window that starts pre - n_pre samples in.
+        std::vector<double> value;
+        preroll_positions(std::vector<double>(pre + main_len, speed), pre, 0.0, rate, value);
         if (!table.value.empty()) {
             outgrown_.push_back(std::move(table.value));
         }
@@ -78,17 +68,15 @@ const double* PositionMemo::lateral_preroll(std::size_t n_pre, double step, doub
     if (n_pre >= tables.by_pre.size()) {
         // Moving the vectors keeps their buffers: pointers handed out stay valid.
         tables.by_pre.resize(n_pre + 1U);
-        tables.built.resize(n_pre + 1U, 0U);
     }
     std::vector<double>& offsets = tables.by_pre[n_pre];
-    if (tables.built[n_pre] == 0U) {
+    if (offsets.size() != n_pre) {  // not made yet (n_pre = 0 has nothing to make)
         offsets.assign(n_pre, 0.0);
         double back = 0.0;
         for (std::size_t k = n_pre; k-- > 0;) {
             back += -(static_cast<double>(k) * (-step)) / rate;
             offsets[k] = back;
         }
-        tables.built[n_pre] = 1U;
     }
     return offsets.data();
 }

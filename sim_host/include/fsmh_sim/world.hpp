@@ -53,8 +53,7 @@ private:
         std::vector<double> value;  ///< value[pre + j]: the offset of sample n_pre + j
     };
     struct LateralTables {
-        std::vector<std::vector<double>> by_pre;  ///< by_pre[n_pre]: the n_pre offsets
-        std::vector<std::uint8_t> built;          ///< by_pre[n_pre] is made
+        std::vector<std::vector<double>> by_pre;  ///< by_pre[n_pre]: the n_pre offsets (empty until made)
     };
     SpeedTable& speed_table(const Key& key);
     std::map<Key, SpeedTable> speed_;
