@@ -71,15 +71,14 @@ double speed_of(ScenarioKind scenario, const CaseSpec& c) {
 
 }  // namespace
 
-ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
-                      const CaseResults& results) {
-    ModelStats s;
+void add_stats(ModelStats& s, ScenarioKind scenario, const std::vector<CaseSpec>& cases,
+               const CaseResults& results, std::size_t first, std::size_t end) {
     // The cases come in runs of one speed (every grid's outer loop): look a speed up once per run
     // (the same key as the map's: neither is less than the other).
     double run_speed = 0.0;
     int* run_cases = nullptr;
     int* run_crashes = nullptr;
-    for (std::size_t c = 0; c < cases.size(); ++c) {
+    for (std::size_t c = first; c < end; ++c) {
         const CaseResult& r = results[c];
         const double speed = speed_of(scenario, cases[c]);
         if ((run_cases == nullptr) || (speed < run_speed) || (run_speed < speed)) {
@@ -105,10 +104,19 @@ ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases,
             s.switch_ttc.push_back(r.switch_ttc);
         }
     }
+}
+
+void sort_stats(ModelStats& s) {
     s.impact_rel_sorted = s.impact_rel;
     std::sort(s.impact_rel_sorted.begin(), s.impact_rel_sorted.end());
     s.switch_ttc_sorted = s.switch_ttc;
     std::sort(s.switch_ttc_sorted.begin(), s.switch_ttc_sorted.end());
+}
+
+ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases, const CaseResults& results) {
+    ModelStats s;
+    add_stats(s, scenario, cases, results, 0U, cases.size());
+    sort_stats(s);
     return s;
 }
 
@@ -155,6 +163,48 @@ std::vector<ModelStats> sweep_stats(const SweepRequest& request, const SweepResu
         stats[m] = stats_for(request.base.scenario, request.cases, result.results[m]);
     });
     return stats;
+}
+
+StatsStream::StatsStream(const SweepRequest& request)
+    : scenario_(request.base.scenario),
+      cases_(request.cases),
+      stats_(request.models.size()),
+      rows_in_(request.models.size(), 0U) {}
+
+void StatsStream::rows_done(const SweepResult& partial, std::size_t jobs_done) {
+    // Job j is model j / n's case j % n (run_sweep): model m's final rows are those below
+    // jobs_done - m * n. A model's lists are sorted once its last row is in.
+    const std::size_t n_cases = cases_.size();
+    for (std::size_t m = 0; m < stats_.size(); ++m) {
+        const std::size_t first_job = m * n_cases;
+        const std::size_t final_rows = (jobs_done > first_job) ? std::min(n_cases, jobs_done - first_job) : 0U;
+        if (final_rows > rows_in_[m]) {
+            add_stats(stats_[m], scenario_, cases_, partial.results[m], rows_in_[m], final_rows);
+            rows_in_[m] = final_rows;
+            if (final_rows == n_cases) {
+                sort_stats(stats_[m]);
+            }
+        }
+    }
+}
+
+bool StatsStream::complete(const SweepResult& result) const {
+    if (result.results.size() != stats_.size()) {
+        return false;
+    }
+    for (std::size_t m = 0; m < stats_.size(); ++m) {
+        if ((rows_in_[m] != cases_.size()) || (result.results[m].size() != rows_in_[m])) {
+            return false;
+        }
+    }
+    return true;
+}
+
+std::vector<ModelStats> StatsStream::take(const SweepRequest& request, const SweepResult& result) {
+    if (!complete(result) || !request.cases.shares_with(cases_) || (request.base.scenario != scenario_)) {
+        return sweep_stats(request, result, request.threads);
+    }
+    return std::move(stats_);
 }
 
 std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {

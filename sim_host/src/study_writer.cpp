@@ -113,7 +113,15 @@ RowsObserver* StudyWriter::rows_observer(const SweepRequest& request) {
     if (!cases_stream_->open(ignored)) {
         cases_stream_.reset();
     }
-    return cases_stream_.get();
+    stats_stream_ = std::make_unique<StatsStream>(request);
+    return this;
+}
+
+void StudyWriter::rows_done(const SweepResult& partial, std::size_t jobs_done) {
+    if (cases_stream_) {
+        cases_stream_->rows_done(partial, jobs_done);
+    }
+    stats_stream_->rows_done(partial, jobs_done);
 }
 
 bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, std::string& error) {
@@ -186,7 +194,9 @@ bool StudyWriter::add(std::size_t s, SweepRequest request, SweepResult result, s
 bool StudyWriter::finish(std::string& error) {
     if (study_.kind == StudyKind::sweep) {
         // The models' statistics once, for the report and summary.json.
-        const std::vector<ModelStats> stats = sweep_stats(sweep_request_, sweep_result_, sweep_request_.threads);
+        const std::vector<ModelStats> stats = stats_stream_ ? stats_stream_->take(sweep_request_, sweep_result_)
+                                                            : sweep_stats(sweep_request_, sweep_result_,
+                                                                          sweep_request_.threads);
         report_ = report_text(sweep_request_, sweep_result_, study_.meta, stats);
         const bool cases_written = cases_stream_ ? cases_stream_->finish(sweep_result_, error)
                                                  : write_cases_csv_atomic(out_dir_ + "/cases.csv", sweep_request_,

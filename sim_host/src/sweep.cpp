@@ -51,15 +51,43 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
     SweepResult out;
     const std::size_t n_cases = request.cases.size();
     const std::size_t n_models = request.models.size();
+    // With an observer (the fast path over the whole job list): a flag per chunk of kFastChunk jobs,
+    // set (release) once its rows are written, from which the calling thread reads how far the
+    // finished prefix reaches (acquire) while the workers run.
+    const bool observed = (rows != nullptr) && request.fast && (request.partition.count <= 1U);
     // One column per model, each made in place (a temporary copied n_models times touched every
-    // page of the largest buffer twice more): its pages first touched on all the sweep's threads
-    // (prefault_pages), then the rows made in them.
+    // page of the largest buffer twice more). Without an observer, its pages are first touched on
+    // all the sweep's threads (prefault_pages), then the rows made in them, before the sweep. With
+    // one, the calling thread makes the rows, in job order, while the workers already run: the
+    // first touch of fresh pages is the larger part of that work on a virtual machine (20-60 ms of
+    // a paper-grid sweep's start, measured), and the calling thread is otherwise idle between the
+    // observer's calls. `rows_made` counts the jobs whose row exists (release); a worker stores a
+    // job's row through the column's base pointer (fixed by the reserve) once its row exists.
     out.results.resize(n_models);
-    for (CaseResults& column : out.results) {
+    std::vector<CaseResult*> column_base(n_models, nullptr);
+    for (std::size_t m = 0; m < n_models; ++m) {
+        CaseResults& column = out.results[m];
         column.reserve(n_cases);
-        prefault_pages(column.data(), n_cases * sizeof(CaseResult), request.threads);
-        column.resize(n_cases);
+        if (!observed) {
+            prefault_pages(column.data(), n_cases * sizeof(CaseResult), request.threads);
+            column.resize(n_cases);
+        }
+        column_base[m] = column.data();
     }
+    std::atomic<std::size_t> rows_made{observed ? 0U : n_cases * n_models};
+    // Makes the rows of jobs [rows_made, job_end) (observed only; job j is model j / n_cases's case
+    // j % n_cases), published kRowsStep at a time so that the workers wait for a few pages at most.
+    constexpr std::size_t kRowsStep = 4096U;
+    auto make_rows = [&](std::size_t job_end) {
+        std::size_t made = rows_made.load(std::memory_order_relaxed);
+        while (made < job_end) {
+            const std::size_t m = made / n_cases;
+            const std::size_t end = std::min({n_cases, made - m * n_cases + kRowsStep, job_end - m * n_cases});
+            out.results[m].resize(end);
+            made = m * n_cases + end;
+            rows_made.store(made, std::memory_order_release);
+        }
+    };
     // The jobs of this partition: the k-th is job index + k * count (Partition).
     const std::size_t total = partition_jobs(n_cases * n_models, request.partition);
     const std::size_t job_first = request.partition.index;
@@ -70,10 +98,6 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
     std::atomic<bool> failed{false};
     std::mutex error_mutex;
     const auto t0 = std::chrono::steady_clock::now();
-    // With an observer (the fast path over the whole job list): a flag per chunk of kFastChunk jobs,
-    // set (release) once its rows are written, from which the calling thread reads how far the
-    // finished prefix reaches (acquire) while the workers run.
-    const bool observed = (rows != nullptr) && request.fast && (request.partition.count <= 1U);
     const std::size_t n_chunks = (total + kFastChunk - 1U) / kFastChunk;
     std::unique_ptr<std::atomic<std::uint8_t>[]> chunk_done;
     if (observed) {
@@ -173,6 +197,13 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
     };
 
     // The fast path: direct stepping, one case at a time per worker, settled cases end early.
+    // A fast-path worker's store of job's row: at once unless the calling thread has not made it yet.
+    auto store = [&](std::size_t job, const CaseResult& result) {
+        while (job >= rows_made.load(std::memory_order_acquire)) {
+            std::this_thread::yield();
+        }
+        column_base[job / n_cases][job % n_cases] = result;
+    };
     auto fast_worker = [&]() {
         const ModelSetups setups(request.base);
         CaseRunner runner;
@@ -213,7 +244,7 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
                 while (!runner.done()) {
                     runner.apply(fsmh::step(setup, sensor.see(runner.perception()), state));
                 }
-                out.results[job / n_cases][job % n_cases] = runner.finish();
+                store(job, runner.finish());
                 continue;
             }
             (void)runner.skip_quiet_prefix();
@@ -259,13 +290,17 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
                     runner.apply(fsmh::step(setup, runner.perception(), state));
                 }
             }
-            out.results[job / n_cases][job % n_cases] = runner.finish();
+            store(job, runner.finish());
         }
     };
 
     const std::int32_t n_threads = std::max<std::int32_t>(1, request.threads);
     std::vector<std::thread> pool;
-    // Observed, every worker is a thread of the pool and the calling thread watches the chunks.
+    // Observed, every worker is a thread of the pool and the calling thread makes the rows (the
+    // first of them before the workers start), then watches the chunks.
+    if (observed) {
+        make_rows(std::min(n_cases * n_models, kFastChunk * static_cast<std::size_t>(n_threads)));
+    }
     for (std::int32_t t = observed ? 0 : 1; t < n_threads; ++t) {
         if (request.fast) {
             pool.emplace_back(fast_worker);
@@ -304,6 +339,7 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
         });
     }
     if (observed) {
+        make_rows(n_cases * n_models);
         // Hand the observer each longer finished prefix. The workers run on their own, so the
         // chunks are looked at every half millisecond (a chunk is 40-80 us of work; the observer
         // writes blocks of thousands of rows) rather than woken per chunk.

@@ -237,3 +237,48 @@ TEST_CASE("run_sweep with a rows observer: the same results, counts that only gr
     (void)fsmh_sim::run_sweep(exhaustive, &none);
     CHECK(none.reports.empty());
 }
+
+TEST_CASE("statistics made as the rows come in (StatsStream): sweep_stats()'s, whatever the reports", "[sim]") {
+    fsmh_sim::SweepRequest request;
+    fsmh_sim::SweepResult result;
+    synthetic(request, result);
+    // Values whose sums depend on their order (the means of summary.json), in both models' columns.
+    for (std::size_t c = 0; c < request.cases.size(); c += 3U) {
+        for (fsmh_sim::CaseResults& column : result.results) {
+            fsmh_sim::CaseResult& r = column[c];
+            r.crash = ((c / 3U) % 4U) == 0U;
+            r.impact_speed_rel = 0.1 + 1e-7 * static_cast<double>((c * 7919U) % 10007U);
+            r.switch_step = static_cast<std::int32_t>(c % 50U);
+            r.switch_ttc = 1.0 / (1.0 + static_cast<double>(c % 977U));
+            r.steered = (c % 2U) == 0U;
+            r.react_step = 3;
+        }
+    }
+    fsmh_sim::SweepMeta meta;
+    meta.grid = "paper";
+    const std::string want = fsmh_sim::summary_json(request, result, meta);
+    const std::string want_report = fsmh_sim::report_text(request, result, meta);
+    // Inside a block, on a model's boundary, repeated, beyond the total; none (the fallback) and a
+    // stream that stops short of the end (the fallback too).
+    const std::vector<std::vector<std::size_t>> schedules = {
+        {0U, 1U, 4095U, 4096U, 5000U, 10800U, 10800U, 12000U, 21600U, 30000U}, {21600U}, {}, {8191U, 10801U}};
+    for (std::size_t k = 0; k < schedules.size(); ++k) {
+        fsmh_sim::StatsStream stream(request);
+        for (const std::size_t jobs_done : schedules[k]) {
+            fsmh_sim::SweepResult partial = result;  // rows not final yet are scrambled, as in a sweep
+            for (std::size_t j = jobs_done; j < 21600U; ++j) {
+                fsmh_sim::CaseResult& r = partial.results[j / 10800U][j % 10800U];
+                r.crash = true;
+                r.impact_speed_rel = -1.0;
+                r.switch_step = 1;
+                r.switch_ttc = 99.0;
+            }
+            stream.rows_done(partial, jobs_done);
+        }
+        INFO("schedule " << k);
+        CHECK(stream.complete(result) == ((k < 2U)));
+        const std::vector<fsmh_sim::ModelStats> stats = stream.take(request, result);
+        CHECK(fsmh_sim::summary_json(request, result, meta, stats) == want);
+        CHECK(fsmh_sim::report_text(request, result, meta, stats) == want_report);
+    }
+}

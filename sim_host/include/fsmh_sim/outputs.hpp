@@ -47,9 +47,33 @@ struct ModelStats {
     std::vector<double> switch_ttc_sorted;  ///< switch_ttc in ascending order
 };
 ModelStats stats_for(ScenarioKind scenario, const std::vector<CaseSpec>& cases, const CaseResults& results);
+/// stats_for() a run of rows at a time: add_stats() over consecutive ranges [first, end) from 0 to
+/// the column's end, then sort_stats(), gives what stats_for() gives (the lists are made in case order).
+void add_stats(ModelStats& stats, ScenarioKind scenario, const std::vector<CaseSpec>& cases,
+               const CaseResults& results, std::size_t first, std::size_t end);
+void sort_stats(ModelStats& stats);
 /// stats_for() of every model of a sweep, in request order, the models on up to `threads` threads
 /// (summary.json and the report share them: each pass over a model's rows sorts two quantile lists).
 std::vector<ModelStats> sweep_stats(const SweepRequest& request, const SweepResult& result, std::int32_t threads);
+
+/// sweep_stats() made while the sweep runs, from the rows its observer is handed (run_sweep): each
+/// model's as its rows become final, so that little is left to do once the last row is in.
+class StatsStream final : public RowsObserver {
+public:
+    explicit StatsStream(const SweepRequest& request);
+    void rows_done(const SweepResult& partial, std::size_t jobs_done) override;
+    /// Every row of `result` was handed in: the statistics are sweep_stats(request, result)'s.
+    bool complete(const SweepResult& result) const;
+    /// sweep_stats(request, result, request.threads), from the rows handed in when they are all of
+    /// `result`'s (the request is the one the stream was made for, or its copy or move).
+    std::vector<ModelStats> take(const SweepRequest& request, const SweepResult& result);
+
+private:
+    ScenarioKind scenario_;
+    CaseList cases_;  ///< shared with the request's (CaseList), not copied
+    std::vector<ModelStats> stats_;
+    std::vector<std::size_t> rows_in_;  ///< rows of model m added so far
+};
 
 /// The lines a sensor or parameter overrides add to summary.json ("  \"sensor\": {...},\n",
 /// "  \"overrides\": {...},\n") and to the printed report; "" for the ideal sensor and no overrides,

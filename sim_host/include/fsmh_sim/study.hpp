@@ -80,16 +80,16 @@ bool decode_results(const std::string& bytes, const SweepRequest& request, Parti
 ///                DIR/settings/NNN/{cases.csv,summary.json} (built in DIR/.settings.tmp.PID and renamed
 ///                into place at the end)
 /// Every file goes through write_file_atomic(); summary.json is written last.
-class StudyWriter {
+class StudyWriter final : private RowsObserver {
 public:
     StudyWriter(const Study& study, std::string out_dir);
     ~StudyWriter();  ///< removes an unfinished settings staging directory
     StudyWriter(const StudyWriter&) = delete;
     StudyWriter& operator=(const StudyWriter&) = delete;
-    /// For a sweep on the fast path in one process: cases.csv written while the sweep runs
-    /// (CasesCsvStream, handed to run_sweep()); nullptr otherwise (a sensitivity study, the
-    /// tick-by-tick path, a partition), or when its file cannot be made: finish() then writes it
-    /// whole (and reports why it cannot).
+    /// For a sweep on the fast path in one process, handed to run_sweep(): cases.csv written while
+    /// the sweep runs (CasesCsvStream; when its file cannot be made, finish() writes it whole and
+    /// reports why it cannot), and the models' statistics made as their rows come in (StatsStream).
+    /// nullptr otherwise (a sensitivity study, the tick-by-tick path, a partition).
     RowsObserver* rows_observer(const SweepRequest& request);
     bool add(std::size_t s, SweepRequest request, SweepResult result, std::string& error);
     bool finish(std::string& error);
@@ -110,6 +110,8 @@ private:
     SweepRequest sweep_request_;
     SweepResult sweep_result_;
     std::unique_ptr<CasesCsvStream> cases_stream_;  ///< the sweep's cases.csv, written as it runs
+    std::unique_ptr<StatsStream> stats_stream_;     ///< the sweep's statistics, made as it runs
+    void rows_done(const SweepResult& partial, std::size_t jobs_done) override;
 };
 
 /// How each setting's partitions come together (see the top of this file).
