@@ -9,15 +9,18 @@
 #
 # Time budget (CI has 2 cores): FSMH_FUZZ_SECONDS for each of the step/prepare/
 # wire targets (one ctest test each, so ctest -j2 runs them in pairs), and
-# FSMH_FUZZ_DECODE_SECONDS for each decode target (one test running them one at
-# a time, beside the other tests). With the defaults (release 15 s and 1 s:
-# 3 x 15 s + 14 x 1 s of fuzzing, about 80 s of one core with the targets'
-# start-up, ~1.3 s each; float32 8 s and 1 s, about 57 s), plus 10-80 s to
+# FSMH_FUZZ_DECODE_RUNS executions of each decode target (one test running them
+# one at a time, beside the other tests). With the defaults (release 15 s and
+# 300,000: 3 x 15 s + 14 x ~1 s of fuzzing, about 70 s of one core with the
+# targets' start-up; float32 8 s and 300,000, about 45 s), plus 10-80 s to
 # build the targets.
-# A decode target gets 1 s: its coverage is whole after the committed seeds
-# (in 4 s, 1.8-3.1 million executions per target added no unit to the corpus,
-# 17 Dec 2026), so longer runs spent CI time finding nothing new; a long
-# campaign (scripts/fuzz-long.sh) is where new decode inputs would come from.
+# A decode target gets 300,000 executions (FSMH_FUZZ_DECODE_RUNS, about 1 s): its
+# coverage is whole after the committed seeds (in 4 s, 1.8-3.1 million
+# executions per target added no unit to the corpus, 17 Dec 2026), so longer
+# runs spent CI time finding nothing new; a long campaign (scripts/fuzz-long.sh)
+# is where new decode inputs would come from. A count rather than
+# -max_total_time=1, which libFuzzer checks on whole seconds: each target ran
+# 2.0-2.2 s with it, 1.3-1.5 s with the count (the 14 targets' test 30 -> 20 s).
 #
 # Not registered in the sanitizer build: the targets carry their own ASan +
 # UBSan build (with clang); the release and float32 presets run them (both
@@ -38,6 +41,8 @@ endif()
 set(_fsmh_fuzz_decode_s 1)
 set(FSMH_FUZZ_SECONDS ${_fsmh_fuzz_s} CACHE STRING "Seconds of fuzzing for each of the step/prepare/wire targets")
 set(FSMH_FUZZ_DECODE_SECONDS ${_fsmh_fuzz_decode_s} CACHE STRING "Seconds of fuzzing for each decode target")
+set(FSMH_FUZZ_DECODE_RUNS 300000 CACHE STRING
+    "Executions of each decode target in the CI run (0: FSMH_FUZZ_DECODE_SECONDS instead)")
 find_program(FSMH_PYTHON3 NAMES python3 REQUIRED)
 find_program(FSMH_CLANGXX NAMES clang++-14 clang++ REQUIRED)
 if(NOT CMAKE_AR)
@@ -75,8 +80,13 @@ if(TARGET fsmh_can)
   # One target at a time (PROCESSORS 1): 14 x FSMH_FUZZ_DECODE_SECONDS on one core beside the other
   # tests, rather than half of that on both cores: a two-core test waits until both are free, and
   # ran alone near the end of the release ctest.
+  if(FSMH_FUZZ_DECODE_RUNS GREATER 0)
+    set(_fsmh_decode_budget --runs ${FSMH_FUZZ_DECODE_RUNS})
+  else()
+    set(_fsmh_decode_budget)
+  endif()
   fsmh_fuzz_test("every decode() of the codec, one target per message" "fuzz_decode_.*"
-                 ${FSMH_FUZZ_DECODE_SECONDS} 1)
+                 ${FSMH_FUZZ_DECODE_SECONDS} 1 ${_fsmh_decode_budget})
   set_tests_properties("fuzz: every decode() of the codec, one target per message" PROPERTIES COST 32)
 else()
   message(STATUS "tests/fuzz: no fsmh_can target: the codec's decode targets are not registered")
