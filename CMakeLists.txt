@@ -28,6 +28,14 @@ endif()
 if(FSMH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # -Og for the project's code: the debug preset's tests spend their time in lib/, sim_host/ and
+  # the programs they run, which are about twice as fast as at -O0, while -Og compiles nearly as fast
+  # as -O0 (sim_host/src/distribute.cpp under ASan: -O0 5.4 s, -Og 5.8 s, -O1 14.7 s). Fresh
+  # builds, 17 Dec 2026: -O0 build 92 s + ctest 209 s (in .ci/run); alone, -O1 164 s + 78 s and
+  # -Og 129 s + 95 s (README.md "Tests per preset").
+  # The Catch2 test files keep -O0 (tests/CMakeLists.txt): at -O1 under ASan
+  # tests/can/test_codec.cpp alone took 100 s to compile, against 22 s.
+  add_compile_options(-Og)
 endif()
 
 # Warnings as errors for project code (attached per target, not to third-party code).
