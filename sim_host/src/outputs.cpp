@@ -204,7 +204,11 @@ std::vector<ModelStats> StatsStream::take(const SweepRequest& request, const Swe
     if (!complete(result) || !request.cases.shares_with(cases_) || (request.base.scenario != scenario_)) {
         return sweep_stats(request, result, request.threads);
     }
-    return std::move(stats_);
+    std::vector<ModelStats> out = std::move(stats_);
+    // What is left is no longer complete: a second take() computes the statistics again.
+    stats_.assign(out.size(), ModelStats{});
+    rows_in_.assign(out.size(), 0U);
+    return out;
 }
 
 std::string summary_json(const SweepRequest& request, const SweepResult& result, const SweepMeta& meta) {

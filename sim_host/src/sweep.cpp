@@ -51,9 +51,7 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
     SweepResult out;
     const std::size_t n_cases = request.cases.size();
     const std::size_t n_models = request.models.size();
-    // With an observer (the fast path over the whole job list): a flag per chunk of kFastChunk jobs,
-    // set (release) once its rows are written, from which the calling thread reads how far the
-    // finished prefix reaches (acquire) while the workers run.
+    // An observer is handed the rows on the fast path over the whole job list.
     const bool observed = (rows != nullptr) && request.fast && (request.partition.count <= 1U);
     // One column per model, each made in place (a temporary copied n_models times touched every
     // page of the largest buffer twice more). Without an observer, its pages are first touched on
@@ -98,6 +96,8 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
     std::atomic<bool> failed{false};
     std::mutex error_mutex;
     const auto t0 = std::chrono::steady_clock::now();
+    // Observed: a flag per chunk of kFastChunk jobs, set (release) once its rows are written, from
+    // which the calling thread reads how far the finished prefix reaches (acquire) while the workers run.
     const std::size_t n_chunks = (total + kFastChunk - 1U) / kFastChunk;
     std::unique_ptr<std::atomic<std::uint8_t>[]> chunk_done;
     if (observed) {

@@ -32,7 +32,7 @@ if(FSMH_SANITIZE)
 endif()
 
 # The float32 preset fuzzes step/prepare/wire for about half the time (8 s);
-# the decode targets get their 1 s in both presets.
+# the decode targets get their 300,000 executions in both presets.
 if(FSMH_SCALAR_FLOAT)
   set(_fsmh_fuzz_s 8)
 else()
@@ -40,7 +40,8 @@ else()
 endif()
 set(_fsmh_fuzz_decode_s 1)
 set(FSMH_FUZZ_SECONDS ${_fsmh_fuzz_s} CACHE STRING "Seconds of fuzzing for each of the step/prepare/wire targets")
-set(FSMH_FUZZ_DECODE_SECONDS ${_fsmh_fuzz_decode_s} CACHE STRING "Seconds of fuzzing for each decode target")
+set(FSMH_FUZZ_DECODE_SECONDS ${_fsmh_fuzz_decode_s} CACHE STRING
+    "Seconds of fuzzing for each decode target (when FSMH_FUZZ_DECODE_RUNS is 0)")
 set(FSMH_FUZZ_DECODE_RUNS 300000 CACHE STRING
     "Executions of each decode target in the CI run (0: FSMH_FUZZ_DECODE_SECONDS instead)")
 find_program(FSMH_PYTHON3 NAMES python3 REQUIRED)
@@ -77,7 +78,7 @@ fsmh_fuzz_test("step() of every controller with arbitrary perception bytes" "fuz
 fsmh_fuzz_test("prepare() with arbitrary parameters, then step()" "fuzz_prepare" ${FSMH_FUZZ_SECONDS} 1)
 if(TARGET fsmh_can)
   fsmh_fuzz_test("step() behind the CAN codec with arbitrary perception bytes" "fuzz_wire" ${FSMH_FUZZ_SECONDS} 1)
-  # One target at a time (PROCESSORS 1): 14 x FSMH_FUZZ_DECODE_SECONDS on one core beside the other
+  # One target at a time (PROCESSORS 1): 14 x FSMH_FUZZ_DECODE_RUNS on one core beside the other
   # tests, rather than half of that on both cores: a two-core test waits until both are free, and
   # ran alone near the end of the release ctest.
   if(FSMH_FUZZ_DECODE_RUNS GREATER 0)

@@ -280,5 +280,8 @@ TEST_CASE("statistics made as the rows come in (StatsStream): sweep_stats()'s, w
         const std::vector<fsmh_sim::ModelStats> stats = stream.take(request, result);
         CHECK(fsmh_sim::summary_json(request, result, meta, stats) == want);
         CHECK(fsmh_sim::report_text(request, result, meta, stats) == want_report);
+        // Taken once: a second take() computes them again.
+        CHECK_FALSE(stream.complete(result));
+        CHECK(fsmh_sim::summary_json(request, result, meta, stream.take(request, result)) == want);
     }
 }

@@ -4,7 +4,12 @@
 // across partitions (what shards and MPI ranks exchange).
 #include <catch2/catch.hpp>
 
+#include <stdlib.h>  // mkdtemp
+
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -245,6 +250,51 @@ TEST_CASE("study: partitions: each job in exactly one, their bytes put back toge
         CHECK(error.find("expected") != std::string::npos);
     }
     CHECK(bytes_of(req, whole) == bytes_of(req, rebuilt));
+}
+
+namespace {
+
+std::string file_text(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::ostringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+}  // namespace
+
+TEST_CASE("study: a sweep's files are the same when written while it runs and after it", "[study]") {
+    // run_study hands the writer's observer to run_sweep (cases.csv streamed, the statistics made as
+    // the rows come in, the rows made beside the workers); add() after a plain run_sweep() is the
+    // path without it (merge and MPI's writer): the same cases.csv, summary.json and report.txt.
+    Study study;
+    study.request = reduced(40U * fsmh_test::thinning());
+    study.request.fast = true;
+    study.meta.grid = "paper";
+    char name[] = "/tmp/fsmh_study_files_XXXXXX";
+    REQUIRE(::mkdtemp(name) != nullptr);
+    const std::string dir = name;
+    std::filesystem::create_directories(dir + "/observed");
+    std::filesystem::create_directories(dir + "/after");
+    for (const std::int32_t threads : {1, 2}) {
+        study.request.threads = threads;
+        std::string error;
+        fsmh_sim::StudyWriter observed(study, dir + "/observed");
+        fsmh_sim::LocalExchange local;
+        fsmh_sim::StudyRun run;
+        REQUIRE(fsmh_sim::run_study(study, local, &observed, [](std::size_t) {}, run, error));
+        REQUIRE(observed.finish(error));
+        fsmh_sim::StudyWriter after(study, dir + "/after");
+        REQUIRE(after.add(0U, study.request, fsmh_sim::run_sweep(study.request), error));
+        REQUIRE(after.finish(error));
+        for (const char* f : {"/cases.csv", "/summary.json", "/report.txt"}) {
+            INFO(threads << " threads, " << f);
+            const std::string a = file_text(dir + "/observed" + f);
+            CHECK(a.size() > 100U);
+            CHECK(a == file_text(dir + "/after" + f));
+        }
+    }
+    std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("study: --shard K/N", "[study]") {

@@ -65,7 +65,8 @@ public:
     /// Every row of `result` was handed in: the statistics are sweep_stats(request, result)'s.
     bool complete(const SweepResult& result) const;
     /// sweep_stats(request, result, request.threads), from the rows handed in when they are all of
-    /// `result`'s (the request is the one the stream was made for, or its copy or move).
+    /// `result`'s (the request is the one the stream was made for, or its copy or move); once: the
+    /// stream is empty after it (a second take() computes them).
     std::vector<ModelStats> take(const SweepRequest& request, const SweepResult& result);
 
 private:

@@ -88,8 +88,9 @@ public:
     StudyWriter& operator=(const StudyWriter&) = delete;
     /// For a sweep on the fast path in one process, handed to run_sweep(): cases.csv written while
     /// the sweep runs (CasesCsvStream; when its file cannot be made, finish() writes it whole and
-    /// reports why it cannot), and the models' statistics made as their rows come in (StatsStream).
-    /// nullptr otherwise (a sensitivity study, the tick-by-tick path, a partition).
+    /// reports why it cannot, the sweep still running observed), and the models' statistics made as
+    /// their rows come in (StatsStream). nullptr otherwise (a sensitivity study, the tick-by-tick
+    /// path, a partition).
     RowsObserver* rows_observer(const SweepRequest& request);
     bool add(std::size_t s, SweepRequest request, SweepResult result, std::string& error);
     bool finish(std::string& error);

@@ -67,8 +67,10 @@ public:
 };
 
 /// With `rows`, a fast-path sweep of the whole job list (one partition) runs `threads` workers beside
-/// the calling thread, which hands `rows` the finished rows as they come (cases.csv is written while
-/// the sweep runs: CasesCsvStream); other sweeps ignore it. The results do not depend on it.
+/// the calling thread, which makes the result rows while they run (a worker stores a row once it is
+/// made), then hands `rows` the finished rows as they come (StudyWriter: cases.csv written while the
+/// sweep runs, CasesCsvStream, and the statistics made, StatsStream); other sweeps ignore it. The
+/// results do not depend on it.
 SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows = nullptr);
 
 }  // namespace fsmh_sim
