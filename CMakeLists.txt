@@ -35,7 +35,9 @@ if(FSMH_SANITIZE)
   # -Og 129 s + 95 s (README.md "Tests per preset").
   # The Catch2 test files keep -O0 (tests/CMakeLists.txt): at -O1 under ASan
   # tests/can/test_codec.cpp alone took 100 s to compile, against 22 s.
-  add_compile_options(-Og)
+  # -DFSMH_SANITIZE_OPT=-O0 builds everything at -O0 (to step through the code in a debugger).
+  set(FSMH_SANITIZE_OPT "-Og" CACHE STRING "Optimisation of the project's code in the sanitizer build (-Og or -O0)")
+  add_compile_options(${FSMH_SANITIZE_OPT})
 endif()
 
 # Warnings as errors for project code (attached per target, not to third-party code).
