@@ -54,13 +54,13 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
     // An observer is handed the rows on the fast path over the whole job list.
     const bool observed = (rows != nullptr) && request.fast && (request.partition.count <= 1U);
     // One column per model, each made in place (a temporary copied n_models times touched every
-    // page of the largest buffer twice more). Without an observer, its pages are first touched on
-    // all the sweep's threads (prefault_pages), then the rows made in them, before the sweep. With
-    // one, the calling thread makes the rows, in job order, while the workers already run: the
-    // first touch of fresh pages is the larger part of that work on a virtual machine (20-60 ms of
-    // a paper-grid sweep's start, measured), and the calling thread is otherwise idle between the
-    // observer's calls. `rows_made` counts the jobs whose row exists (release); a worker stores a
-    // job's row through the column's base pointer (fixed by the reserve) once its row exists.
+    // page of the largest buffer twice more) by make_rows(). Without an observer, its pages are
+    // first touched on all the sweep's threads (prefault_pages), then all the rows made, before the
+    // sweep. With one, the calling thread makes the rows, in job order, while the workers already
+    // run: the first touch of fresh pages is the larger part of that work on a virtual machine
+    // (20-60 ms of a paper-grid sweep's start, measured), and the calling thread is otherwise idle
+    // between the observer's calls. `rows_made` counts the jobs whose row exists (release); a worker
+    // stores a job's row through the column's base pointer (fixed by the reserve) once its row exists.
     out.results.resize(n_models);
     std::vector<CaseResult*> column_base(n_models, nullptr);
     for (std::size_t m = 0; m < n_models; ++m) {
@@ -68,13 +68,12 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
         column.reserve(n_cases);
         if (!observed) {
             prefault_pages(column.data(), n_cases * sizeof(CaseResult), request.threads);
-            column.resize(n_cases);
         }
         column_base[m] = column.data();
     }
-    std::atomic<std::size_t> rows_made{observed ? 0U : n_cases * n_models};
-    // Makes the rows of jobs [rows_made, job_end) (observed only; job j is model j / n_cases's case
-    // j % n_cases), published kRowsStep at a time so that the workers wait for a few pages at most.
+    std::atomic<std::size_t> rows_made{0U};
+    // Makes the rows of jobs [rows_made, job_end) (job j is model j / n_cases's case j % n_cases),
+    // published kRowsStep at a time so that the workers wait for a few pages at most.
     constexpr std::size_t kRowsStep = 4096U;
     auto make_rows = [&](std::size_t job_end) {
         std::size_t made = rows_made.load(std::memory_order_relaxed);
@@ -297,10 +296,10 @@ SweepResult run_sweep(const SweepRequest& request, RowsObserver* rows) {
     const std::int32_t n_threads = std::max<std::int32_t>(1, request.threads);
     std::vector<std::thread> pool;
     // Observed, every worker is a thread of the pool and the calling thread makes the rows (the
-    // first of them before the workers start), then watches the chunks.
-    if (observed) {
-        make_rows(std::min(n_cases * n_models, kFastChunk * static_cast<std::size_t>(n_threads)));
-    }
+    // first of them before the workers start), then watches the chunks; otherwise every row is made
+    // before the workers start.
+    make_rows(observed ? std::min(n_cases * n_models, kFastChunk * static_cast<std::size_t>(n_threads))
+                       : n_cases * n_models);
     for (std::int32_t t = observed ? 0 : 1; t < n_threads; ++t) {
         if (request.fast) {
             pool.emplace_back(fast_worker);

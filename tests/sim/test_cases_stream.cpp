@@ -79,6 +79,22 @@ void synthetic(fsmh_sim::SweepRequest& request, fsmh_sim::SweepResult& result) {
     }
 }
 
+/// synthetic()'s result with the rows of jobs jobs_done.. scrambled: what a running sweep hands its
+/// observer, whose rows past the count are not final yet (reading one shows in what it writes).
+fsmh_sim::SweepResult scrambled_from(const fsmh_sim::SweepResult& result, std::size_t jobs_done) {
+    fsmh_sim::SweepResult partial = result;
+    const std::size_t n_cases = result.results[0].size();
+    for (std::size_t j = jobs_done; j < result.results.size() * n_cases; ++j) {
+        fsmh_sim::CaseResult& r = partial.results[j / n_cases][j % n_cases];
+        r.crash = true;
+        r.crash_step = 999;
+        r.impact_speed_rel = -1.0;
+        r.switch_step = 1;
+        r.switch_ttc = 99.0;
+    }
+    return partial;
+}
+
 }  // namespace
 
 TEST_CASE("cases.csv handed on in pieces: the same bytes on any number of threads, a piece per model and block",
@@ -128,14 +144,7 @@ TEST_CASE("cases.csv stream: the bytes of cases_csv() whatever the progress repo
         for (const std::size_t jobs_done : schedules[k]) {
             // What a running sweep hands on: the rows from jobs_done on are not final yet (here
             // scrambled, so that reading one of them would show in the file).
-            fsmh_sim::SweepResult partial = result;
-            for (std::size_t j = jobs_done; j < 21600U; ++j) {
-                fsmh_sim::CaseResult& r = partial.results[j / 10800U][j % 10800U];
-                r.crash = true;
-                r.crash_step = 999;
-                r.impact_speed_rel = -1.0;
-            }
-            stream.rows_done(partial, jobs_done);
+            stream.rows_done(scrambled_from(result, jobs_done), jobs_done);
         }
         CHECK_FALSE(exists(path));  // only the temporary file until finish()
         REQUIRE(stream.finish(result, error));
@@ -265,15 +274,8 @@ TEST_CASE("statistics made as the rows come in (StatsStream): sweep_stats()'s, w
     for (std::size_t k = 0; k < schedules.size(); ++k) {
         fsmh_sim::StatsStream stream(request);
         for (const std::size_t jobs_done : schedules[k]) {
-            fsmh_sim::SweepResult partial = result;  // rows not final yet are scrambled, as in a sweep
-            for (std::size_t j = jobs_done; j < 21600U; ++j) {
-                fsmh_sim::CaseResult& r = partial.results[j / 10800U][j % 10800U];
-                r.crash = true;
-                r.impact_speed_rel = -1.0;
-                r.switch_step = 1;
-                r.switch_ttc = 99.0;
-            }
-            stream.rows_done(partial, jobs_done);
+            // Rows not final yet are scrambled, as in a sweep.
+            stream.rows_done(scrambled_from(result, jobs_done), jobs_done);
         }
         INFO("schedule " << k);
         CHECK(stream.complete(result) == ((k < 2U)));
